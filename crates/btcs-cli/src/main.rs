@@ -1,0 +1,192 @@
+//! `btcs` — the command line of the bridge–track–car system engine.
+
+mod plugins;
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use btcs::diagnostics::{self, ScenarioError};
+use btcs::integrators::{Observer, State};
+use btcs::model::registry;
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use miette::{LabeledSpan, MietteDiagnostic, NamedSource, Report};
+
+/// Simulate and optimise the vertical dynamics of bridge–track–car systems.
+#[derive(Parser)]
+#[command(name = "btcs", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario and write DIR/histories.csv and DIR/summary.json.
+    Simulate {
+        /// Scenario file (TOML, or JSON by extension).
+        file: PathBuf,
+        /// Output directory (replaced atomically when the run succeeds).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a scenario file without running it.
+    Check {
+        /// Scenario file (TOML, or JSON by extension).
+        file: PathBuf,
+    },
+    /// List the registered plugins by kind, with their parameters and units.
+    Plugins,
+    /// Print the JSON Schema of scenario files.
+    Schema,
+}
+
+fn main() -> ExitCode {
+    plugins::link_all();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate { file, out, quiet } => simulate(&file, &out, quiet),
+        Command::Check { file } => check(&file),
+        Command::Plugins => {
+            print_plugins();
+            Ok(())
+        }
+        Command::Schema => {
+            println!("{}", serde_json::to_string_pretty(&diagnostics::scenario_schema()).unwrap_or_default());
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(reports) => {
+            for r in reports {
+                eprintln!("{r:?}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+type CliResult = Result<(), Vec<Report>>;
+
+fn load(file: &Path) -> Result<btcs::Scenario, Vec<Report>> {
+    diagnostics::load(file).map_err(scenario_reports)
+}
+
+/// One miette report per located problem, each with the offending line underlined.
+fn scenario_reports(e: ScenarioError) -> Vec<Report> {
+    match e {
+        ScenarioError::Io { .. } => vec![Report::msg(e.to_string())],
+        ScenarioError::Invalid { file, source_text, diagnostics } => diagnostics
+            .into_iter()
+            .map(|d| {
+                let mut m = MietteDiagnostic::new(d.to_string()).with_code("btcs::scenario");
+                if let Some(span) = d.span.clone() {
+                    let label = if d.key.is_empty() { "here".to_string() } else { format!("`{}`", d.key) };
+                    m = m.with_label(LabeledSpan::at(span, label));
+                }
+                Report::new(m).with_source_code(NamedSource::new(file.clone(), source_text.clone()))
+            })
+            .collect(),
+    }
+}
+
+fn check(file: &Path) -> CliResult {
+    let s = load(file)?;
+    let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
+    println!(
+        "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s",
+        file.display(),
+        s.structure.beams.len(),
+        prepared.model.structure.dim(),
+        s.loads.len(),
+        s.probes.len(),
+        prepared.steps,
+        s.analysis.time_step
+    );
+    Ok(())
+}
+
+fn simulate(file: &Path, out: &Path, quiet: bool) -> CliResult {
+    let s = load(file)?;
+    let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
+    let mut progress = Progress::new(prepared.steps as u64, quiet);
+    let outcome = prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
+    progress.bar.finish_and_clear();
+    btcs::output::write_run(out, &outcome, &s.title)
+        .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
+    if !quiet {
+        eprintln!(
+            "{} steps, {} DOF, {:.2} s → {}",
+            outcome.run.steps,
+            outcome.run.dofs,
+            outcome.run.wall_s,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr that appears only for runs longer than about a second.
+struct Progress {
+    bar: ProgressBar,
+    started: Instant,
+    shown: bool,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(steps: u64, quiet: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps, t = {msg} ({eta} left)")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        Self { bar, started: Instant::now(), shown: false, quiet }
+    }
+}
+
+impl Observer for Progress {
+    fn observe(&mut self, step: usize, t: f64, _state: &State) -> ControlFlow<()> {
+        if step % 512 == 0 && !self.quiet {
+            if !self.shown && self.started.elapsed() > Duration::from_secs(1) {
+                self.bar.set_draw_target(ProgressDrawTarget::stderr());
+                self.shown = true;
+            }
+            self.bar.set_position(step as u64);
+            self.bar.set_message(format!("{t:.3} s"));
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+fn print_plugins() {
+    let mut last_kind = "";
+    for d in registry::plugins() {
+        if d.kind != last_kind {
+            println!("\n{}:", d.kind);
+            last_kind = d.kind;
+        }
+        println!("  {:<30} {}", d.name, d.summary);
+        let mut generator = schemars::SchemaGenerator::default();
+        let schema = (d.schema)(&mut generator).to_value();
+        let required: Vec<&str> = schema
+            .get("required")
+            .and_then(|r| r.as_array())
+            .map(|r| r.iter().filter_map(|x| x.as_str()).collect())
+            .unwrap_or_default();
+        if let Some(props) = schema.get("properties").and_then(|p| p.as_object()) {
+            for (k, v) in props {
+                let desc = v.get("description").and_then(|x| x.as_str()).unwrap_or("");
+                let opt = if required.contains(&k.as_str()) { "" } else { " (optional)" };
+                println!("      {k}{opt}: {}", desc.replace('\n', " "));
+            }
+        }
+        println!("      example: {}", d.example);
+    }
+}

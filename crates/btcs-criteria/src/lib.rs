@@ -1,0 +1,189 @@
+//! # btcs-criteria — the criteria stage of btcs
+//!
+//! A [`Criterion`] turns the [`Response`] of one passage into one named scalar with a unit:
+//! the quantity a designer reads and an optimiser minimises or constrains. Criteria are
+//! plugins (`type = "probe-statistic"`, …), registered with the model stage's registry.
+//! [`statistics`] holds the per-probe statistics every run reports in `summary.json`.
+
+#![warn(missing_docs)]
+
+use std::fmt::Debug;
+
+use btcs_model::error::{Issue, KeyPath};
+use btcs_model::register_plugin;
+use btcs_model::registry::kind;
+use btcs_model::response::Response;
+use dyn_clone::DynClone;
+use serde::{Deserialize, Serialize};
+
+/// Why a criterion could not be evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CriterionError {
+    /// The criterion reads a probe the run did not record.
+    #[error("criterion `{criterion}` needs probe `{probe}`, which the scenario does not define (probes: {known})")]
+    MissingProbe {
+        /// Criterion name.
+        criterion: String,
+        /// Missing probe.
+        probe: String,
+        /// Probes that exist.
+        known: String,
+    },
+    /// The response holds no samples.
+    #[error("criterion `{0}`: the response is empty")]
+    Empty(String),
+}
+
+/// A scalar measure of one passage (an extension point).
+#[typetag::serde(tag = "type")]
+pub trait Criterion: Debug + DynClone + Send + Sync {
+    /// Key under which the value is reported.
+    fn name(&self) -> String;
+    /// SI unit of the value.
+    fn unit(&self, response: &Response) -> String;
+    /// The value for a response.
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError>;
+    /// Semantic checks; `path` points at the criterion's table.
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let _ = path;
+        Vec::new()
+    }
+}
+
+dyn_clone::clone_trait_object!(Criterion);
+btcs_model::plugin_slot_schema!(crate::Criterion, kind::CRITERION, "Criterion");
+
+/// Extremes and RMS of one history.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Statistics {
+    /// Largest value.
+    pub max: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Time of the largest value, s (first occurrence).
+    pub t_max: f64,
+    /// Time of the smallest value, s (first occurrence).
+    pub t_min: f64,
+    /// Root mean square over the recorded samples, `√(Σ xᵢ² / N)`.
+    pub rms: f64,
+}
+
+/// Statistics of `values` sampled at `time`; `None` when there are no samples.
+pub fn statistics(time: &[f64], values: &[f64]) -> Option<Statistics> {
+    let first = *values.first()?;
+    let mut s = Statistics { max: first, min: first, t_max: time[0], t_min: time[0], rms: 0.0 };
+    let mut sq = 0.0;
+    for (&t, &x) in time.iter().zip(values) {
+        if x > s.max {
+            s.max = x;
+            s.t_max = t;
+        }
+        if x < s.min {
+            s.min = x;
+            s.t_min = t;
+        }
+        sq += x * x;
+    }
+    s.rms = (sq / values.len() as f64).sqrt();
+    Some(s)
+}
+
+/// Which statistic of a probe history.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Statistic {
+    /// Largest value.
+    Max,
+    /// Smallest value.
+    Min,
+    /// Largest absolute value.
+    AbsMax,
+    /// Root mean square.
+    Rms,
+    /// Time of the largest value (s).
+    TMax,
+    /// Time of the smallest value (s).
+    TMin,
+}
+
+/// A statistic of one probe's history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeStatistic {
+    /// Probe whose history is read.
+    pub probe: String,
+    /// Which statistic.
+    pub statistic: Statistic,
+    /// Reported name; default `<probe>.<statistic>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+}
+
+#[typetag::serde(name = "probe-statistic")]
+impl Criterion for ProbeStatistic {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            let s = serde_json::to_value(self.statistic).ok().and_then(|v| v.as_str().map(String::from));
+            format!("{}.{}", self.probe, s.unwrap_or_default())
+        })
+    }
+    fn unit(&self, response: &Response) -> String {
+        match self.statistic {
+            Statistic::TMax | Statistic::TMin => "s".into(),
+            _ => response.channel(&self.probe).map(|c| c.unit.to_string()).unwrap_or_default(),
+        }
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let c = response.channel(&self.probe).ok_or_else(|| CriterionError::MissingProbe {
+            criterion: self.name(),
+            probe: self.probe.clone(),
+            known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+        })?;
+        let s = statistics(&response.time, &c.values).ok_or_else(|| CriterionError::Empty(self.name()))?;
+        Ok(match self.statistic {
+            Statistic::Max => s.max,
+            Statistic::Min => s.min,
+            Statistic::AbsMax => s.max.abs().max(s.min.abs()),
+            Statistic::Rms => s.rms,
+            Statistic::TMax => s.t_max,
+            Statistic::TMin => s.t_min,
+        })
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        if self.probe.is_empty() {
+            vec![Issue::new(path.key("probe"), "name the probe to read")]
+        } else {
+            vec![]
+        }
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "probe-statistic",
+    ty: ProbeStatistic,
+    summary: "max, min, abs-max, rms or the time of an extreme of one probe's history",
+    example: r#"{ type = "probe-statistic", probe = "midspan_w", statistic = "abs-max" }"#,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use btcs_model::response::Channel;
+
+    #[test]
+    fn statistics_are_the_extremes_of_the_history() {
+        let r = Response {
+            time: vec![0.0, 1.0, 2.0, 3.0],
+            channels: vec![Channel { name: "w".into(), unit: "m", values: vec![0.0, -3.0, 4.0, 1.0] }],
+        };
+        let s = statistics(&r.time, &r.channels[0].values).unwrap();
+        assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));
+        assert!((s.rms - (26.0f64 / 4.0).sqrt()).abs() < 1e-15);
+        let c = ProbeStatistic { probe: "w".into(), statistic: Statistic::AbsMax, name: None };
+        assert_eq!(c.evaluate(&r).unwrap(), 4.0);
+        assert_eq!(c.name(), "w.abs-max");
+        let missing = ProbeStatistic { probe: "x".into(), statistic: Statistic::Max, name: None };
+        assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
+    }
+}

@@ -1,0 +1,37 @@
+//! # btcs-integrators — the time-integration stage of btcs
+//!
+//! * [`SecondOrderSystem`] — what is integrated (matrices and a load function), nothing more;
+//! * [`Integrator`] — the extension point: a scheme's parameters, deserialised from the
+//!   scenario (`type = "newmark"`, `type = "hht-alpha"`), that binds to a system as a
+//!   [`Stepper`];
+//! * [`executor::run`] — the loop, reporting to [`Observer`]s (probe recording, progress).
+//!
+//! ```
+//! use btcs_integrators::{Integrator, LinearSystem, Newmark, State, executor};
+//! use btcs_model::linalg::{SolverChoice, sparse_from_triplets};
+//! // One mass on a spring, ω = 2π rad/s, released from u = 1.
+//! let k = 4.0 * std::f64::consts::PI.powi(2);
+//! let sys = LinearSystem {
+//!     mass: sparse_from_triplets(1, &[(0, 0, 1.0)]).unwrap(),
+//!     damping: sparse_from_triplets(1, &[]).unwrap(),
+//!     stiffness: sparse_from_triplets(1, &[(0, 0, k)]).unwrap(),
+//!     load: None,
+//! };
+//! let init = State { u: vec![1.0], v: vec![0.0], a: vec![0.0] };
+//! let mut stepper = Newmark::average_acceleration().prepare(&sys, 1e-3, 0.0, init, SolverChoice::Auto).unwrap();
+//! executor::run(stepper.as_mut(), 1000, &mut executor::NoObserver).unwrap();
+//! assert!((stepper.state().u[0] - 1.0).abs() < 1e-4); // one full period later
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod executor;
+pub mod model_system;
+pub mod newmark;
+pub mod system;
+
+pub use error::IntegrationError;
+pub use executor::{NoObserver, Observer, Observers, RunStats};
+pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, Stepper};
+pub use system::{LinearSystem, SecondOrderSystem, State, mechanical_energy};

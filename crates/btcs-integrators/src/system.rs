@@ -1,0 +1,87 @@
+//! What an integrator integrates: a linear second-order system `M ü + C u̇ + K u = f(t)`.
+//!
+//! Integrators are written against [`SecondOrderSystem`] only, in the manner of diffsol's
+//! `OdeEquations`: they never learn that the degrees of freedom belong to beams, sleepers or
+//! vehicles. The model stage's [`btcs_model::Model`] implements it (see [`crate::model_system`]);
+//! so does the plain [`LinearSystem`] used in tests and by library users.
+
+use btcs_model::linalg::SparseMatrix;
+
+/// A linear second-order system with a time-dependent load.
+pub trait SecondOrderSystem {
+    /// Number of degrees of freedom.
+    fn dim(&self) -> usize;
+    /// Mass matrix M (symmetric positive definite).
+    fn mass(&self) -> &SparseMatrix;
+    /// Damping matrix C (symmetric positive semi-definite).
+    fn damping(&self) -> &SparseMatrix;
+    /// Stiffness matrix K (symmetric positive semi-definite).
+    fn stiffness(&self) -> &SparseMatrix;
+    /// Writes the external load `f(t)` into `out`, overwriting it. Called every step: it must
+    /// not allocate.
+    fn external_force(&self, t: f64, out: &mut [f64]);
+    /// Says where a degree of freedom is (subsystem and place), for error reports.
+    fn describe_dof(&self, dof: usize) -> String {
+        format!("degree of freedom {dof}")
+    }
+}
+
+/// Displacements, velocities and accelerations at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Displacements u.
+    pub u: Vec<f64>,
+    /// Velocities u̇.
+    pub v: Vec<f64>,
+    /// Accelerations ü.
+    pub a: Vec<f64>,
+}
+
+impl State {
+    /// The state at rest, `u = u̇ = 0`.
+    pub fn at_rest(n: usize) -> Self {
+        Self { u: vec![0.0; n], v: vec![0.0; n], a: vec![0.0; n] }
+    }
+}
+
+/// Type of the load function of a [`LinearSystem`].
+pub type LoadFn = Box<dyn Fn(f64, &mut [f64]) + Send + Sync>;
+
+/// A system given directly by its matrices and a load closure.
+pub struct LinearSystem {
+    /// M.
+    pub mass: SparseMatrix,
+    /// C.
+    pub damping: SparseMatrix,
+    /// K.
+    pub stiffness: SparseMatrix,
+    /// `f(t)` written into the slice; `None` = unloaded.
+    pub load: Option<LoadFn>,
+}
+
+impl SecondOrderSystem for LinearSystem {
+    fn dim(&self) -> usize {
+        self.mass.nrows()
+    }
+    fn mass(&self) -> &SparseMatrix {
+        &self.mass
+    }
+    fn damping(&self) -> &SparseMatrix {
+        &self.damping
+    }
+    fn stiffness(&self) -> &SparseMatrix {
+        &self.stiffness
+    }
+    fn external_force(&self, t: f64, out: &mut [f64]) {
+        match &self.load {
+            Some(f) => f(t, out),
+            None => out.iter_mut().for_each(|x| *x = 0.0),
+        }
+    }
+}
+
+/// Energy `½ u̇ᵀ M u̇ + ½ uᵀ K u` of a state (J for a structural model).
+pub fn mechanical_energy(system: &dyn SecondOrderSystem, state: &State) -> f64 {
+    use btcs_model::linalg::quadratic_form;
+    0.5 * quadratic_form(system.mass(), &state.v) + 0.5 * quadratic_form(system.stiffness(), &state.u)
+}

@@ -1,0 +1,329 @@
+//! Finite-element assembly of the structure.
+//!
+//! Each beam is meshed between its *break points* — its ends, interior supports and point
+//! springs — into equal elements no longer than the target length. Degrees of freedom are
+//! numbered node by node along x (w then θ), so a beam's matrices have a half band width of
+//! three (four where a hinge duplicates a rotation), which the banded solver exploits.
+//! Constrained degrees of freedom (supports) are eliminated rather than penalised: the
+//! assembled matrices are positive definite whenever the beam is supported at all.
+
+use crate::beam::{BeamSpec, Damping, EndCondition};
+use crate::element::{BeamElement, ElementMatrix};
+use crate::error::{Issue, KeyPath, ModelError};
+use crate::linalg::{SparseMatrix, sparse_from_triplets};
+use crate::modes::lowest_modes;
+
+/// What a global degree of freedom is, for error reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DofLabel {
+    /// Index of the beam in [`StructuralModel::beams`].
+    pub beam: usize,
+    /// Global x of its node, m.
+    pub x: f64,
+    /// `"w"` (displacement) or `"θ"` (rotation).
+    pub component: &'static str,
+}
+
+/// One element of a meshed beam.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshElement {
+    /// Global x of the left node, m.
+    pub x_start: f64,
+    /// Length, m.
+    pub length: f64,
+    /// Global DOF of `(w₁, θ₁, w₂, θ₂)`; `None` where a support fixes it.
+    pub dofs: [Option<usize>; 4],
+}
+
+/// A beam after meshing.
+#[derive(Debug, Clone)]
+pub struct MeshedBeam {
+    /// The beam's name.
+    pub name: String,
+    /// Global x of the left end, m.
+    pub x0: f64,
+    /// Total length, m.
+    pub length: f64,
+    /// Elements from left to right.
+    pub elements: Vec<MeshElement>,
+    /// The element formulation.
+    pub element: Box<dyn BeamElement>,
+    /// Rayleigh coefficients `(a₀, a₁)` actually used.
+    pub rayleigh: (f64, f64),
+    /// Global x of the supports (ends that are not free, interior supports), m.
+    pub supports: Vec<f64>,
+}
+
+impl MeshedBeam {
+    /// The element containing global `x` and the local coordinate `ξ ∈ [0, 1]`, or `None`
+    /// when `x` is off the beam. A point on a node belongs to the element on its right
+    /// (the last node to the last element).
+    pub fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        let end = self.x0 + self.length;
+        if !(x >= self.x0 - 1e-12 && x <= end + 1e-12) {
+            return None;
+        }
+        let i = self.elements.partition_point(|e| e.x_start <= x).saturating_sub(1);
+        let e = &self.elements[i];
+        Some((i, ((x - e.x_start) / e.length).clamp(0.0, 1.0)))
+    }
+
+    /// Global x of every node, m.
+    pub fn node_positions(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self.elements.iter().map(|e| e.x_start).collect();
+        v.push(self.x0 + self.length);
+        v
+    }
+}
+
+/// The assembled linear structure: `M ü + C u̇ + K u = f(t)`.
+#[derive(Debug, Clone)]
+pub struct StructuralModel {
+    /// Meshed beams.
+    pub beams: Vec<MeshedBeam>,
+    /// Mass matrix, kg (and kg·m, kg·m²).
+    pub mass: SparseMatrix,
+    /// Damping matrix, N·s/m (and consistent units).
+    pub damping: SparseMatrix,
+    /// Stiffness matrix, N/m (and consistent units).
+    pub stiffness: SparseMatrix,
+    /// Label of every free degree of freedom.
+    pub dofs: Vec<DofLabel>,
+}
+
+/// Per-beam result of meshing and DOF numbering.
+struct BeamMesh {
+    elements: Vec<MeshElement>,
+    supports: Vec<f64>,
+    /// Spring entries `(dof, k, c)`.
+    springs: Vec<(usize, f64, f64)>,
+}
+
+fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> BeamMesh {
+    let spans = spec.span_lengths();
+    let total: f64 = spans.iter().sum();
+    let x0 = spec.x0;
+    // Break points with their role: span joints (supports) and springs.
+    let mut joints = vec![x0];
+    let mut acc = x0;
+    for s in &spans {
+        acc += s;
+        joints.push(acc);
+    }
+    let tol = 1e-9 * total.max(1.0);
+    let mut breaks: Vec<f64> = joints.clone();
+    for s in &spec.springs {
+        breaks.push(s.x);
+    }
+    breaks.sort_by(f64::total_cmp);
+    breaks.dedup_by(|a, b| (*a - *b).abs() <= tol);
+
+    let mut nodes = Vec::new();
+    for w in breaks.windows(2) {
+        let n = ((w[1] - w[0]) / spec.element_length - 1e-9).ceil().max(1.0) as usize;
+        for k in 0..n {
+            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / n as f64);
+        }
+    }
+    nodes.push(*breaks.last().unwrap_or(&x0));
+
+    let is_joint = |x: f64| joints.iter().position(|&j| (j - x).abs() <= tol);
+    let n_joints = joints.len();
+    let mut elements = Vec::with_capacity(nodes.len().saturating_sub(1));
+    let mut supports = Vec::new();
+    let mut next = labels.len();
+    let mut new_dof = |x: f64, component: &'static str, labels: &mut Vec<DofLabel>| {
+        labels.push(DofLabel { beam: beam_index, x, component });
+        next += 1;
+        next - 1
+    };
+    // DOFs of the previous node as seen from its right-hand element: (w, θ).
+    let mut prev: (Option<usize>, Option<usize>) = (None, None);
+    for (ni, &x) in nodes.iter().enumerate() {
+        let joint = is_joint(x);
+        let (fix_w, fix_theta, hinge) = match joint {
+            Some(0) => (spec.left_end != EndCondition::Free, spec.left_end == EndCondition::Clamped, false),
+            Some(j) if j + 1 == n_joints => {
+                (spec.right_end != EndCondition::Free, spec.right_end == EndCondition::Clamped, false)
+            }
+            Some(_) => (true, false, !spec.continuous),
+            None => (false, false, false),
+        };
+        if fix_w {
+            supports.push(x);
+        }
+        let w = (!fix_w).then(|| new_dof(x, "w", labels));
+        let theta_left = (!fix_theta).then(|| new_dof(x, "θ", labels));
+        let theta_right = if hinge { Some(new_dof(x, "θ", labels)) } else { theta_left };
+        if ni > 0 {
+            let xs = nodes[ni - 1];
+            elements.push(MeshElement { x_start: xs, length: x - xs, dofs: [prev.0, prev.1, w, theta_left] });
+        }
+        prev = (w, theta_right);
+    }
+    let mut springs = Vec::new();
+    for s in &spec.springs {
+        let ni = nodes.iter().position(|&x| (x - s.x).abs() <= tol).unwrap_or(0);
+        // The w DOF of that node: from the element on its left or right.
+        let dof = if ni > 0 { elements[ni - 1].dofs[2] } else { elements.first().and_then(|e| e.dofs[0]) };
+        if let Some(d) = dof {
+            springs.push((d, s.stiffness, s.damping));
+        }
+    }
+    BeamMesh { elements, supports, springs }
+}
+
+fn scatter(entries: &mut Vec<(usize, usize, f64)>, dofs: &[Option<usize>; 4], m: &ElementMatrix, scale: f64) {
+    if scale == 0.0 {
+        return;
+    }
+    for a in 0..4 {
+        let Some(i) = dofs[a] else { continue };
+        for b in 0..4 {
+            if let Some(j) = dofs[b] {
+                entries.push((i, j, scale * m[a][b]));
+            }
+        }
+    }
+}
+
+/// Mass and stiffness entries of one beam's elements.
+fn element_entries(
+    spec: &BeamSpec,
+    elements: &[MeshElement],
+) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+    let (mut m, mut k) = (Vec::new(), Vec::new());
+    for e in elements {
+        scatter(&mut m, &e.dofs, &spec.element.mass(e.length), 1.0);
+        scatter(&mut k, &e.dofs, &spec.element.stiffness(e.length), 1.0);
+    }
+    (m, k)
+}
+
+impl StructuralModel {
+    /// Meshes and assembles the beams. Checks the descriptions first and reports every
+    /// problem found, then fails with a located error if a beam is a mechanism.
+    pub fn assemble(specs: &[BeamSpec]) -> Result<Self, ModelError> {
+        let mut issues = Vec::new();
+        for (i, b) in specs.iter().enumerate() {
+            issues.extend(b.validate(&KeyPath::root().key("structure").key("beams").index(i)));
+        }
+        if !issues.is_empty() {
+            return Err(ModelError::Invalid(issues));
+        }
+        let mut labels = Vec::new();
+        let mut meshes = Vec::new();
+        for (i, spec) in specs.iter().enumerate() {
+            meshes.push(mesh_beam(spec, i, &mut labels));
+        }
+        let n = labels.len();
+        let (mut me, mut ke, mut ce) = (Vec::new(), Vec::new(), Vec::new());
+        let mut beams = Vec::new();
+        for (bi, (spec, mesh)) in specs.iter().zip(meshes).enumerate() {
+            let (m_b, mut k_b) = element_entries(spec, &mesh.elements);
+            for &(d, k, _) in &mesh.springs {
+                k_b.push((d, d, k));
+            }
+            let rayleigh = rayleigh_coefficients(spec, bi, &m_b, &k_b)?;
+            for &(i, j, v) in &m_b {
+                ce.push((i, j, rayleigh.0 * v));
+            }
+            for &(i, j, v) in &k_b {
+                ce.push((i, j, rayleigh.1 * v));
+            }
+            for &(d, _, c) in &mesh.springs {
+                ce.push((d, d, c));
+            }
+            me.extend(m_b);
+            ke.extend(k_b);
+            beams.push(MeshedBeam {
+                name: spec.name.clone(),
+                x0: spec.x0,
+                length: spec.total_length(),
+                elements: mesh.elements,
+                element: spec.element.clone(),
+                rayleigh,
+                supports: mesh.supports,
+            });
+        }
+        let model = Self {
+            beams,
+            mass: sparse_from_triplets(n, &me)?,
+            damping: sparse_from_triplets(n, &ce)?,
+            stiffness: sparse_from_triplets(n, &ke)?,
+            dofs: labels,
+        };
+        Ok(model)
+    }
+
+    /// Number of free degrees of freedom.
+    pub fn dim(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// Index of the beam named `name`.
+    pub fn beam_index(&self, name: &str) -> Option<usize> {
+        self.beams.iter().position(|b| b.name == name)
+    }
+
+    /// Adds a vertical point force `fz` (N, positive up) at global `x` on beam `beam` to the
+    /// load vector `f`, distributed with the element's shape functions (work-equivalent).
+    /// Returns `false` (and adds nothing) when `x` is off the beam.
+    pub fn add_point_force(&self, beam: usize, x: f64, fz: f64, f: &mut [f64]) -> bool {
+        let b = &self.beams[beam];
+        let Some((ei, xi)) = b.locate(x) else { return false };
+        let e = &b.elements[ei];
+        let n = b.element.displacement_weights(xi, e.length);
+        for (d, w) in e.dofs.iter().zip(n) {
+            if let Some(d) = d {
+                f[*d] += fz * w;
+            }
+        }
+        true
+    }
+
+    /// Readable description of a degree of freedom: beam, x, component.
+    pub fn describe_dof(&self, dof: usize) -> String {
+        match self.dofs.get(dof) {
+            Some(l) => format!("beam `{}`, x = {:.3} m, {}", self.beams[l.beam].name, l.x, l.component),
+            None => format!("dof {dof}"),
+        }
+    }
+
+    /// The lowest `count` natural frequencies of the undamped structure, Hz.
+    pub fn natural_frequencies(&self, count: usize) -> Result<Vec<f64>, ModelError> {
+        let modes = lowest_modes(&self.stiffness, &self.mass, count)?;
+        Ok(modes.omega_squared.iter().map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect())
+    }
+}
+
+fn rayleigh_coefficients(
+    spec: &BeamSpec,
+    beam_index: usize,
+    m: &[(usize, usize, f64)],
+    k: &[(usize, usize, f64)],
+) -> Result<(f64, f64), ModelError> {
+    let d: &Damping = &spec.damping;
+    if let Some(ratio) = d.ratio.filter(|&r| r > 0.0) {
+        let [i, j] = d.modes.unwrap_or([1, 2]);
+        // Frequencies of this beam alone: its DOFs form a contiguous block.
+        let dofs: Vec<usize> = m.iter().map(|e| e.0).collect();
+        let (lo, hi) = (dofs.iter().copied().min().unwrap_or(0), dofs.iter().copied().max().unwrap_or(0));
+        let nb = if dofs.is_empty() { 0 } else { hi - lo + 1 };
+        let shift = |e: &[(usize, usize, f64)]| e.iter().map(|&(r, c, v)| (r - lo, c - lo, v)).collect::<Vec<_>>();
+        let mb = sparse_from_triplets(nb, &shift(m))?;
+        let kb = sparse_from_triplets(nb, &shift(k))?;
+        let need = i.max(j);
+        if need > nb {
+            return Err(ModelError::Invalid(vec![Issue::new(
+                KeyPath::root().key("structure").key("beams").index(beam_index).key("damping").key("modes"),
+                format!("mode {need} requested but the mesh has only {nb} degrees of freedom"),
+            )]));
+        }
+        let modes = lowest_modes(&kb, &mb, need)?;
+        let w = |k: usize| modes.omega_squared[k - 1].max(0.0).sqrt();
+        Ok(Damping::rayleigh_for_ratio(ratio, w(i), w(j)))
+    } else {
+        Ok((d.mass_coefficient.unwrap_or(0.0), d.stiffness_coefficient.unwrap_or(0.0)))
+    }
+}

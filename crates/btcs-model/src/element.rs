@@ -1,0 +1,164 @@
+//! Beam finite elements.
+//!
+//! A beam element is a two-node element with the degrees of freedom `(w₁, θ₁, w₂, θ₂)`:
+//! vertical displacement `w` (m, positive up, +z) and rotation `θ = ∂w/∂x` (rad) at each end.
+//! Every formulation — Euler–Bernoulli here, Timoshenko or a lumped-mass variant in other
+//! crates — supplies its local matrices and the interpolation used to distribute point loads
+//! and to read probes. See `docs/beam-elements.md` for the equations.
+
+use std::fmt::Debug;
+
+use dyn_clone::DynClone;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Issue, KeyPath, require_positive};
+use crate::register_plugin;
+use crate::registry::kind;
+
+/// A 4 × 4 element matrix in the local DOF order `(w₁, θ₁, w₂, θ₂)`.
+pub type ElementMatrix = [[f64; 4]; 4];
+
+/// A beam finite-element formulation (an extension point; see the module docs).
+#[typetag::serde(tag = "type")]
+pub trait BeamElement: Debug + DynClone + Send + Sync {
+    /// Element stiffness matrix for an element of length `le` (m), N/m, N, N·m.
+    fn stiffness(&self, le: f64) -> ElementMatrix;
+    /// Element mass matrix for an element of length `le` (m), kg, kg·m, kg·m².
+    fn mass(&self, le: f64) -> ElementMatrix;
+    /// Mass per unit length (kg/m), for closed-form estimates and reports.
+    fn mass_per_length(&self) -> f64;
+    /// Bending stiffness EI (N·m²).
+    fn bending_stiffness(&self) -> f64;
+    /// Weights `N(ξ)` such that `w(ξ) = N · (w₁, θ₁, w₂, θ₂)`, `ξ ∈ [0, 1]`. Also the
+    /// work-equivalent nodal distribution of a unit point force at `ξ`.
+    fn displacement_weights(&self, xi: f64, le: f64) -> [f64; 4] {
+        hermite(xi, le)
+    }
+    /// Weights for the section rotation at `ξ` (rad).
+    fn rotation_weights(&self, xi: f64, le: f64) -> [f64; 4] {
+        hermite_slope(xi, le)
+    }
+    /// Weights for the bending moment at `ξ` (N·m), positive when sagging (`M = EI ∂²w/∂x²`).
+    fn moment_weights(&self, xi: f64, le: f64) -> [f64; 4] {
+        let ei = self.bending_stiffness();
+        hermite_curvature(xi, le).map(|c| ei * c)
+    }
+    /// Semantic checks of the parameters; `path` points at the element's table.
+    fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+}
+
+dyn_clone::clone_trait_object!(BeamElement);
+crate::plugin_slot_schema!(crate::element::BeamElement, kind::BEAM_ELEMENT, "BeamElement");
+
+/// Cubic Hermite shape functions at `ξ = s / le`.
+pub fn hermite(xi: f64, le: f64) -> [f64; 4] {
+    let (x2, x3) = (xi * xi, xi * xi * xi);
+    [1.0 - 3.0 * x2 + 2.0 * x3, le * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, le * (x3 - x2)]
+}
+
+/// First x-derivatives of the Hermite shape functions.
+pub fn hermite_slope(xi: f64, le: f64) -> [f64; 4] {
+    let x2 = xi * xi;
+    [
+        (6.0 * x2 - 6.0 * xi) / le,
+        1.0 - 4.0 * xi + 3.0 * x2,
+        (6.0 * xi - 6.0 * x2) / le,
+        3.0 * x2 - 2.0 * xi,
+    ]
+}
+
+/// Second x-derivatives (curvatures) of the Hermite shape functions.
+pub fn hermite_curvature(xi: f64, le: f64) -> [f64; 4] {
+    let l2 = le * le;
+    [(12.0 * xi - 6.0) / l2, (6.0 * xi - 4.0) / le, (6.0 - 12.0 * xi) / l2, (6.0 * xi - 2.0) / le]
+}
+
+/// Euler–Bernoulli stiffness matrix `EI/le³ · […]`.
+pub fn euler_bernoulli_stiffness(ei: f64, le: f64) -> ElementMatrix {
+    let (l, l2) = (le, le * le);
+    let k = ei / (le * l2);
+    [
+        [12.0 * k, 6.0 * l * k, -12.0 * k, 6.0 * l * k],
+        [6.0 * l * k, 4.0 * l2 * k, -6.0 * l * k, 2.0 * l2 * k],
+        [-12.0 * k, -6.0 * l * k, 12.0 * k, -6.0 * l * k],
+        [6.0 * l * k, 2.0 * l2 * k, -6.0 * l * k, 4.0 * l2 * k],
+    ]
+}
+
+/// Consistent mass matrix of the Hermite cubic, `m le / 420 · […]`.
+pub fn consistent_mass(m: f64, le: f64) -> ElementMatrix {
+    let (l, l2) = (le, le * le);
+    let c = m * le / 420.0;
+    [
+        [156.0 * c, 22.0 * l * c, 54.0 * c, -13.0 * l * c],
+        [22.0 * l * c, 4.0 * l2 * c, 13.0 * l * c, -3.0 * l2 * c],
+        [54.0 * c, 13.0 * l * c, 156.0 * c, -22.0 * l * c],
+        [-13.0 * l * c, -3.0 * l2 * c, -22.0 * l * c, 4.0 * l2 * c],
+    ]
+}
+
+/// Slender beam without shear deformation or rotary inertia: Hermite cubic interpolation,
+/// exact stiffness, consistent mass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct EulerBernoulli {
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Second moment of area I about the horizontal axis, m⁴.
+    pub second_moment: f64,
+    /// Mass per unit length m, kg/m.
+    pub mass_per_length: f64,
+}
+
+#[typetag::serde(name = "euler-bernoulli")]
+impl BeamElement for EulerBernoulli {
+    fn stiffness(&self, le: f64) -> ElementMatrix {
+        euler_bernoulli_stiffness(self.bending_stiffness(), le)
+    }
+    fn mass(&self, le: f64) -> ElementMatrix {
+        consistent_mass(self.mass_per_length, le)
+    }
+    fn mass_per_length(&self) -> f64 {
+        self.mass_per_length
+    }
+    fn bending_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.second_moment
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("youngs_modulus"), self.youngs_modulus, "Young's modulus");
+        require_positive(&mut v, path.key("second_moment"), self.second_moment, "second moment of area");
+        require_positive(&mut v, path.key("mass_per_length"), self.mass_per_length, "mass per length");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kind::BEAM_ELEMENT,
+    name: "euler-bernoulli",
+    ty: EulerBernoulli,
+    summary: "Euler–Bernoulli beam, Hermite cubic element with consistent mass",
+    example: r#"{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3.055e-5, mass_per_length = 60.21 }"#,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shape_functions_partition_rigid_motion() {
+        for &xi in &[0.0, 0.3, 0.5, 1.0] {
+            let n = hermite(xi, 2.0);
+            assert!((n[0] + n[2] - 1.0).abs() < 1e-15);
+            // A rigid rotation w = x (θ = 1) is reproduced exactly.
+            assert!((n[2] * 2.0 + n[1] + n[3] - xi * 2.0).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn consistent_mass_sums_to_element_mass() {
+        let m = consistent_mass(3.0, 2.0);
+        let total: f64 = [0, 2].iter().flat_map(|&i| [0, 2].map(|j| m[i][j])).sum();
+        assert!((total - 6.0).abs() < 1e-12);
+    }
+}

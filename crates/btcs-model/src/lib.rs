@@ -1,0 +1,54 @@
+//! # btcs-model — the model stage of btcs
+//!
+//! From descriptions (plain, serde-deserialisable structs) to an assembled linear structure
+//! `M ü + C u̇ + K u = f(t)` with its moving loads and probes:
+//!
+//! * [`registry`] — the plugin registry every extension point reports to;
+//! * [`element`] — beam finite elements ([`BeamElement`], [`EulerBernoulli`]);
+//! * [`beam`], [`assembly`] — beams, supports, springs, damping; meshing and sparse assembly;
+//! * [`load`] — moving loads ([`Load`], [`MovingForce`], [`MovingHarmonicForce`]);
+//! * [`probe`], [`response`] — what a run records, and the recorded histories;
+//! * [`linalg`], [`modes`] — sparse/banded solvers and natural modes.
+//!
+//! Units are SI throughout; z (and every displacement) is positive upward, x runs along the
+//! track.
+//!
+//! ```
+//! use btcs_model::{BeamSpec, EulerBernoulli, StructuralModel};
+//! let beam: BeamSpec = toml::from_str(r#"
+//!     name = "span"
+//!     length = 25.0
+//!     element_length = 1.0
+//!     element = { type = "euler-bernoulli", youngs_modulus = 2.943e10, second_moment = 2.9, mass_per_length = 2303.0 }
+//! "#).unwrap();
+//! let model = StructuralModel::assemble(&[beam]).unwrap();
+//! let f1 = model.natural_frequencies(1).unwrap()[0];
+//! let exact = std::f64::consts::PI / (2.0 * 25.0f64.powi(2)) * (2.943e10 * 2.9 / 2303.0f64).sqrt();
+//! assert!((f1 - exact).abs() / exact < 1e-4);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod assembly;
+pub mod beam;
+pub mod element;
+pub mod error;
+pub mod linalg;
+pub mod load;
+pub mod model;
+pub mod modes;
+pub mod probe;
+pub mod registry;
+pub mod response;
+
+pub use assembly::{MeshedBeam, StructuralModel};
+pub use beam::{BeamSpec, Damping, EndCondition, PointSpring};
+pub use element::{BeamElement, EulerBernoulli};
+pub use error::{Issue, KeyPath, ModelError};
+pub use load::{Load, MovingForce, MovingHarmonicForce};
+pub use model::{Model, ModelSpec, StructureSpec};
+pub use probe::{ProbeSpec, Quantity};
+pub use response::{Channel, ProbeRecorder, Response};
+
+/// Re-exported so downstream plugin crates use the same versions as the registry.
+pub use {inventory, schemars, typetag};

@@ -1,0 +1,355 @@
+//! Sparse matrices and the linear solvers behind every implicit step.
+//!
+//! Matrices are stored as faer compressed-column matrices ([`SparseMatrix`]), both triangles
+//! present. Two factorisations of a symmetric positive definite matrix sit behind one
+//! [`LinearSolver`] trait:
+//!
+//! * [`BandedLdlt`] — a lean banded LDLᵀ. Beams, and track models whose degrees of freedom are
+//!   numbered along x, have a narrow band; the banded solve is then the cheapest exact solve
+//!   there is and allocates nothing.
+//! * [`SparseCholesky`] — faer's sparse Cholesky with AMD ordering, for general patterns. The
+//!   symbolic analysis and the numeric factor are computed once; every solve reuses a
+//!   preallocated workspace, so it allocates nothing either.
+//!
+//! [`factorise`] picks between them from the band width ([`SolverChoice::Auto`]).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Conj, MatMut, Par, Side};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ModelError;
+
+/// Compressed-column sparse matrix with `usize` indices; symmetric matrices hold both triangles.
+pub type SparseMatrix = SparseColMat<usize, f64>;
+
+/// Builds an `n × n` sparse matrix from (row, col, value) entries; duplicates are summed.
+pub fn sparse_from_triplets(
+    n: usize,
+    entries: &[(usize, usize, f64)],
+) -> Result<SparseMatrix, ModelError> {
+    let t: Vec<Triplet<usize, usize, f64>> =
+        entries.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
+    SparseColMat::try_new_from_triplets(n, n, &t).map_err(|e| ModelError::LinearAlgebra {
+        context: "sparse assembly".into(),
+        message: format!("{e:?}"),
+    })
+}
+
+/// `y = A x`, overwriting `y`. Allocation-free.
+pub fn mul_vec(a: &SparseMatrix, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    mul_vec_add(a, x, 1.0, y);
+}
+
+/// `y += s · A x`. Allocation-free.
+pub fn mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
+    let col_ptr = a.symbolic().col_ptr();
+    let row_idx = a.symbolic().row_idx();
+    let val = a.val();
+    for (j, &xj) in x.iter().enumerate() {
+        let sx = s * xj;
+        if sx == 0.0 {
+            continue;
+        }
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            y[row_idx[p]] += val[p] * sx;
+        }
+    }
+}
+
+/// `xᵀ A x` for a symmetric `A` (energies). Allocation-free.
+pub fn quadratic_form(a: &SparseMatrix, x: &[f64]) -> f64 {
+    let col_ptr = a.symbolic().col_ptr();
+    let row_idx = a.symbolic().row_idx();
+    let val = a.val();
+    let mut s = 0.0;
+    for (j, &xj) in x.iter().enumerate() {
+        let mut cj = 0.0;
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            cj += val[p] * x[row_idx[p]];
+        }
+        s += xj * cj;
+    }
+    s
+}
+
+/// Linear combination `Σ cᵢ Aᵢ` of matrices of the same dimension.
+pub fn linear_combination(terms: &[(f64, &SparseMatrix)]) -> Result<SparseMatrix, ModelError> {
+    let n = terms.first().map(|t| t.1.nrows()).unwrap_or(0);
+    let mut entries = Vec::new();
+    for &(c, a) in terms {
+        if c == 0.0 {
+            continue;
+        }
+        let col_ptr = a.symbolic().col_ptr();
+        let row_idx = a.symbolic().row_idx();
+        for j in 0..n {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                entries.push((row_idx[p], j, c * a.val()[p]));
+            }
+        }
+    }
+    sparse_from_triplets(n, &entries)
+}
+
+/// Half band width: the largest `|i − j|` over stored entries.
+pub fn half_bandwidth(a: &SparseMatrix) -> usize {
+    let col_ptr = a.symbolic().col_ptr();
+    let row_idx = a.symbolic().row_idx();
+    let mut b = 0;
+    for j in 0..a.ncols() {
+        for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
+            b = b.max(i.abs_diff(j));
+        }
+    }
+    b
+}
+
+/// Solves `A x = b` in place for a factorised symmetric positive definite `A`.
+pub trait LinearSolver: Send {
+    /// Dimension of the system.
+    fn dim(&self) -> usize;
+    /// Overwrites `rhs` with the solution. Must not allocate.
+    fn solve_in_place(&mut self, rhs: &mut [f64]);
+    /// Short name for run reports.
+    fn name(&self) -> &'static str;
+}
+
+/// Which factorisation to use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverChoice {
+    /// Banded LDLᵀ when the half band width is at most 64 (or small against n), else sparse Cholesky.
+    #[default]
+    Auto,
+    /// Always the banded LDLᵀ.
+    Banded,
+    /// Always faer's sparse Cholesky (AMD ordering).
+    SparseCholesky,
+}
+
+/// Factorises `a` with the chosen solver.
+pub fn factorise(a: &SparseMatrix, choice: SolverChoice) -> Result<Box<dyn LinearSolver>, ModelError> {
+    let banded = match choice {
+        SolverChoice::Banded => true,
+        SolverChoice::SparseCholesky => false,
+        SolverChoice::Auto => {
+            let b = half_bandwidth(a);
+            b <= 64 || b * b <= a.nrows()
+        }
+    };
+    if banded {
+        Ok(Box::new(BandedLdlt::new(a)?))
+    } else {
+        Ok(Box::new(SparseCholesky::new(a)?))
+    }
+}
+
+/// Banded LDLᵀ factor of a symmetric positive definite matrix.
+///
+/// Storage: row `i` holds `L[i][i−b..i]` in `lower[i·b ..(i+1)·b]` (left-padded with zeros for
+/// the first rows), `d[i]` the pivot. Factorisation costs `O(n b²)`, a solve `O(n b)`.
+#[derive(Debug, Clone)]
+pub struct BandedLdlt {
+    n: usize,
+    b: usize,
+    lower: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl BandedLdlt {
+    /// Factorises `a`; fails on a non-positive pivot (matrix not positive definite).
+    pub fn new(a: &SparseMatrix) -> Result<Self, ModelError> {
+        let n = a.nrows();
+        let b = half_bandwidth(a).max(1);
+        // Dense band of the lower triangle: band[i*b + (j - (i-b))] = A[i][j] for i-b <= j < i.
+        let mut lower = vec![0.0; n * b];
+        let mut d = vec![0.0; n];
+        let col_ptr = a.symbolic().col_ptr();
+        let row_idx = a.symbolic().row_idx();
+        for j in 0..n {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                let i = row_idx[p];
+                if i == j {
+                    d[i] += a.val()[p];
+                } else if i > j {
+                    lower[i * b + (j + b - i)] += a.val()[p];
+                }
+            }
+        }
+        // Row-oriented LDLᵀ: for each row i, L[i][j] = (A[i][j] − Σ_k L[i][k] d[k] L[j][k]) / d[j].
+        for i in 0..n {
+            let j0 = i.saturating_sub(b);
+            for j in j0..i {
+                let mut s = lower[i * b + (j + b - i)];
+                let k0 = j0.max(j.saturating_sub(b));
+                for k in k0..j {
+                    s -= lower[i * b + (k + b - i)] * d[k] * lower[j * b + (k + b - j)];
+                }
+                lower[i * b + (j + b - i)] = s / d[j];
+            }
+            let mut s = d[i];
+            for k in j0..i {
+                let l = lower[i * b + (k + b - i)];
+                s -= l * l * d[k];
+            }
+            if !(s > 0.0 && s.is_finite()) {
+                return Err(ModelError::LinearAlgebra {
+                    context: "banded LDLᵀ factorisation".into(),
+                    message: format!(
+                        "pivot {s:e} at row {i}: the matrix is not positive definite \
+                         (an unsupported beam, a zero mass or stiffness?)"
+                    ),
+                });
+            }
+            d[i] = s;
+        }
+        Ok(Self { n, b, lower, d })
+    }
+
+    /// Half band width of the factor.
+    pub fn half_bandwidth(&self) -> usize {
+        self.b
+    }
+}
+
+impl LinearSolver for BandedLdlt {
+    fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        for i in 0..n {
+            let j0 = i.saturating_sub(b);
+            let row = &self.lower[i * b..(i + 1) * b];
+            let mut s = x[i];
+            for j in j0..i {
+                s -= row[j + b - i] * x[j];
+            }
+            x[i] = s;
+        }
+        for (xi, di) in x.iter_mut().zip(&self.d) {
+            *xi /= di;
+        }
+        for i in (0..n).rev() {
+            let xi = x[i];
+            let j0 = i.saturating_sub(b);
+            let row = &self.lower[i * b..(i + 1) * b];
+            for j in j0..i {
+                x[j] -= row[j + b - i] * xi;
+            }
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "banded-ldlt"
+    }
+}
+
+/// faer sparse Cholesky (LLᵀ, AMD ordering) with a preallocated solve workspace.
+pub struct SparseCholesky {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    workspace: MemBuffer,
+}
+
+impl SparseCholesky {
+    /// Symbolic analysis and numeric factorisation of `a`.
+    pub fn new(a: &SparseMatrix) -> Result<Self, ModelError> {
+        let fail = |context: &str, message: String| ModelError::LinearAlgebra {
+            context: context.to_string(),
+            message,
+        };
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| fail("sparse Cholesky analysis", format!("{e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut mem = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()));
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| fail("sparse Cholesky factorisation", format!("{e:?}: matrix not positive definite")))?;
+        let workspace = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        Ok(Self { symbolic, values, workspace })
+    }
+}
+
+impl LinearSolver for SparseCholesky {
+    fn dim(&self) -> usize {
+        self.symbolic.nrows()
+    }
+
+    fn solve_in_place(&mut self, rhs: &mut [f64]) {
+        let n = rhs.len();
+        let llt = LltRef::new(&self.symbolic, &self.values);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(rhs, n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.workspace),
+        );
+    }
+
+    fn name(&self) -> &'static str {
+        "sparse-cholesky"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spd(n: usize, b: usize) -> SparseMatrix {
+        let mut e = Vec::new();
+        for i in 0..n {
+            e.push((i, i, 4.0 + b as f64 * 2.0 + (i % 3) as f64));
+            for k in 1..=b.min(i) {
+                let v = -1.0 / (k as f64 + (i % 5) as f64);
+                e.push((i, i - k, v));
+                e.push((i - k, i, v));
+            }
+        }
+        sparse_from_triplets(n, &e).unwrap()
+    }
+
+    #[test]
+    fn both_solvers_solve() {
+        for &(n, b) in &[(1, 0), (7, 1), (50, 3), (200, 9)] {
+            let a = spd(n, b);
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut rhs = vec![0.0; n];
+            mul_vec(&a, &x, &mut rhs);
+            for choice in [SolverChoice::Banded, SolverChoice::SparseCholesky] {
+                let mut s = factorise(&a, choice).unwrap();
+                let mut y = rhs.clone();
+                s.solve_in_place(&mut y);
+                let err = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-12, "{} n={n} b={b} err={err}", s.name());
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_matrix_is_reported() {
+        let a = sparse_from_triplets(2, &[(0, 0, 1.0), (1, 1, -1.0)]).unwrap();
+        assert!(BandedLdlt::new(&a).is_err());
+        assert!(SparseCholesky::new(&a).is_err());
+    }
+}

@@ -1,0 +1,105 @@
+//! The output contract: `DIR/histories.csv` and `DIR/summary.json`, written atomically.
+//!
+//! * `histories.csv` — header `t` then one column per probe; SI units; one row per recorded
+//!   step; numbers in Rust's shortest round-trip form.
+//! * `summary.json` — `{"title", "probes": {NAME: {"max", "min", "t_max", "t_min", "rms",
+//!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "run": {"dofs", "steps", "dt",
+//!   "duration", "integrator", "solver", "wall_s"}}`.
+//!
+//! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
+//! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
+//! is replaced only once the new one is whole.
+
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value, json};
+
+use crate::pipeline::Outcome;
+
+/// Writes `histories.csv`.
+pub fn write_histories(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<()> {
+    let r = &outcome.response;
+    write!(w, "t")?;
+    for c in &r.channels {
+        write!(w, ",{}", c.name)?;
+    }
+    writeln!(w)?;
+    for (i, t) in r.time.iter().enumerate() {
+        write!(w, "{t}")?;
+        for c in &r.channels {
+            write!(w, ",{}", c.values[i])?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// The `summary.json` document.
+pub fn summary(outcome: &Outcome, title: &str) -> Value {
+    let r = &outcome.response;
+    let mut probes = Map::new();
+    for c in &r.channels {
+        if let Some(s) = btcs_criteria::statistics(&r.time, &c.values) {
+            probes.insert(
+                c.name.clone(),
+                json!({"max": s.max, "min": s.min, "t_max": s.t_max, "t_min": s.t_min, "rms": s.rms, "unit": c.unit}),
+            );
+        }
+    }
+    let mut criteria = Map::new();
+    for c in &outcome.criteria {
+        criteria.insert(c.name.clone(), json!({"value": c.value, "unit": c.unit}));
+    }
+    json!({
+        "title": title,
+        "probes": probes,
+        "criteria": criteria,
+        "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
+    })
+}
+
+/// Writes both files to `dir` atomically (see the module docs).
+pub fn write_run(dir: &Path, outcome: &Outcome, title: &str) -> std::io::Result<()> {
+    let summary = summary(outcome, title);
+    write_dir_atomically(dir, |tmp| {
+        let mut h = BufWriter::new(fs::File::create(tmp.join("histories.csv"))?);
+        write_histories(&mut h, outcome)?;
+        h.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        let mut s = fs::File::create(tmp.join("summary.json"))?;
+        serde_json::to_writer_pretty(&mut s, &summary)?;
+        writeln!(s)?;
+        s.sync_all()
+    })
+}
+
+/// Fills a temporary sibling of `dir` with `fill`, then renames it onto `dir`.
+pub fn write_dir_atomically(dir: &Path, fill: impl FnOnce(&Path) -> std::io::Result<()>) -> std::io::Result<()> {
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    fs::create_dir_all(&parent)?;
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let tag = format!("{}-{}", std::process::id(), std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0));
+    let tmp = parent.join(format!(".{name}.partial-{tag}"));
+    fs::create_dir(&tmp)?;
+    if let Err(e) = fill(&tmp) {
+        let _ = fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    if dir.exists() {
+        let old = parent.join(format!(".{name}.old-{tag}"));
+        fs::rename(dir, &old)?;
+        if let Err(e) = fs::rename(&tmp, dir) {
+            let _ = fs::rename(&old, dir);
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+        let _ = fs::remove_dir_all(&old);
+    } else {
+        fs::rename(&tmp, dir)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! The pipeline: scenario → model assembly → time integration → response → criteria.
+
+use btcs_criteria::CriterionError;
+use btcs_integrators::{IntegrationError, Observer, Observers, Stepper, executor};
+use btcs_model::error::{Issue, ModelError};
+use btcs_model::{Model, ProbeRecorder, Response};
+use serde::Serialize;
+
+use crate::scenario::Scenario;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario is inconsistent.
+    #[error("invalid scenario: {}", .0.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
+    Invalid(Vec<Issue>),
+    /// Model assembly failed.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// Time integration failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// A criterion could not be evaluated.
+    #[error(transparent)]
+    Criterion(#[from] CriterionError),
+}
+
+/// What a run was: size, step, scheme, cost.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunInfo {
+    /// Degrees of freedom.
+    pub dofs: usize,
+    /// Time steps taken.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Integrator with its parameters.
+    pub integrator: String,
+    /// Linear solver used for the effective matrix.
+    pub solver: String,
+    /// Wall-clock time of assembly, factorisation and stepping, s.
+    pub wall_s: f64,
+}
+
+/// The value of one criterion.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CriterionValue {
+    /// Name (key in `summary.json`).
+    pub name: String,
+    /// Value.
+    pub value: f64,
+    /// SI unit.
+    pub unit: String,
+}
+
+/// Everything a run produces.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Probe histories.
+    pub response: Response,
+    /// Criterion values, in scenario order.
+    pub criteria: Vec<CriterionValue>,
+    /// Run description.
+    pub run: RunInfo,
+}
+
+/// A scenario assembled and ready to integrate: the number of steps is known, so a caller can
+/// size a progress display before [`Prepared::run`].
+pub struct Prepared<'a> {
+    scenario: &'a Scenario,
+    /// The assembled model.
+    pub model: Model,
+    /// Number of time steps the run will take.
+    pub steps: usize,
+    /// Simulated duration, s.
+    pub duration: f64,
+    started: std::time::Instant,
+}
+
+/// Validates and assembles a scenario.
+pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
+    let started = std::time::Instant::now();
+    let issues = scenario.validate();
+    if !issues.is_empty() {
+        return Err(RunError::Invalid(issues));
+    }
+    let model = scenario.model_spec().build()?;
+    let dt = scenario.analysis.time_step;
+    let duration = scenario.analysis.duration.unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
+    let steps = (duration / dt - 1e-9).ceil().max(0.0) as usize;
+    Ok(Prepared { scenario, model, steps, duration, started })
+}
+
+impl Prepared<'_> {
+    /// Integrates, records the probes, evaluates the criteria. `observer` sees every step
+    /// (progress display, cancellation); pass [`btcs_integrators::NoObserver`] for none.
+    pub fn run(self, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
+        let s = self.scenario;
+        let dt = s.analysis.time_step;
+        let n = self.model.structure.dim();
+        let mut stepper: Box<dyn Stepper + '_> = s.analysis.integrator.prepare(
+            &self.model,
+            dt,
+            0.0,
+            btcs_integrators::State::at_rest(n),
+            s.analysis.solver,
+        )?;
+        let mut recorder = ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
+        let stats = {
+            let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
+            executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
+        };
+        let solver = stepper.solver_name().to_string();
+        drop(stepper);
+        let response = recorder.into_response();
+        let mut criteria = Vec::new();
+        for c in &s.criteria {
+            criteria.push(CriterionValue { name: c.name(), value: c.evaluate(&response)?, unit: c.unit(&response) });
+        }
+        Ok(Outcome {
+            response,
+            criteria,
+            run: RunInfo {
+                dofs: n,
+                steps: stats.steps,
+                dt,
+                duration: self.duration,
+                integrator: s.analysis.integrator.label(),
+                solver,
+                wall_s: self.started.elapsed().as_secs_f64(),
+            },
+        })
+    }
+}
+
+/// Runs a scenario end to end without observers.
+///
+/// ```
+/// let scenario = btcs::diagnostics::parse(r#"
+///     speed = 50.0
+///     [[structure.beams]]
+///     name = "span"
+///     length = 20.0
+///     element_length = 1.0
+///     element = { type = "euler-bernoulli", youngs_modulus = 3.0e10, second_moment = 2.0, mass_per_length = 10000.0 }
+///     [[loads]]
+///     type = "moving-force"
+///     load = 1.0e5
+///     [analysis]
+///     time_step = 1.0e-3
+///     [[probes]]
+///     name = "mid"
+///     x = 10.0
+///     quantity = "displacement"
+/// "#, "inline.toml", btcs::diagnostics::Format::Toml).unwrap();
+/// let outcome = btcs::simulate(&scenario).unwrap();
+/// let w = &outcome.response.channel("mid").unwrap().values;
+/// let peak = w.iter().cloned().fold(0.0, f64::min);
+/// let static_w = -1.0e5 * 20.0f64.powi(3) / (48.0 * 3.0e10 * 2.0);
+/// assert!(peak < 0.9 * static_w); // deflects downward, by more than 90 % of the static value
+/// ```
+pub fn simulate(scenario: &Scenario) -> Result<Outcome, RunError> {
+    prepare(scenario)?.run(&mut btcs_integrators::NoObserver)
+}
