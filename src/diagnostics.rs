@@ -106,7 +106,9 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
         diagnostics,
     };
     let located = |issues: Vec<Issue>| {
-        issues.into_iter().map(|i| locator.diagnostic(file, &i.path, i.message)).collect::<Vec<_>>()
+        let mut d: Vec<Diagnostic> = issues.into_iter().map(|i| locator.diagnostic(file, &i.path, i.message)).collect();
+        d.sort_by_key(|d| (d.line, d.column));
+        d
     };
 
     // 1. Syntax.

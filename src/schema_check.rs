@@ -170,8 +170,13 @@ fn resolve<'a>(root: &'a Value, schema: &'a Value) -> &'a Value {
 }
 
 fn description(schema: &Value) -> String {
+    // The first clause of the description: what the key is and its unit.
     match schema.get("description").and_then(Value::as_str) {
-        Some(d) => format!(" ({})", d.lines().next().unwrap_or(d).trim_end_matches('.')),
+        Some(d) => {
+            let d = d.replace('\n', " ");
+            let end = d.find("; ").or_else(|| d.find(". ")).unwrap_or(d.len());
+            format!(" ({})", d[..end].trim_end_matches('.'))
+        }
         None => String::new(),
     }
 }

@@ -24,6 +24,7 @@ pub struct PointSpring {
     /// Position along the track (global x), m. A mesh node is placed here.
     pub x: f64,
     /// Vertical stiffness, N/m.
+    #[schemars(extend("minimum" = 0))]
     pub stiffness: f64,
     /// Vertical viscous damping, N·s/m.
     #[serde(default)]
@@ -116,9 +117,11 @@ pub struct BeamSpec {
     pub spans: Option<Vec<f64>>,
     /// Total length of a single-span beam, m (alternative to `spans`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub length: Option<f64>,
     /// Target element length, m; each segment between supports and springs is divided into
     /// equal elements no longer than this.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub element_length: f64,
     /// Condition at the left end.
     #[serde(default = "pinned")]

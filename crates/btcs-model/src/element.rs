@@ -103,10 +103,13 @@ pub fn consistent_mass(m: f64, le: f64) -> ElementMatrix {
 #[serde(deny_unknown_fields)]
 pub struct EulerBernoulli {
     /// Young's modulus E, Pa.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub youngs_modulus: f64,
     /// Second moment of area I about the horizontal axis, m⁴.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub second_moment: f64,
     /// Mass per unit length m, kg/m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub mass_per_length: f64,
 }
 

@@ -84,6 +84,23 @@ impl ModelSpec<'_> {
                 v.push(Issue::new(root.key("probes").index(i).key("name"), "probe names must be non-empty, without commas, quotes or newlines"));
             }
             seen.push(&p.name);
+            let at = root.key("probes").index(i);
+            let beam = match &p.beam {
+                Some(b) => match self.structure.beams.iter().find(|x| &x.name == b) {
+                    Some(x) => Some(x),
+                    None => {
+                        v.push(Issue::new(at.key("beam"), format!("no beam named `{b}`; beams: {}", names.join(", "))));
+                        None
+                    }
+                },
+                None => self.structure.beams.first(),
+            };
+            if let Some(b) = beam {
+                let (a, e) = (b.x0, b.x0 + b.total_length());
+                if !(p.x.is_finite() && p.x >= a && p.x <= e) {
+                    v.push(Issue::new(at.key("x"), format!("x = {} m is off beam `{}` ([{a}, {e}] m)", p.x, b.name)));
+                }
+            }
         }
         v
     }

@@ -1,0 +1,117 @@
+//! The `btcs` binary end to end: subcommands, output contract, diagnostics, atomic output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn btcs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_btcs")).args(args).current_dir(root()).output().expect("run btcs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("btcs-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &[u8]) -> String {
+    String::from_utf8_lossy(o).into_owned()
+}
+
+#[test]
+fn plugins_lists_every_kind_and_the_external_plugin() {
+    let o = btcs(&["plugins"]);
+    assert!(o.status.success());
+    let s = text(&o.stdout);
+    for name in ["euler-bernoulli", "lumped-mass-euler-bernoulli", "moving-force", "moving-harmonic-force", "newmark", "hht-alpha", "probe-statistic"] {
+        assert!(s.contains(name), "{name} missing:\n{s}");
+    }
+    for kind in ["beam-element:", "load:", "integrator:", "criterion:"] {
+        assert!(s.contains(kind));
+    }
+    assert!(s.contains("youngs_modulus: Young's modulus E, Pa."));
+}
+
+#[test]
+fn simulate_writes_the_output_contract() {
+    let dir = scratch("sim").join("out");
+    let o = btcs(&["simulate", "examples/verification/fryba.toml", "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("histories.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,midspan_w,midspan_moment"));
+    assert_eq!(lines.count(), 5001);
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let w = &summary["probes"]["midspan_w"];
+    for k in ["max", "min", "t_max", "t_min", "rms"] {
+        assert!(w[k].is_number(), "{k}");
+    }
+    for k in ["dofs", "steps", "dt", "integrator", "wall_s"] {
+        assert!(!summary["run"][k].is_null(), "{k}");
+    }
+    assert_eq!(summary["run"]["steps"], 5000);
+    // The criterion is the extreme of the probe history, and the binary gives the library's numbers.
+    let peak = summary["criteria"]["peak_midspan_deflection"]["value"].as_f64().unwrap();
+    assert_eq!(peak, -w["min"].as_f64().unwrap());
+    let s = btcs::diagnostics::load(&root().join("examples/verification/fryba.toml")).unwrap();
+    let lib = btcs::simulate(&s).unwrap();
+    assert_eq!(peak, lib.criteria[0].value);
+    let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+}
+
+#[test]
+fn check_reports_line_and_key_and_fails() {
+    let o = btcs(&["check", "tests/data/bad.toml"]);
+    assert!(!o.status.success());
+    let e = text(&o.stderr);
+    for needle in [
+        "tests/data/bad.toml:6:1: key `structure.beams[0].length`",
+        "tests/data/bad.toml:7:1: key `structure.beams[0].element_lenght`",
+        "tests/data/bad.toml:8:39: key `structure.beams[0].element.youngs_modulus`",
+        "tests/data/bad.toml:11:1: key `loads[0].type`",
+    ] {
+        assert!(e.contains(needle), "`{needle}` not in:\n{e}");
+    }
+    let ok = btcs(&["check", "examples/verification/fryba.toml"]);
+    assert!(ok.status.success());
+    assert!(text(&ok.stdout).contains("ok"));
+}
+
+#[test]
+fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
+    let base = scratch("fail");
+    let out = base.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("marker"), "previous run").unwrap();
+    // Linear acceleration with Δt far above its stability limit for this mesh: refused.
+    let scenario = std::fs::read_to_string(root().join("examples/verification/fryba.toml"))
+        .unwrap()
+        .replace(r#"variant = "average-acceleration""#, r#"variant = "linear-acceleration""#)
+        .replace("time_step = 1.0e-4", "time_step = 1.0e-2");
+    let file = base.join("unstable.toml");
+    std::fs::write(&file, scenario).unwrap();
+    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("conditionally stable"), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous run");
+    let leftovers: Vec<_> = std::fs::read_dir(&base).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(base);
+}
+
+#[test]
+fn schema_and_help() {
+    let o = btcs(&["schema"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["properties"]["speed"]["description"].as_str().unwrap().contains("m/s"));
+    for sub in ["simulate", "check", "plugins", "schema"] {
+        let h = btcs(&[sub, "--help"]);
+        assert!(h.status.success(), "{sub} --help");
+        assert!(text(&h.stdout).contains("Usage"));
+    }
+}

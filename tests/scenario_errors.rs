@@ -1,0 +1,148 @@
+//! Scenario loading: every kind of mistake is reported with file, line, key and expectation;
+//! JSON is accepted as well as TOML; no input makes the loader panic.
+
+mod common;
+
+use btcs::diagnostics::{Diagnostic, Format, ScenarioError, parse};
+use proptest::prelude::*;
+
+const FRYBA: &str = include_str!("../examples/verification/fryba.toml");
+
+fn diagnostics(text: &str, format: Format) -> Vec<Diagnostic> {
+    match parse(text, "test.toml", format) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(ScenarioError::Invalid { diagnostics, .. }) => diagnostics,
+        Err(e) => panic!("unexpected error {e}"),
+    }
+}
+
+fn find<'a>(d: &'a [Diagnostic], key: &str) -> &'a Diagnostic {
+    d.iter().find(|d| d.key == key).unwrap_or_else(|| panic!("no diagnostic for `{key}` in {d:#?}"))
+}
+
+#[test]
+fn four_mistakes_in_one_file_are_all_reported_with_line_and_key() {
+    let text = include_str!("data/bad.toml");
+    let d = diagnostics(text, Format::Toml);
+    let misspelt = find(&d, "structure.beams[0].element_lenght");
+    assert_eq!(misspelt.line, 7);
+    assert!(misspelt.message.contains("unknown key `element_lenght`") && misspelt.message.contains("element_length"));
+    let wrong_type = find(&d, "structure.beams[0].element.youngs_modulus");
+    assert_eq!((wrong_type.line, wrong_type.column), (8, 39));
+    assert!(wrong_type.message.contains("expected a number") && wrong_type.message.contains("Pa"), "{}", wrong_type.message);
+    let negative = find(&d, "structure.beams[0].length");
+    assert_eq!(negative.line, 6);
+    assert!(negative.message.contains("> 0"), "{}", negative.message);
+    let plugin = find(&d, "loads[0].type");
+    assert_eq!(plugin.line, 11);
+    assert!(plugin.message.contains("moving-forse") && plugin.message.contains("moving-force, moving-harmonic-force"));
+    // The missing element_length (misspelt) is reported too, at the beam's table.
+    assert!(find(&d, "structure.beams[0]").message.contains("missing key `element_length`"));
+    // Rendered form: file:line:col: key `…`: message.
+    assert!(negative.to_string().starts_with("test.toml:6:1: key `structure.beams[0].length`"));
+}
+
+#[test]
+fn unknown_key_inside_a_plugin_table_is_caught() {
+    // typetag alone would ignore `poisson_ratio` silently.
+    let text = FRYBA.replace("mass_per_length = 2303.0 }", "mass_per_length = 2303.0, poisson_ratio = 0.2 }");
+    let d = diagnostics(&text, Format::Toml);
+    let k = find(&d, "structure.beams[0].element.poisson_ratio");
+    assert!(k.message.contains("unknown key") && k.message.contains("youngs_modulus"));
+    assert_eq!(k.line, 14);
+}
+
+#[test]
+fn unknown_integrator_lists_the_known_ones() {
+    let text = FRYBA.replace(r#"type = "newmark", variant = "average-acceleration""#, r#"type = "runge-kutta""#);
+    let d = diagnostics(&text, Format::Toml);
+    let k = find(&d, "analysis.integrator.type");
+    assert!(k.message.contains("hht-alpha") && k.message.contains("newmark"), "{}", k.message);
+}
+
+#[test]
+fn bad_enum_value_lists_the_choices() {
+    let text = FRYBA.replace(r#"left_end = "pinned""#, r#"left_end = "hinged""#);
+    let d = diagnostics(&text, Format::Toml);
+    let k = find(&d, "structure.beams[0].left_end");
+    assert!(k.message.contains("\"clamped\"") && k.message.contains("\"free\""), "{}", k.message);
+}
+
+#[test]
+fn inconsistencies_are_located() {
+    let text = FRYBA.replace("x = 12.5\nquantity = \"displacement\"", "x = 40.0\nquantity = \"displacement\"").replace(
+        "name = \"midspan_moment\"\nbeam = \"bridge\"",
+        "name = \"midspan_moment\"\nbeam = \"deck\"",
+    );
+    let d = diagnostics(&text, Format::Toml);
+    let off = find(&d, "probes[0].x");
+    assert!(off.message.contains("off beam `bridge`"), "{}", off.message);
+    assert_eq!(off.line, text.lines().position(|l| l == "x = 40.0").unwrap() + 1);
+    assert!(find(&d, "probes[1].beam").message.contains("no beam named `deck`"));
+}
+
+#[test]
+fn syntax_errors_name_the_line() {
+    let text = FRYBA.replace("speed = 100.0", "speed = 100.0.0");
+    let d = diagnostics(&text, Format::Toml);
+    assert_eq!(d.len(), 1);
+    assert_eq!(d[0].line, text.lines().position(|l| l.starts_with("speed")).unwrap() + 1);
+}
+
+#[test]
+fn json_is_accepted_and_gives_the_same_run() {
+    let toml_value: toml::Table = toml::from_str(FRYBA).unwrap();
+    let json = serde_json::to_string_pretty(&toml_value).unwrap();
+    let a = parse(FRYBA, "f.toml", Format::Toml).unwrap();
+    let b = parse(&json, "f.json", Format::Json).unwrap();
+    let (ra, rb) = (btcs::simulate(&a).unwrap(), btcs::simulate(&b).unwrap());
+    assert_eq!(ra.response, rb.response);
+    // JSON mistakes are located too.
+    let bad = json.replace("\"element_length\"", "\"element_lenght\"");
+    let d = diagnostics(&bad, Format::Json);
+    let k = find(&d, "structure.beams[0].element_lenght");
+    assert_eq!(k.line, bad.lines().position(|l| l.contains("element_lenght")).unwrap() + 1);
+    let broken = json.replacen('{', "{,", 1);
+    assert_eq!(diagnostics(&broken, Format::Json)[0].line, 1);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Random edits of a valid scenario (deleting, duplicating or replacing a span of
+    /// characters) are either accepted or rejected with located diagnostics — never a panic —
+    /// and an accepted one assembles or fails with an error.
+    #[test]
+    fn mutated_scenarios_never_panic(start in 0usize..2000, len in 0usize..40, kind in 0u8..3, junk in "[ -~\n]{0,12}") {
+        let text = FRYBA;
+        let a = start.min(text.len());
+        let b = (a + len).min(text.len());
+        let (a, b) = (floor(text, a), floor(text, b));
+        let mutated = match kind {
+            0 => format!("{}{}", &text[..a], &text[b..]),
+            1 => format!("{}{}{}", &text[..b], &text[a..b], &text[b..]),
+            _ => format!("{}{}{}", &text[..a], junk, &text[b..]),
+        };
+        for format in [Format::Toml, Format::Json] {
+            match parse(&mutated, "m.toml", format) {
+                Ok(s) => { let _ = btcs::prepare(&s).map(|p| p.steps); }
+                Err(ScenarioError::Invalid { diagnostics, .. }) => prop_assert!(!diagnostics.is_empty() && diagnostics.iter().all(|d| d.line >= 1)),
+                Err(e) => prop_assert!(false, "{e}"),
+            }
+        }
+    }
+
+    /// Arbitrary text, too.
+    #[test]
+    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
+        let _ = parse(&text, "x.toml", Format::Toml);
+        let _ = parse(&text, "x.json", Format::Json);
+    }
+}
+
+fn floor(s: &str, mut i: usize) -> usize {
+    while !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
