@@ -1,1 +1,65 @@
-fn main(){}
+//! Per-step cost of the Frýba case (a force crossing a 25 m simply supported beam) at 200 and
+//! 2000 elements, with the floor every implicit step pays — one forward/backward solve with
+//! the factorised effective matrix — measured in the same run as the baseline.
+//!
+//! `cargo bench --bench fryba_step`; figures in BENCHMARKS.md.
+
+use std::hint::black_box;
+
+use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State};
+use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+
+fn scenario(elements: usize) -> btcs::Scenario {
+    let text = include_str!("../examples/verification/fryba.toml").replace(
+        "element_length = 0.5",
+        &format!("element_length = {}", 25.0 / elements as f64),
+    );
+    btcs::diagnostics::parse(&text, "fryba.toml", btcs::diagnostics::Format::Toml).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fryba");
+    g.sample_size(30)
+        .measurement_time(std::time::Duration::from_secs(3));
+    for elements in [200usize, 2000] {
+        let s = scenario(elements);
+        let model = btcs::prepare(&s).unwrap().model;
+        let n = model.structure.dim();
+        let dt = s.analysis.time_step;
+        for choice in [SolverChoice::Banded, SolverChoice::SparseCholesky] {
+            let label = format!(
+                "{elements}el/{}",
+                if choice == SolverChoice::Banded {
+                    "banded"
+                } else {
+                    "faer-sparse"
+                }
+            );
+            let mut stepper = Newmark::average_acceleration()
+                .prepare(&model, dt, 0.0, State::at_rest(n), choice)
+                .unwrap();
+            g.bench_function(BenchmarkId::new("newmark_step", &label), |b| {
+                b.iter(|| stepper.step().unwrap())
+            });
+            let (b_, g_) = (0.25, 0.5);
+            let eff = linear_combination(&[
+                (1.0, model.mass()),
+                (g_ * dt, model.damping()),
+                (b_ * dt * dt, model.stiffness()),
+            ])
+            .unwrap();
+            let mut solver = factorise(&eff, choice).unwrap();
+            let mut rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+            g.bench_function(BenchmarkId::new("solve_only", &label), |b| {
+                b.iter(|| {
+                    solver.solve_in_place(black_box(&mut rhs));
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -4,7 +4,7 @@
 //! problem of one kind at once:
 //!
 //! 1. **syntax** — the TOML or JSON parser;
-//! 2. **schema** — the document against the scenario's JSON Schema ([`crate::schema_check`]):
+//! 2. **schema** — the document against the scenario's JSON Schema (module `schema_check`):
 //!    unknown keys (inside plugin tables too), wrong types, missing keys, out-of-range
 //!    numbers, unknown plugin `type`s with the list of known ones;
 //! 3. **deserialisation** — serde, as a backstop, with the failing key's path;
@@ -16,8 +16,8 @@ use std::path::Path;
 
 use btcs_model::error::{Issue, KeyPath, PathSegment};
 use serde_json::Value;
-use toml::de::{DeTable, DeValue};
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 use crate::scenario::Scenario;
 
@@ -60,9 +60,17 @@ pub struct Diagnostic {
 impl std::fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.key.is_empty() {
-            write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.file, self.line, self.column, self.message
+            )
         } else {
-            write!(f, "{}:{}:{}: key `{}`: {}", self.file, self.line, self.column, self.key, self.message)
+            write!(
+                f,
+                "{}:{}:{}: key `{}`: {}",
+                self.file, self.line, self.column, self.key, self.message
+            )
         }
     }
 }
@@ -93,7 +101,10 @@ pub enum ScenarioError {
 /// Reads and validates a scenario file (TOML, or JSON by extension).
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        file: file.clone(),
+        source,
+    })?;
     parse(&text, &file, Format::from_path(path))
 }
 
@@ -106,7 +117,10 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
         diagnostics,
     };
     let located = |issues: Vec<Issue>| {
-        let mut d: Vec<Diagnostic> = issues.into_iter().map(|i| locator.diagnostic(file, &i.path, i.message)).collect();
+        let mut d: Vec<Diagnostic> = issues
+            .into_iter()
+            .map(|i| locator.diagnostic(file, &i.path, i.message))
+            .collect();
         d.sort_by_key(|d| (d.line, d.column));
         d
     };
@@ -117,13 +131,27 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
             Ok(t) => serde_json::to_value(t).unwrap_or(Value::Null),
             Err(e) => {
                 let span = e.span();
-                let d = locator.at_offset(file, span.clone().map(|s| s.start).unwrap_or(0), String::new(), e.message().to_string(), span);
+                let d = locator.at_offset(
+                    file,
+                    span.clone().map(|s| s.start).unwrap_or(0),
+                    String::new(),
+                    e.message().to_string(),
+                    span,
+                );
                 return Err(fail(vec![d]));
             }
         },
         Format::Json => match serde_json::from_str(text) {
             Ok(v) => v,
-            Err(e) => return Err(fail(vec![locator.at_line_col(file, e.line(), e.column(), String::new(), e.to_string())])),
+            Err(e) => {
+                return Err(fail(vec![locator.at_line_col(
+                    file,
+                    e.line(),
+                    e.column(),
+                    String::new(),
+                    e.to_string(),
+                )]));
+            }
         },
     };
 
@@ -138,10 +166,20 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
     // 3. Deserialisation.
     let scenario: Scenario = match format {
         Format::Toml => {
-            let de = toml::Deserializer::parse(text).map_err(|e| fail(vec![locator.diagnostic(file, &KeyPath::root(), e.to_string())]))?;
+            let de = toml::Deserializer::parse(text).map_err(|e| {
+                fail(vec![locator.diagnostic(
+                    file,
+                    &KeyPath::root(),
+                    e.to_string(),
+                )])
+            })?;
             serde_path_to_error::deserialize(de).map_err(|e| {
                 let path = KeyPath::parse(&e.path().to_string());
-                fail(vec![locator.diagnostic(file, &path, e.inner().message().to_string())])
+                fail(vec![locator.diagnostic(
+                    file,
+                    &path,
+                    e.inner().message().to_string(),
+                )])
             })?
         }
         Format::Json => {
@@ -191,19 +229,52 @@ impl<'t> Locator<'t> {
         self.at_offset(file, offset, path.to_string(), message, span)
     }
 
-    fn at_offset(&self, file: &str, offset: usize, key: String, message: String, span: Option<Range<usize>>) -> Diagnostic {
+    fn at_offset(
+        &self,
+        file: &str,
+        offset: usize,
+        key: String,
+        message: String,
+        span: Option<Range<usize>>,
+    ) -> Diagnostic {
         let mut offset = offset.min(self.text.len());
         while !self.text.is_char_boundary(offset) {
             offset -= 1;
         }
         let before = &self.text[..offset];
         let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
-        Diagnostic { file: file.to_string(), line, column, key, message, span }
+        let column = before
+            .rsplit('\n')
+            .next()
+            .map(|l| l.chars().count())
+            .unwrap_or(0)
+            + 1;
+        Diagnostic {
+            file: file.to_string(),
+            line,
+            column,
+            key,
+            message,
+            span,
+        }
     }
 
-    fn at_line_col(&self, file: &str, line: usize, column: usize, key: String, message: String) -> Diagnostic {
-        Diagnostic { file: file.to_string(), line: line.max(1), column: column.max(1), key, message, span: None }
+    fn at_line_col(
+        &self,
+        file: &str,
+        line: usize,
+        column: usize,
+        key: String,
+        message: String,
+    ) -> Diagnostic {
+        Diagnostic {
+            file: file.to_string(),
+            line: line.max(1),
+            column: column.max(1),
+            key,
+            message,
+            span: None,
+        }
     }
 }
 
@@ -217,12 +288,20 @@ fn toml_span(root: &Spanned<DeTable<'_>>, path: &KeyPath) -> Option<Range<usize>
         match seg {
             PathSegment::Key(k) => {
                 let t = table?;
-                let (key, value) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k.as_str())?;
-                best = if key.span().is_empty() { value.span() } else { key.span() };
+                let (key, value) = t
+                    .iter()
+                    .find(|(key, _)| key.get_ref().as_ref() == k.as_str())?;
+                best = if key.span().is_empty() {
+                    value.span()
+                } else {
+                    key.span()
+                };
                 current = Some(value.get_ref());
             }
             PathSegment::Index(i) => {
-                let DeValue::Array(a) = current? else { return Some(best) };
+                let DeValue::Array(a) = current? else {
+                    return Some(best);
+                };
                 let item = a.get(*i)?;
                 if !item.span().is_empty() {
                     best = item.span();

@@ -88,9 +88,18 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
     }
     let model = scenario.model_spec().build()?;
     let dt = scenario.analysis.time_step;
-    let duration = scenario.analysis.duration.unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
+    let duration = scenario
+        .analysis
+        .duration
+        .unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
     let steps = (duration / dt - 1e-9).ceil().max(0.0) as usize;
-    Ok(Prepared { scenario, model, steps, duration, started })
+    Ok(Prepared {
+        scenario,
+        model,
+        steps,
+        duration,
+        started,
+    })
 }
 
 impl Prepared<'_> {
@@ -107,7 +116,8 @@ impl Prepared<'_> {
             btcs_integrators::State::at_rest(n),
             s.analysis.solver,
         )?;
-        let mut recorder = ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
+        let mut recorder =
+            ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
         let stats = {
             let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
@@ -117,7 +127,11 @@ impl Prepared<'_> {
         let response = recorder.into_response();
         let mut criteria = Vec::new();
         for c in &s.criteria {
-            criteria.push(CriterionValue { name: c.name(), value: c.evaluate(&response)?, unit: c.unit(&response) });
+            criteria.push(CriterionValue {
+                name: c.name(),
+                value: c.evaluate(&response)?,
+                unit: c.unit(&response),
+            });
         }
         Ok(Outcome {
             response,

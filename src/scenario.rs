@@ -93,7 +93,12 @@ impl Default for OutputSpec {
 impl Scenario {
     /// The model stage's view of this scenario.
     pub fn model_spec(&self) -> ModelSpec<'_> {
-        ModelSpec { structure: &self.structure, loads: &self.loads, speed: self.speed, probes: &self.probes }
+        ModelSpec {
+            structure: &self.structure,
+            loads: &self.loads,
+            speed: self.speed,
+            probes: &self.probes,
+        }
     }
 
     /// Every semantic problem of the scenario (empty = consistent). Parsing through
@@ -106,12 +111,20 @@ impl Scenario {
             v.extend(b.validate(&root.key("structure").key("beams").index(i)));
         }
         let a = root.key("analysis");
-        require_positive(&mut v, a.key("time_step"), self.analysis.time_step, "time step (s)");
+        require_positive(
+            &mut v,
+            a.key("time_step"),
+            self.analysis.time_step,
+            "time step (s)",
+        );
         if let Some(d) = self.analysis.duration {
             require_positive(&mut v, a.key("duration"), d, "duration (s)");
         }
         if !(self.analysis.free_vibration.is_finite() && self.analysis.free_vibration >= 0.0) {
-            v.push(Issue::new(a.key("free_vibration"), "free-vibration time must be ≥ 0 s"));
+            v.push(Issue::new(
+                a.key("free_vibration"),
+                "free-vibration time must be ≥ 0 s",
+            ));
         }
         v.extend(self.analysis.integrator.validate(&a.key("integrator")));
         let mut names = Vec::new();

@@ -17,7 +17,9 @@ use serde_json::Value;
 /// Checks `value` against `schema` (whose `$defs` live in `root`), appending issues.
 pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &mut Vec<Issue>) {
     let schema = resolve(root, schema);
-    let Some(obj) = schema.as_object() else { return };
+    let Some(obj) = schema.as_object() else {
+        return;
+    };
     let what = description(schema);
 
     if let Some(kind) = obj.get(PLUGIN_KIND_KEY).and_then(Value::as_str) {
@@ -41,25 +43,40 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
     }
     if let Some(c) = obj.get("const") {
         if c != value {
-            out.push(Issue::new(path.clone(), format!("expected {c}, found {value}")));
+            out.push(Issue::new(
+                path.clone(),
+                format!("expected {c}, found {value}"),
+            ));
         }
     }
     if let Some(e) = obj.get("enum").and_then(Value::as_array) {
         if !e.contains(value) {
             let names: Vec<String> = e.iter().map(|v| v.to_string()).collect();
-            out.push(Issue::new(path.clone(), format!("expected one of {}, found {value}", names.join(", "))));
+            out.push(Issue::new(
+                path.clone(),
+                format!("expected one of {}, found {value}", names.join(", ")),
+            ));
         }
     }
     if let Some(x) = value.as_f64() {
         let bound = |k: &str| obj.get(k).and_then(Value::as_f64);
         if let Some(m) = bound("exclusiveMinimum").filter(|&m| x <= m) {
-            out.push(Issue::new(path.clone(), format!("must be > {m}{what}, found {x}")));
+            out.push(Issue::new(
+                path.clone(),
+                format!("must be > {m}{what}, found {x}"),
+            ));
         }
         if let Some(m) = bound("minimum").filter(|&m| x < m) {
-            out.push(Issue::new(path.clone(), format!("must be ≥ {m}{what}, found {x}")));
+            out.push(Issue::new(
+                path.clone(),
+                format!("must be ≥ {m}{what}, found {x}"),
+            ));
         }
         if let Some(m) = bound("maximum").filter(|&m| x > m) {
-            out.push(Issue::new(path.clone(), format!("must be ≤ {m}{what}, found {x}")));
+            out.push(Issue::new(
+                path.clone(),
+                format!("must be ≤ {m}{what}, found {x}"),
+            ));
         }
     }
     match value {
@@ -70,7 +87,9 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
                 match props.and_then(|p| p.get(k)) {
                     Some(s) => check(root, s, v, &path.key(k), out),
                     None if closed => {
-                        let known: Vec<&str> = props.map(|p| p.keys().map(String::as_str).collect()).unwrap_or_default();
+                        let known: Vec<&str> = props
+                            .map(|p| p.keys().map(String::as_str).collect())
+                            .unwrap_or_default();
                         out.push(Issue::new(
                             path.key(k),
                             format!("unknown key `{k}`; expected one of: {}", known.join(", ")),
@@ -82,7 +101,10 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
             if let Some(req) = obj.get("required").and_then(Value::as_array) {
                 for r in req.iter().filter_map(Value::as_str) {
                     if !map.contains_key(r) {
-                        let d = props.and_then(|p| p.get(r)).map(|s| description(resolve(root, s))).unwrap_or_default();
+                        let d = props
+                            .and_then(|p| p.get(r))
+                            .map(|s| description(resolve(root, s)))
+                            .unwrap_or_default();
                         out.push(Issue::new(path.clone(), format!("missing key `{r}`{d}")));
                     }
                 }
@@ -90,11 +112,25 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
         }
         Value::Array(items) => {
             let n = items.len() as u64;
-            if let Some(m) = obj.get("minItems").and_then(Value::as_u64).filter(|&m| n < m) {
-                out.push(Issue::new(path.clone(), format!("expected at least {m} items{what}, found {n}")));
+            if let Some(m) = obj
+                .get("minItems")
+                .and_then(Value::as_u64)
+                .filter(|&m| n < m)
+            {
+                out.push(Issue::new(
+                    path.clone(),
+                    format!("expected at least {m} items{what}, found {n}"),
+                ));
             }
-            if let Some(m) = obj.get("maxItems").and_then(Value::as_u64).filter(|&m| n > m) {
-                out.push(Issue::new(path.clone(), format!("expected at most {m} items{what}, found {n}")));
+            if let Some(m) = obj
+                .get("maxItems")
+                .and_then(Value::as_u64)
+                .filter(|&m| n > m)
+            {
+                out.push(Issue::new(
+                    path.clone(),
+                    format!("expected at most {m} items{what}, found {n}"),
+                ));
             }
             if let Some(s) = obj.get("items") {
                 for (i, v) in items.iter().enumerate() {
@@ -106,30 +142,70 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
     }
 }
 
-fn check_plugin(root: &Value, schema: &Value, kind: &str, value: &Value, path: &KeyPath, out: &mut Vec<Issue>) {
+fn check_plugin(
+    root: &Value,
+    schema: &Value,
+    kind: &str,
+    value: &Value,
+    path: &KeyPath,
+    out: &mut Vec<Issue>,
+) {
     let known = known_names(kind).join(", ");
     let Some(map) = value.as_object() else {
-        out.push(Issue::new(path.clone(), format!("expected a table selecting a {kind} with `type` (one of: {known}), found {}", found(value))));
+        out.push(Issue::new(
+            path.clone(),
+            format!(
+                "expected a table selecting a {kind} with `type` (one of: {known}), found {}",
+                found(value)
+            ),
+        ));
         return;
     };
     let Some(t) = map.get("type") else {
-        out.push(Issue::new(path.clone(), format!("missing key `type`: which {kind} (one of: {known})")));
+        out.push(Issue::new(
+            path.clone(),
+            format!("missing key `type`: which {kind} (one of: {known})"),
+        ));
         return;
     };
     let Some(name) = t.as_str() else {
-        out.push(Issue::new(path.key("type"), format!("expected a string naming a {kind} (one of: {known}), found {}", found(t))));
+        out.push(Issue::new(
+            path.key("type"),
+            format!(
+                "expected a string naming a {kind} (one of: {known}), found {}",
+                found(t)
+            ),
+        ));
         return;
     };
-    let branch = schema.get("oneOf").and_then(Value::as_array).and_then(|bs| {
-        bs.iter().find(|b| resolve(root, b).pointer("/properties/type/const").and_then(Value::as_str) == Some(name))
-    });
+    let branch = schema
+        .get("oneOf")
+        .and_then(Value::as_array)
+        .and_then(|bs| {
+            bs.iter().find(|b| {
+                resolve(root, b)
+                    .pointer("/properties/type/const")
+                    .and_then(Value::as_str)
+                    == Some(name)
+            })
+        });
     match branch {
         Some(b) => check(root, b, value, path, out),
-        None => out.push(Issue::new(path.key("type"), format!("unknown {kind} type `{name}`; known: {known}"))),
+        None => out.push(Issue::new(
+            path.key("type"),
+            format!("unknown {kind} type `{name}`; known: {known}"),
+        )),
     }
 }
 
-fn check_alternatives(root: &Value, branches: &[Value], value: &Value, path: &KeyPath, what: &str, out: &mut Vec<Issue>) {
+fn check_alternatives(
+    root: &Value,
+    branches: &[Value],
+    value: &Value,
+    path: &KeyPath,
+    what: &str,
+    out: &mut Vec<Issue>,
+) {
     let mut best: Option<Vec<Issue>> = None;
     for b in branches {
         let mut issues = Vec::new();
@@ -145,11 +221,16 @@ fn check_alternatives(root: &Value, branches: &[Value], value: &Value, path: &Ke
         .iter()
         .filter_map(|b| {
             let b = resolve(root, b);
-            b.get("const").map(|c| c.to_string()).or_else(|| b.get("enum").map(|e| e.to_string()))
+            b.get("const")
+                .map(|c| c.to_string())
+                .or_else(|| b.get("enum").map(|e| e.to_string()))
         })
         .collect();
     if consts.len() == branches.len() && !consts.is_empty() {
-        out.push(Issue::new(path.clone(), format!("expected one of {}{what}, found {value}", consts.join(", "))));
+        out.push(Issue::new(
+            path.clone(),
+            format!("expected one of {}{what}, found {value}", consts.join(", ")),
+        ));
     } else if let Some(b) = best {
         out.extend(b);
     }
@@ -158,7 +239,11 @@ fn check_alternatives(root: &Value, branches: &[Value], value: &Value, path: &Ke
 fn resolve<'a>(root: &'a Value, schema: &'a Value) -> &'a Value {
     let mut s = schema;
     for _ in 0..32 {
-        match s.get("$ref").and_then(Value::as_str).and_then(|r| r.strip_prefix('#')) {
+        match s
+            .get("$ref")
+            .and_then(Value::as_str)
+            .and_then(|r| r.strip_prefix('#'))
+        {
             Some(pointer) => match root.pointer(pointer) {
                 Some(t) => s = t,
                 None => return s,
@@ -212,7 +297,13 @@ fn type_words(t: &Value) -> String {
     };
     match t {
         Value::String(s) => word(s).to_string(),
-        Value::Array(ts) => ts.iter().filter_map(Value::as_str).filter(|s| *s != "null").map(word).collect::<Vec<_>>().join(" or "),
+        Value::Array(ts) => ts
+            .iter()
+            .filter_map(Value::as_str)
+            .filter(|s| *s != "null")
+            .map(word)
+            .collect::<Vec<_>>()
+            .join(" or "),
         _ => "a value".into(),
     }
 }

@@ -39,7 +39,10 @@ fn assert_frequencies(spec: BeamSpec, expected: &[f64], tol: f64) {
     let f = model.natural_frequencies(expected.len()).unwrap();
     for (j, (fe, ex)) in f.iter().zip(expected).enumerate() {
         let err = (fe - ex).abs() / ex;
-        println!("mode {}: FE {fe:.6} Hz, closed form {ex:.6} Hz, error {err:.2e}", j + 1);
+        println!(
+            "mode {}: FE {fe:.6} Hz, closed form {ex:.6} Hz, error {err:.2e}",
+            j + 1
+        );
         assert!(err < tol, "mode {}: {fe} vs {ex} ({err:e})", j + 1);
     }
 }
@@ -58,16 +61,20 @@ fn clamped_clamped_and_cantilever() {
     let cc = [4.730040745, 7.853204624, 10.99560784];
     let cf = [1.875104069, 4.694091133, 7.854757438];
     assert_frequencies(
-        beam(r#"length = 25.0
+        beam(
+            r#"length = 25.0
         left_end = "clamped"
-        right_end = "clamped""#),
+        right_end = "clamped""#,
+        ),
         &cc.map(|x| frequency(x, l)),
         1e-3,
     );
     assert_frequencies(
-        beam(r#"length = 25.0
+        beam(
+            r#"length = 25.0
         left_end = "clamped"
-        right_end = "free""#),
+        right_end = "free""#,
+        ),
         &cf.map(|x| frequency(x, l)),
         1e-3,
     );
@@ -80,13 +87,22 @@ fn two_span_continuous_and_hinged() {
     // (λL = π, 2π), symmetric ones clamped–pinned span modes (λL = 3.9266).
     assert_frequencies(
         beam("spans = [20.0, 20.0]"),
-        &[frequency(PI, l), frequency(3.926602312, l), frequency(2.0 * PI, l)],
+        &[
+            frequency(PI, l),
+            frequency(3.926602312, l),
+            frequency(2.0 * PI, l),
+        ],
         1e-3,
     );
     // Simply supported spans in a row: two independent spans, each frequency twice.
     assert_frequencies(
         beam("spans = [20.0, 20.0]\ncontinuous = false"),
-        &[frequency(PI, l), frequency(PI, l), frequency(2.0 * PI, l), frequency(2.0 * PI, l)],
+        &[
+            frequency(PI, l),
+            frequency(PI, l),
+            frequency(2.0 * PI, l),
+            frequency(2.0 * PI, l),
+        ],
         1e-3,
     );
 }
@@ -108,7 +124,11 @@ fn static_midspan_load_with_a_midspan_spring() {
         let mid = model.beams[0].locate(12.5).unwrap();
         let dof = model.beams[0].elements[mid.0].dofs[0].unwrap();
         let exact = -p / (k + 48.0 * E * I / l.powi(3));
-        assert!((u[dof] - exact).abs() / exact.abs() < 1e-10, "{} vs {exact}", u[dof]);
+        assert!(
+            (u[dof] - exact).abs() / exact.abs() < 1e-10,
+            "{} vs {exact}",
+            u[dof]
+        );
     }
 }
 
@@ -138,10 +158,19 @@ fn off_node_load_is_distributed_by_shape_functions() {
         let (ei, xi) = model.beams[0].locate(x).unwrap();
         let e = &model.beams[0].elements[ei];
         let n = model.beams[0].element.displacement_weights(xi, e.length);
-        e.dofs.iter().zip(n).map(|(d, n)| d.map_or(0.0, |d| f[d] * n)).sum::<f64>()
+        e.dofs
+            .iter()
+            .zip(n)
+            .map(|(d, n)| d.map_or(0.0, |d| f[d] * n))
+            .sum::<f64>()
     };
     for x in [2.0, 5.0, 7.0, 7.5, 12.5, 20.0] {
-        assert!((w_at(x) - exact(x)).abs() / exact(x).abs() < 1e-10, "node x = {x}: {} vs {}", w_at(x), exact(x));
+        assert!(
+            (w_at(x) - exact(x)).abs() / exact(x).abs() < 1e-10,
+            "node x = {x}: {} vs {}",
+            w_at(x),
+            exact(x)
+        );
     }
     let under = (w_at(a) - exact(a)).abs() / exact(a).abs();
     assert!(under < 1e-3, "under the load: {under:e}");

@@ -30,7 +30,12 @@ fn random_system() -> impl Strategy<Value = RandomSystem> {
                 let b = DMatrix::from_vec(n, n, b);
                 let k = (a.transpose() * &a + DMatrix::identity(n, n) * 0.1) * 10f64.powf(log_k);
                 let m = b.transpose() * &b + DMatrix::identity(n, n) * 0.5;
-                RandomSystem { m, k, u0: DVector::from_vec(u), v0: DVector::from_vec(v) }
+                RandomSystem {
+                    m,
+                    k,
+                    u0: DVector::from_vec(u),
+                    v0: DVector::from_vec(v),
+                }
             })
     })
 }
@@ -70,13 +75,19 @@ impl RandomSystem {
         let (w, phi) = self.modes();
         let eta0 = phi.transpose() * &self.m * &self.u0;
         let deta0 = phi.transpose() * &self.m * &self.v0;
-        let eta = DVector::from_fn(w.len(), |i, _| eta0[i] * (w[i] * t).cos() + deta0[i] / w[i] * (w[i] * t).sin());
+        let eta = DVector::from_fn(w.len(), |i, _| {
+            eta0[i] * (w[i] * t).cos() + deta0[i] / w[i] * (w[i] * t).sin()
+        });
         phi * eta
     }
 
     fn initial(&self) -> State {
         let n = self.m.nrows();
-        State { u: self.u0.iter().copied().collect(), v: self.v0.iter().copied().collect(), a: vec![0.0; n] }
+        State {
+            u: self.u0.iter().copied().collect(),
+            v: self.v0.iter().copied().collect(),
+            a: vec![0.0; n],
+        }
     }
 
     fn omega_max(&self) -> f64 {
@@ -86,9 +97,17 @@ impl RandomSystem {
 
 /// Largest error against the exact solution over the run, sampled every `stride` steps
 /// (a single instant can sit near a zero of the dominant phase error and mislead).
-fn max_error(sys: &RandomSystem, scheme: &dyn Integrator, dt: f64, steps: usize, stride: usize) -> f64 {
+fn max_error(
+    sys: &RandomSystem,
+    scheme: &dyn Integrator,
+    dt: f64,
+    steps: usize,
+    stride: usize,
+) -> f64 {
     let ls = sys.linear_system();
-    let mut s = scheme.prepare(&ls, dt, 0.0, sys.initial(), SolverChoice::Auto).unwrap();
+    let mut s = scheme
+        .prepare(&ls, dt, 0.0, sys.initial(), SolverChoice::Auto)
+        .unwrap();
     let mut worst: f64 = 0.0;
     for n in 1..=steps {
         s.step().unwrap();

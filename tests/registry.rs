@@ -13,14 +13,18 @@ fn deserialise(kind: &str, example: &str) -> Result<String, String> {
         x: T,
     }
     fn read<T: serde::de::DeserializeOwned + std::fmt::Debug>(t: &str) -> Result<String, String> {
-        toml::from_str::<Wrap<T>>(t).map(|w| format!("{:?}", w.x)).map_err(|e| e.to_string())
+        toml::from_str::<Wrap<T>>(t)
+            .map(|w| format!("{:?}", w.x))
+            .map_err(|e| e.to_string())
     }
     match kind {
         kind::BEAM_ELEMENT => read::<Box<dyn BeamElement>>(&text),
         kind::LOAD => read::<Box<dyn Load>>(&text),
         kind::INTEGRATOR => read::<Box<dyn Integrator>>(&text),
         kind::CRITERION => read::<Box<dyn Criterion>>(&text),
-        other => Err(format!("no test deserialiser for plugin kind `{other}`: add it here")),
+        other => Err(format!(
+            "no test deserialiser for plugin kind `{other}`: add it here"
+        )),
     }
 }
 
@@ -30,9 +34,16 @@ fn every_example_deserialises_and_matches_its_name() {
     let all = plugins();
     assert!(all.len() >= 6);
     for d in all {
-        let parsed = deserialise(d.kind, d.example).unwrap_or_else(|e| panic!("{} `{}`: {e}", d.kind, d.name));
-        let table: toml::Value = toml::from_str::<toml::Table>(&format!("x = {}", d.example)).unwrap()["x"].clone();
-        assert_eq!(table["type"].as_str(), Some(d.name), "example of `{}` selects another plugin", d.name);
+        let parsed = deserialise(d.kind, d.example)
+            .unwrap_or_else(|e| panic!("{} `{}`: {e}", d.kind, d.name));
+        let table: toml::Value =
+            toml::from_str::<toml::Table>(&format!("x = {}", d.example)).unwrap()["x"].clone();
+        assert_eq!(
+            table["type"].as_str(),
+            Some(d.name),
+            "example of `{}` selects another plugin",
+            d.name
+        );
         assert!(!parsed.is_empty());
     }
 }
@@ -50,7 +61,10 @@ fn engine_and_external_plugins_are_registered() {
         (kind::INTEGRATOR, "hht-alpha"),
         (kind::CRITERION, "probe-statistic"),
     ] {
-        assert!(names.contains(&expected), "{expected:?} missing from {names:?}");
+        assert!(
+            names.contains(&expected),
+            "{expected:?} missing from {names:?}"
+        );
     }
     let mut sorted = names.clone();
     sorted.dedup();
@@ -60,10 +74,23 @@ fn engine_and_external_plugins_are_registered() {
 #[test]
 fn schema_lists_every_plugin_with_units() {
     let schema = btcs::diagnostics::scenario_schema().to_string();
-    for name in ["euler-bernoulli", "moving-force", "moving-harmonic-force", "newmark", "hht-alpha", "probe-statistic"] {
-        assert!(schema.contains(&format!("\"const\":\"{name}\"")), "{name} not in schema");
+    for name in [
+        "euler-bernoulli",
+        "moving-force",
+        "moving-harmonic-force",
+        "newmark",
+        "hht-alpha",
+        "probe-statistic",
+    ] {
+        assert!(
+            schema.contains(&format!("\"const\":\"{name}\"")),
+            "{name} not in schema"
+        );
     }
     for unit in ["Pa", "m⁴", "kg/m", "m/s", "N"] {
-        assert!(schema.contains(unit), "unit {unit} missing from descriptions");
+        assert!(
+            schema.contains(unit),
+            "unit {unit} missing from descriptions"
+        );
     }
 }

@@ -21,7 +21,13 @@ pub struct FrybaCase {
 impl FrybaCase {
     /// The 25 m beam of `examples/verification/fryba.toml` at the speed giving `alpha`.
     pub fn with_speed_parameter(alpha: f64) -> Self {
-        let mut c = Self { length: 25.0, ei: 2.943e10 * 2.9, mass: 2303.0, force: 1.0e5, speed: 1.0 };
+        let mut c = Self {
+            length: 25.0,
+            ei: 2.943e10 * 2.9,
+            mass: 2303.0,
+            force: 1.0e5,
+            speed: 1.0,
+        };
         c.speed = alpha * 2.0 * c.f1() * c.length;
         c
     }
@@ -55,10 +61,16 @@ impl FrybaCase {
             // q and q' of the forced solution with q(0) = q'(0) = 0.
             let forced = |t: f64| -> (f64, f64) {
                 if ((om - big) / om).abs() < 1e-9 {
-                    ((f0 * ((om * t).sin() - om * t * (om * t).cos())) / (2.0 * om * om), f0 * t * (om * t).sin() / 2.0)
+                    (
+                        (f0 * ((om * t).sin() - om * t * (om * t).cos())) / (2.0 * om * om),
+                        f0 * t * (om * t).sin() / 2.0,
+                    )
                 } else {
                     let c = f0 / (om * om - big * big);
-                    (c * ((big * t).sin() - big / om * (om * t).sin()), c * big * ((big * t).cos() - (om * t).cos()))
+                    (
+                        c * ((big * t).sin() - big / om * (om * t).sin()),
+                        c * big * ((big * t).cos() - (om * t).cos()),
+                    )
                 }
             };
             let q = if t <= t_exit {
@@ -74,7 +86,13 @@ impl FrybaCase {
     }
 
     /// A scenario of this case with a mid-span displacement probe `midspan_w`.
-    pub fn scenario(&self, elements: usize, dt: f64, free_vibration: f64, integrator: &str) -> String {
+    pub fn scenario(
+        &self,
+        elements: usize,
+        dt: f64,
+        free_vibration: f64,
+        integrator: &str,
+    ) -> String {
         format!(
             r#"
             speed = {v:e}
@@ -117,7 +135,11 @@ pub fn parse(text: &str) -> btcs::Scenario {
 
 /// RMS of the difference of two equally sampled histories, relative to the RMS of `reference`.
 pub fn relative_rms_error(values: &[f64], reference: &[f64]) -> f64 {
-    let num: f64 = values.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum();
+    let num: f64 = values
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum();
     let den: f64 = reference.iter().map(|b| b * b).sum();
     (num / den).sqrt()
 }

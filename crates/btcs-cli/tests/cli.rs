@@ -4,7 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn btcs(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_btcs")).args(args).current_dir(root()).output().expect("run btcs")
+    Command::new(env!("CARGO_BIN_EXE_btcs"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run btcs")
 }
 
 fn root() -> PathBuf {
@@ -27,7 +31,15 @@ fn plugins_lists_every_kind_and_the_external_plugin() {
     let o = btcs(&["plugins"]);
     assert!(o.status.success());
     let s = text(&o.stdout);
-    for name in ["euler-bernoulli", "lumped-mass-euler-bernoulli", "moving-force", "moving-harmonic-force", "newmark", "hht-alpha", "probe-statistic"] {
+    for name in [
+        "euler-bernoulli",
+        "lumped-mass-euler-bernoulli",
+        "moving-force",
+        "moving-harmonic-force",
+        "newmark",
+        "hht-alpha",
+        "probe-statistic",
+    ] {
         assert!(s.contains(name), "{name} missing:\n{s}");
     }
     for kind in ["beam-element:", "load:", "integrator:", "criterion:"] {
@@ -39,13 +51,20 @@ fn plugins_lists_every_kind_and_the_external_plugin() {
 #[test]
 fn simulate_writes_the_output_contract() {
     let dir = scratch("sim").join("out");
-    let o = btcs(&["simulate", "examples/verification/fryba.toml", "--out", dir.to_str().unwrap(), "--quiet"]);
+    let o = btcs(&[
+        "simulate",
+        "examples/verification/fryba.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("histories.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("t,midspan_w,midspan_moment"));
     assert_eq!(lines.count(), 5001);
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let w = &summary["probes"]["midspan_w"];
     for k in ["max", "min", "t_max", "t_min", "rms"] {
         assert!(w[k].is_number(), "{k}");
@@ -55,7 +74,9 @@ fn simulate_writes_the_output_contract() {
     }
     assert_eq!(summary["run"]["steps"], 5000);
     // The criterion is the extreme of the probe history, and the binary gives the library's numbers.
-    let peak = summary["criteria"]["peak_midspan_deflection"]["value"].as_f64().unwrap();
+    let peak = summary["criteria"]["peak_midspan_deflection"]["value"]
+        .as_f64()
+        .unwrap();
     assert_eq!(peak, -w["min"].as_f64().unwrap());
     let s = btcs::diagnostics::load(&root().join("examples/verification/fryba.toml")).unwrap();
     let lib = btcs::simulate(&s).unwrap();
@@ -90,15 +111,34 @@ fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     // Linear acceleration with Δt far above its stability limit for this mesh: refused.
     let scenario = std::fs::read_to_string(root().join("examples/verification/fryba.toml"))
         .unwrap()
-        .replace(r#"variant = "average-acceleration""#, r#"variant = "linear-acceleration""#)
+        .replace(
+            r#"variant = "average-acceleration""#,
+            r#"variant = "linear-acceleration""#,
+        )
         .replace("time_step = 1.0e-4", "time_step = 1.0e-2");
     let file = base.join("unstable.toml");
     std::fs::write(&file, scenario).unwrap();
-    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = btcs(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
-    assert!(text(&o.stderr).contains("conditionally stable"), "{}", text(&o.stderr));
-    assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous run");
-    let leftovers: Vec<_> = std::fs::read_dir(&base).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with('.')).collect();
+    assert!(
+        text(&o.stderr).contains("conditionally stable"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("marker")).unwrap(),
+        "previous run"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&base)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     let _ = std::fs::remove_dir_all(base);
 }
@@ -108,7 +148,12 @@ fn schema_and_help() {
     let o = btcs(&["schema"]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(v["properties"]["speed"]["description"].as_str().unwrap().contains("m/s"));
+    assert!(
+        v["properties"]["speed"]["description"]
+            .as_str()
+            .unwrap()
+            .contains("m/s")
+    );
     for sub in ["simulate", "check", "plugins", "schema"] {
         let h = btcs(&[sub, "--help"]);
         assert!(h.status.success(), "{sub} --help");

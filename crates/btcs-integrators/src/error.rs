@@ -4,7 +4,9 @@
 #[derive(Debug, thiserror::Error)]
 pub enum IntegrationError {
     /// The solution stopped being finite.
-    #[error("numerical divergence at t = {time:.6} s (step {step}): non-finite {quantity} at {location}")]
+    #[error(
+        "numerical divergence at t = {time:.6} s (step {step}): non-finite {quantity} at {location}"
+    )]
     Divergence {
         /// Time reached, s.
         time: f64,

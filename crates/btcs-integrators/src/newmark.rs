@@ -17,7 +17,9 @@
 use std::fmt::Debug;
 
 use btcs_model::error::{Issue, KeyPath};
-use btcs_model::linalg::{LinearSolver, SolverChoice, factorise, linear_combination, mul_vec, mul_vec_add};
+use btcs_model::linalg::{
+    LinearSolver, SolverChoice, factorise, linear_combination, mul_vec, mul_vec_add,
+};
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
 use dyn_clone::DynClone;
@@ -92,7 +94,11 @@ pub enum NewmarkVariant {
 impl Newmark {
     /// The average-acceleration (trapezoidal) scheme.
     pub fn average_acceleration() -> Self {
-        Self { variant: Some(NewmarkVariant::AverageAcceleration), beta: None, gamma: None }
+        Self {
+            variant: Some(NewmarkVariant::AverageAcceleration),
+            beta: None,
+            gamma: None,
+        }
     }
 
     /// `(β, γ)` after applying the variant and overrides.
@@ -115,10 +121,16 @@ impl Integrator for Newmark {
         let (b, g) = self.coefficients();
         let mut v = Vec::new();
         if !(g.is_finite() && g >= 0.5) {
-            v.push(Issue::new(path.key("gamma"), format!("γ must be ≥ 1/2 for a stable, non-amplifying scheme, got {g}")));
+            v.push(Issue::new(
+                path.key("gamma"),
+                format!("γ must be ≥ 1/2 for a stable, non-amplifying scheme, got {g}"),
+            ));
         }
         if !(b.is_finite() && b > 0.0) {
-            v.push(Issue::new(path.key("beta"), format!("β must be > 0 (β = 0 is explicit, not supported), got {b}")));
+            v.push(Issue::new(
+                path.key("beta"),
+                format!("β must be > 0 (β = 0 is explicit, not supported), got {b}"),
+            ));
         }
         v
     }
@@ -131,7 +143,9 @@ impl Integrator for Newmark {
         solver: SolverChoice,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
         let (beta, gamma) = self.coefficients();
-        Ok(Box::new(NewmarkStepper::new(system, dt, t0, initial, 0.0, beta, gamma, solver)?))
+        Ok(Box::new(NewmarkStepper::new(
+            system, dt, t0, initial, 0.0, beta, gamma, solver,
+        )?))
     }
 }
 
@@ -167,7 +181,10 @@ impl Integrator for HhtAlpha {
         if a.is_finite() && (-1.0 / 3.0..=0.0).contains(&a) {
             vec![]
         } else {
-            vec![Issue::new(path.key("alpha"), format!("α must lie in [−1/3, 0], got {a}"))]
+            vec![Issue::new(
+                path.key("alpha"),
+                format!("α must lie in [−1/3, 0], got {a}"),
+            )]
         }
     }
     fn prepare<'s>(
@@ -181,7 +198,9 @@ impl Integrator for HhtAlpha {
         let a = self.alpha;
         let beta = (1.0 - a) * (1.0 - a) / 4.0;
         let gamma = 0.5 - a;
-        Ok(Box::new(NewmarkStepper::new(system, dt, t0, initial, a, beta, gamma, solver)?))
+        Ok(Box::new(NewmarkStepper::new(
+            system, dt, t0, initial, a, beta, gamma, solver,
+        )?))
     }
 }
 
@@ -204,6 +223,8 @@ pub struct NewmarkStepper<'s> {
     t0: f64,
     t: f64,
     steps: usize,
+    /// `false` when C has no entries: its product is skipped.
+    damped: bool,
     state: State,
     f_now: Vec<f64>,
     f_next: Vec<f64>,
@@ -228,14 +249,22 @@ impl<'s> NewmarkStepper<'s> {
     ) -> Result<Self, IntegrationError> {
         let n = system.dim();
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(IntegrationError::Setup(format!("time step must be > 0, got {dt}")));
+            return Err(IntegrationError::Setup(format!(
+                "time step must be > 0, got {dt}"
+            )));
         }
         if initial.u.len() != n || initial.v.len() != n || initial.a.len() != n {
-            return Err(IntegrationError::Setup(format!("initial state has the wrong dimension (system has {n} DOF)")));
+            return Err(IntegrationError::Setup(format!(
+                "initial state has the wrong dimension (system has {n} DOF)"
+            )));
         }
         let c1 = (1.0 + alpha) * gamma * dt;
         let c2 = (1.0 + alpha) * beta * dt * dt;
-        let s = linear_combination(&[(1.0, system.mass()), (c1, system.damping()), (c2, system.stiffness())])?;
+        let s = linear_combination(&[
+            (1.0, system.mass()),
+            (c1, system.damping()),
+            (c2, system.stiffness()),
+        ])?;
         let solver = factorise(&s, choice)?;
 
         // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀.
@@ -264,6 +293,7 @@ impl<'s> NewmarkStepper<'s> {
             t0,
             t: t0,
             steps: 0,
+            damped: system.damping().val().iter().any(|&c| c != 0.0),
             state: initial,
             f_now,
             f_next: vec![0.0; n],
@@ -287,7 +317,9 @@ fn check_conditional_stability(
 ) -> Result<(), IntegrationError> {
     let n = system.dim();
     let mut m = factorise(system.mass(), choice)?;
-    let mut x: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { 1.0 } else { -0.7 }).collect();
+    let mut x: Vec<f64> = (0..n)
+        .map(|i| if i % 2 == 0 { 1.0 } else { -0.7 })
+        .collect();
     let mut y = vec![0.0; n];
     let mut lambda = 0.0;
     for _ in 0..60 {
@@ -340,10 +372,12 @@ impl Stepper for NewmarkStepper<'_> {
             self.rhs[i] = (1.0 + a_hht) * self.f_next[i] - a_hht * self.f_now[i];
         }
         // rhs −= C [(1+α) ṽ − α vₙ] + K [(1+α) ũ − α uₙ]
-        for i in 0..st.u.len() {
-            self.work[i] = (1.0 + a_hht) * self.v_pred[i] - a_hht * st.v[i];
+        if self.damped {
+            for i in 0..st.u.len() {
+                self.work[i] = (1.0 + a_hht) * self.v_pred[i] - a_hht * st.v[i];
+            }
+            mul_vec_add(self.system.damping(), &self.work, -1.0, &mut self.rhs);
         }
-        mul_vec_add(self.system.damping(), &self.work, -1.0, &mut self.rhs);
         for i in 0..st.u.len() {
             self.work[i] = (1.0 + a_hht) * self.u_pred[i] - a_hht * st.u[i];
         }

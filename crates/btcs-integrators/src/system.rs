@@ -40,7 +40,11 @@ pub struct State {
 impl State {
     /// The state at rest, `u = u̇ = 0`.
     pub fn at_rest(n: usize) -> Self {
-        Self { u: vec![0.0; n], v: vec![0.0; n], a: vec![0.0; n] }
+        Self {
+            u: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+        }
     }
 }
 
@@ -83,5 +87,6 @@ impl SecondOrderSystem for LinearSystem {
 /// Energy `½ u̇ᵀ M u̇ + ½ uᵀ K u` of a state (J for a structural model).
 pub fn mechanical_energy(system: &dyn SecondOrderSystem, state: &State) -> f64 {
     use btcs_model::linalg::quadratic_form;
-    0.5 * quadratic_form(system.mass(), &state.v) + 0.5 * quadratic_form(system.stiffness(), &state.u)
+    0.5 * quadratic_form(system.mass(), &state.v)
+        + 0.5 * quadratic_form(system.stiffness(), &state.u)
 }

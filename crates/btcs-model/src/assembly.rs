@@ -63,7 +63,10 @@ impl MeshedBeam {
         if !(x >= self.x0 - 1e-12 && x <= end + 1e-12) {
             return None;
         }
-        let i = self.elements.partition_point(|e| e.x_start <= x).saturating_sub(1);
+        let i = self
+            .elements
+            .partition_point(|e| e.x_start <= x)
+            .saturating_sub(1);
         let e = &self.elements[i];
         Some((i, ((x - e.x_start) / e.length).clamp(0.0, 1.0)))
     }
@@ -133,7 +136,11 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     let mut supports = Vec::new();
     let mut next = labels.len();
     let mut new_dof = |x: f64, component: &'static str, labels: &mut Vec<DofLabel>| {
-        labels.push(DofLabel { beam: beam_index, x, component });
+        labels.push(DofLabel {
+            beam: beam_index,
+            x,
+            component,
+        });
         next += 1;
         next - 1
     };
@@ -142,10 +149,16 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     for (ni, &x) in nodes.iter().enumerate() {
         let joint = is_joint(x);
         let (fix_w, fix_theta, hinge) = match joint {
-            Some(0) => (spec.left_end != EndCondition::Free, spec.left_end == EndCondition::Clamped, false),
-            Some(j) if j + 1 == n_joints => {
-                (spec.right_end != EndCondition::Free, spec.right_end == EndCondition::Clamped, false)
-            }
+            Some(0) => (
+                spec.left_end != EndCondition::Free,
+                spec.left_end == EndCondition::Clamped,
+                false,
+            ),
+            Some(j) if j + 1 == n_joints => (
+                spec.right_end != EndCondition::Free,
+                spec.right_end == EndCondition::Clamped,
+                false,
+            ),
             Some(_) => (true, false, !spec.continuous),
             None => (false, false, false),
         };
@@ -154,26 +167,50 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
         }
         let w = (!fix_w).then(|| new_dof(x, "w", labels));
         let theta_left = (!fix_theta).then(|| new_dof(x, "θ", labels));
-        let theta_right = if hinge { Some(new_dof(x, "θ", labels)) } else { theta_left };
+        let theta_right = if hinge {
+            Some(new_dof(x, "θ", labels))
+        } else {
+            theta_left
+        };
         if ni > 0 {
             let xs = nodes[ni - 1];
-            elements.push(MeshElement { x_start: xs, length: x - xs, dofs: [prev.0, prev.1, w, theta_left] });
+            elements.push(MeshElement {
+                x_start: xs,
+                length: x - xs,
+                dofs: [prev.0, prev.1, w, theta_left],
+            });
         }
         prev = (w, theta_right);
     }
     let mut springs = Vec::new();
     for s in &spec.springs {
-        let ni = nodes.iter().position(|&x| (x - s.x).abs() <= tol).unwrap_or(0);
+        let ni = nodes
+            .iter()
+            .position(|&x| (x - s.x).abs() <= tol)
+            .unwrap_or(0);
         // The w DOF of that node: from the element on its left or right.
-        let dof = if ni > 0 { elements[ni - 1].dofs[2] } else { elements.first().and_then(|e| e.dofs[0]) };
+        let dof = if ni > 0 {
+            elements[ni - 1].dofs[2]
+        } else {
+            elements.first().and_then(|e| e.dofs[0])
+        };
         if let Some(d) = dof {
             springs.push((d, s.stiffness, s.damping));
         }
     }
-    BeamMesh { elements, supports, springs }
+    BeamMesh {
+        elements,
+        supports,
+        springs,
+    }
 }
 
-fn scatter(entries: &mut Vec<(usize, usize, f64)>, dofs: &[Option<usize>; 4], m: &ElementMatrix, scale: f64) {
+fn scatter(
+    entries: &mut Vec<(usize, usize, f64)>,
+    dofs: &[Option<usize>; 4],
+    m: &ElementMatrix,
+    scale: f64,
+) {
     if scale == 0.0 {
         return;
     }
@@ -187,11 +224,11 @@ fn scatter(entries: &mut Vec<(usize, usize, f64)>, dofs: &[Option<usize>; 4], m:
     }
 }
 
+/// Triplets `(row, col, value)` of a matrix under assembly.
+type Entries = Vec<(usize, usize, f64)>;
+
 /// Mass and stiffness entries of one beam's elements.
-fn element_entries(
-    spec: &BeamSpec,
-    elements: &[MeshElement],
-) -> (Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>) {
+fn element_entries(spec: &BeamSpec, elements: &[MeshElement]) -> (Entries, Entries) {
     let (mut m, mut k) = (Vec::new(), Vec::new());
     for e in elements {
         scatter(&mut m, &e.dofs, &spec.element.mass(e.length), 1.0);
@@ -225,15 +262,19 @@ impl StructuralModel {
                 k_b.push((d, d, k));
             }
             let rayleigh = rayleigh_coefficients(spec, bi, &m_b, &k_b)?;
-            for &(i, j, v) in &m_b {
-                ce.push((i, j, rayleigh.0 * v));
+            // Only non-zero contributions: an undamped structure gets an empty C, which the
+            // integrators then skip.
+            for (coefficient, entries) in [(rayleigh.0, &m_b), (rayleigh.1, &k_b)] {
+                if coefficient != 0.0 {
+                    ce.extend(entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)));
+                }
             }
-            for &(i, j, v) in &k_b {
-                ce.push((i, j, rayleigh.1 * v));
-            }
-            for &(d, _, c) in &mesh.springs {
-                ce.push((d, d, c));
-            }
+            ce.extend(
+                mesh.springs
+                    .iter()
+                    .filter(|s| s.2 != 0.0)
+                    .map(|&(d, _, c)| (d, d, c)),
+            );
             me.extend(m_b);
             ke.extend(k_b);
             beams.push(MeshedBeam {
@@ -271,7 +312,9 @@ impl StructuralModel {
     /// Returns `false` (and adds nothing) when `x` is off the beam.
     pub fn add_point_force(&self, beam: usize, x: f64, fz: f64, f: &mut [f64]) -> bool {
         let b = &self.beams[beam];
-        let Some((ei, xi)) = b.locate(x) else { return false };
+        let Some((ei, xi)) = b.locate(x) else {
+            return false;
+        };
         let e = &b.elements[ei];
         let n = b.element.displacement_weights(xi, e.length);
         for (d, w) in e.dofs.iter().zip(n) {
@@ -285,7 +328,10 @@ impl StructuralModel {
     /// Readable description of a degree of freedom: beam, x, component.
     pub fn describe_dof(&self, dof: usize) -> String {
         match self.dofs.get(dof) {
-            Some(l) => format!("beam `{}`, x = {:.3} m, {}", self.beams[l.beam].name, l.x, l.component),
+            Some(l) => format!(
+                "beam `{}`, x = {:.3} m, {}",
+                self.beams[l.beam].name, l.x, l.component
+            ),
             None => format!("dof {dof}"),
         }
     }
@@ -293,7 +339,11 @@ impl StructuralModel {
     /// The lowest `count` natural frequencies of the undamped structure, Hz.
     pub fn natural_frequencies(&self, count: usize) -> Result<Vec<f64>, ModelError> {
         let modes = lowest_modes(&self.stiffness, &self.mass, count)?;
-        Ok(modes.omega_squared.iter().map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect())
+        Ok(modes
+            .omega_squared
+            .iter()
+            .map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
+            .collect())
     }
 }
 
@@ -308,15 +358,27 @@ fn rayleigh_coefficients(
         let [i, j] = d.modes.unwrap_or([1, 2]);
         // Frequencies of this beam alone: its DOFs form a contiguous block.
         let dofs: Vec<usize> = m.iter().map(|e| e.0).collect();
-        let (lo, hi) = (dofs.iter().copied().min().unwrap_or(0), dofs.iter().copied().max().unwrap_or(0));
+        let (lo, hi) = (
+            dofs.iter().copied().min().unwrap_or(0),
+            dofs.iter().copied().max().unwrap_or(0),
+        );
         let nb = if dofs.is_empty() { 0 } else { hi - lo + 1 };
-        let shift = |e: &[(usize, usize, f64)]| e.iter().map(|&(r, c, v)| (r - lo, c - lo, v)).collect::<Vec<_>>();
+        let shift = |e: &[(usize, usize, f64)]| {
+            e.iter()
+                .map(|&(r, c, v)| (r - lo, c - lo, v))
+                .collect::<Vec<_>>()
+        };
         let mb = sparse_from_triplets(nb, &shift(m))?;
         let kb = sparse_from_triplets(nb, &shift(k))?;
         let need = i.max(j);
         if need > nb {
             return Err(ModelError::Invalid(vec![Issue::new(
-                KeyPath::root().key("structure").key("beams").index(beam_index).key("damping").key("modes"),
+                KeyPath::root()
+                    .key("structure")
+                    .key("beams")
+                    .index(beam_index)
+                    .key("damping")
+                    .key("modes"),
                 format!("mode {need} requested but the mesh has only {nb} degrees of freedom"),
             )]));
         }
@@ -324,6 +386,9 @@ fn rayleigh_coefficients(
         let w = |k: usize| modes.omega_squared[k - 1].max(0.0).sqrt();
         Ok(Damping::rayleigh_for_ratio(ratio, w(i), w(j)))
     } else {
-        Ok((d.mass_coefficient.unwrap_or(0.0), d.stiffness_coefficient.unwrap_or(0.0)))
+        Ok((
+            d.mass_coefficient.unwrap_or(0.0),
+            d.stiffness_coefficient.unwrap_or(0.0),
+        ))
     }
 }

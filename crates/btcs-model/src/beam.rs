@@ -76,7 +76,10 @@ impl Damping {
         let mut v = Vec::new();
         if let Some(r) = self.ratio {
             if !(r.is_finite() && (0.0..1.0).contains(&r)) {
-                v.push(Issue::new(path.key("ratio"), format!("damping ratio must be in [0, 1), got {r}")));
+                v.push(Issue::new(
+                    path.key("ratio"),
+                    format!("damping ratio must be in [0, 1), got {r}"),
+                ));
             }
             if self.mass_coefficient.is_some() || self.stiffness_coefficient.is_some() {
                 v.push(Issue::new(
@@ -93,7 +96,10 @@ impl Damping {
                 v.push(Issue::new(path.key("modes"), "`modes` needs `ratio`"));
             }
         }
-        for (k, c) in [("mass_coefficient", self.mass_coefficient), ("stiffness_coefficient", self.stiffness_coefficient)] {
+        for (k, c) in [
+            ("mass_coefficient", self.mass_coefficient),
+            ("stiffness_coefficient", self.stiffness_coefficient),
+        ] {
             if let Some(c) = c {
                 require_non_negative(&mut v, path.key(k), c, "Rayleigh coefficient");
             }
@@ -169,14 +175,23 @@ impl BeamSpec {
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.name.trim().is_empty() {
-            v.push(Issue::new(path.key("name"), "a beam needs a non-empty name"));
+            v.push(Issue::new(
+                path.key("name"),
+                "a beam needs a non-empty name",
+            ));
         }
         match (&self.spans, self.length) {
-            (Some(_), Some(_)) => v.push(Issue::new(path.key("length"), "give either `spans` or `length`, not both")),
+            (Some(_), Some(_)) => v.push(Issue::new(
+                path.key("length"),
+                "give either `spans` or `length`, not both",
+            )),
             (None, None) => v.push(Issue::new(path.clone(), "missing `spans` or `length` (m)")),
             (Some(s), None) => {
                 if s.is_empty() {
-                    v.push(Issue::new(path.key("spans"), "`spans` needs at least one span length"));
+                    v.push(Issue::new(
+                        path.key("spans"),
+                        "`spans` needs at least one span length",
+                    ));
                 }
                 for (i, &l) in s.iter().enumerate() {
                     require_positive(&mut v, path.key("spans").index(i), l, "span length");
@@ -187,12 +202,20 @@ impl BeamSpec {
         if !self.x0.is_finite() {
             v.push(Issue::new(path.key("x0"), "x0 must be finite"));
         }
-        require_positive(&mut v, path.key("element_length"), self.element_length, "element length");
+        require_positive(
+            &mut v,
+            path.key("element_length"),
+            self.element_length,
+            "element length",
+        );
         let (a, b) = (self.x0, self.x0 + self.total_length());
         for (i, s) in self.springs.iter().enumerate() {
             let p = path.key("springs").index(i);
             if !(s.x.is_finite() && s.x >= a && s.x <= b) {
-                v.push(Issue::new(p.key("x"), format!("spring at x = {} m lies outside the beam [{a}, {b}] m", s.x)));
+                v.push(Issue::new(
+                    p.key("x"),
+                    format!("spring at x = {} m lies outside the beam [{a}, {b}] m", s.x),
+                ));
             }
             require_non_negative(&mut v, p.key("stiffness"), s.stiffness, "spring stiffness");
             require_non_negative(&mut v, p.key("damping"), s.damping, "spring damping");

@@ -16,7 +16,8 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
@@ -32,12 +33,22 @@ pub fn sparse_from_triplets(
     n: usize,
     entries: &[(usize, usize, f64)],
 ) -> Result<SparseMatrix, ModelError> {
-    let t: Vec<Triplet<usize, usize, f64>> =
-        entries.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
+    let t: Vec<Triplet<usize, usize, f64>> = entries
+        .iter()
+        .map(|&(r, c, v)| Triplet::new(r, c, v))
+        .collect();
     SparseColMat::try_new_from_triplets(n, n, &t).map_err(|e| ModelError::LinearAlgebra {
         context: "sparse assembly".into(),
         message: format!("{e:?}"),
     })
+}
+
+/// The stored entries `(row, col, value)` of a matrix, column by column.
+pub fn entries(a: &SparseMatrix) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+    let col_ptr = a.symbolic().col_ptr();
+    let row_idx = a.symbolic().row_idx();
+    (0..a.ncols())
+        .flat_map(move |j| (col_ptr[j]..col_ptr[j + 1]).map(move |p| (row_idx[p], j, a.val()[p])))
 }
 
 /// `y = A x`, overwriting `y`. Allocation-free.
@@ -81,33 +92,19 @@ pub fn quadratic_form(a: &SparseMatrix, x: &[f64]) -> f64 {
 /// Linear combination `Σ cᵢ Aᵢ` of matrices of the same dimension.
 pub fn linear_combination(terms: &[(f64, &SparseMatrix)]) -> Result<SparseMatrix, ModelError> {
     let n = terms.first().map(|t| t.1.nrows()).unwrap_or(0);
-    let mut entries = Vec::new();
+    let mut all = Vec::new();
     for &(c, a) in terms {
         if c == 0.0 {
             continue;
         }
-        let col_ptr = a.symbolic().col_ptr();
-        let row_idx = a.symbolic().row_idx();
-        for j in 0..n {
-            for p in col_ptr[j]..col_ptr[j + 1] {
-                entries.push((row_idx[p], j, c * a.val()[p]));
-            }
-        }
+        all.extend(entries(a).map(|(i, j, v)| (i, j, c * v)));
     }
-    sparse_from_triplets(n, &entries)
+    sparse_from_triplets(n, &all)
 }
 
 /// Half band width: the largest `|i − j|` over stored entries.
 pub fn half_bandwidth(a: &SparseMatrix) -> usize {
-    let col_ptr = a.symbolic().col_ptr();
-    let row_idx = a.symbolic().row_idx();
-    let mut b = 0;
-    for j in 0..a.ncols() {
-        for &i in &row_idx[col_ptr[j]..col_ptr[j + 1]] {
-            b = b.max(i.abs_diff(j));
-        }
-    }
-    b
+    entries(a).map(|(i, j, _)| i.abs_diff(j)).max().unwrap_or(0)
 }
 
 /// Solves `A x = b` in place for a factorised symmetric positive definite `A`.
@@ -121,7 +118,9 @@ pub trait LinearSolver: Send {
 }
 
 /// Which factorisation to use.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SolverChoice {
     /// Banded LDLᵀ when the half band width is at most 64 (or small against n), else sparse Cholesky.
@@ -134,7 +133,10 @@ pub enum SolverChoice {
 }
 
 /// Factorises `a` with the chosen solver.
-pub fn factorise(a: &SparseMatrix, choice: SolverChoice) -> Result<Box<dyn LinearSolver>, ModelError> {
+pub fn factorise(
+    a: &SparseMatrix,
+    choice: SolverChoice,
+) -> Result<Box<dyn LinearSolver>, ModelError> {
     let banded = match choice {
         SolverChoice::Banded => true,
         SolverChoice::SparseCholesky => false,
@@ -170,16 +172,11 @@ impl BandedLdlt {
         // Dense band of the lower triangle: band[i*b + (j - (i-b))] = A[i][j] for i-b <= j < i.
         let mut lower = vec![0.0; n * b];
         let mut d = vec![0.0; n];
-        let col_ptr = a.symbolic().col_ptr();
-        let row_idx = a.symbolic().row_idx();
-        for j in 0..n {
-            for p in col_ptr[j]..col_ptr[j + 1] {
-                let i = row_idx[p];
-                if i == j {
-                    d[i] += a.val()[p];
-                } else if i > j {
-                    lower[i * b + (j + b - i)] += a.val()[p];
-                }
+        for (i, j, v) in entries(a) {
+            if i == j {
+                d[i] += v;
+            } else if i > j {
+                lower[i * b + (j + b - i)] += v;
             }
         }
         // Row-oriented LDLᵀ: for each row i, L[i][j] = (A[i][j] − Σ_k L[i][k] d[k] L[j][k]) / d[j].
@@ -274,7 +271,9 @@ impl SparseCholesky {
         )
         .map_err(|e| fail("sparse Cholesky analysis", format!("{e:?}")))?;
         let mut values = vec![0.0; symbolic.len_val()];
-        let mut mem = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()));
+        let mut mem = MemBuffer::new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+        );
         symbolic
             .factorize_numeric_llt(
                 &mut values,
@@ -285,9 +284,18 @@ impl SparseCholesky {
                 MemStack::new(&mut mem),
                 Default::default(),
             )
-            .map_err(|e| fail("sparse Cholesky factorisation", format!("{e:?}: matrix not positive definite")))?;
+            .map_err(|e| {
+                fail(
+                    "sparse Cholesky factorisation",
+                    format!("{e:?}: matrix not positive definite"),
+                )
+            })?;
         let workspace = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        Ok(Self { symbolic, values, workspace })
+        Ok(Self {
+            symbolic,
+            values,
+            workspace,
+        })
     }
 }
 
@@ -340,7 +348,11 @@ mod tests {
                 let mut s = factorise(&a, choice).unwrap();
                 let mut y = rhs.clone();
                 s.solve_in_place(&mut y);
-                let err = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                let err = x
+                    .iter()
+                    .zip(&y)
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0, f64::max);
                 assert!(err < 1e-12, "{} n={n} b={b} err={err}", s.name());
             }
         }

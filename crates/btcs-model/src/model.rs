@@ -58,12 +58,23 @@ impl ModelSpec<'_> {
         let mut v = Vec::new();
         require_positive(&mut v, root.key("speed"), self.speed, "speed (m/s)");
         if self.structure.beams.is_empty() {
-            v.push(Issue::new(root.key("structure").key("beams"), "the structure needs at least one beam"));
+            v.push(Issue::new(
+                root.key("structure").key("beams"),
+                "the structure needs at least one beam",
+            ));
         }
-        let names: Vec<&str> = self.structure.beams.iter().map(|b| b.name.as_str()).collect();
+        let names: Vec<&str> = self
+            .structure
+            .beams
+            .iter()
+            .map(|b| b.name.as_str())
+            .collect();
         for (i, n) in names.iter().enumerate() {
             if names[..i].contains(n) {
-                v.push(Issue::new(root.key("structure").key("beams").index(i).key("name"), format!("duplicate beam name `{n}`")));
+                v.push(Issue::new(
+                    root.key("structure").key("beams").index(i).key("name"),
+                    format!("duplicate beam name `{n}`"),
+                ));
             }
         }
         for (i, l) in self.loads.iter().enumerate() {
@@ -71,17 +82,26 @@ impl ModelSpec<'_> {
             v.extend(l.validate(&p));
             if let Some(b) = l.beam() {
                 if !names.contains(&b) {
-                    v.push(Issue::new(p.key("beam"), format!("no beam named `{b}`; beams: {}", names.join(", "))));
+                    v.push(Issue::new(
+                        p.key("beam"),
+                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                    ));
                 }
             }
         }
         let mut seen = Vec::new();
         for (i, p) in self.probes.iter().enumerate() {
             if seen.contains(&p.name.as_str()) {
-                v.push(Issue::new(root.key("probes").index(i).key("name"), format!("duplicate probe name `{}`", p.name)));
+                v.push(Issue::new(
+                    root.key("probes").index(i).key("name"),
+                    format!("duplicate probe name `{}`", p.name),
+                ));
             }
             if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
-                v.push(Issue::new(root.key("probes").index(i).key("name"), "probe names must be non-empty, without commas, quotes or newlines"));
+                v.push(Issue::new(
+                    root.key("probes").index(i).key("name"),
+                    "probe names must be non-empty, without commas, quotes or newlines",
+                ));
             }
             seen.push(&p.name);
             let at = root.key("probes").index(i);
@@ -89,7 +109,10 @@ impl ModelSpec<'_> {
                 Some(b) => match self.structure.beams.iter().find(|x| &x.name == b) {
                     Some(x) => Some(x),
                     None => {
-                        v.push(Issue::new(at.key("beam"), format!("no beam named `{b}`; beams: {}", names.join(", "))));
+                        v.push(Issue::new(
+                            at.key("beam"),
+                            format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                        ));
                         None
                     }
                 },
@@ -98,7 +121,10 @@ impl ModelSpec<'_> {
             if let Some(b) = beam {
                 let (a, e) = (b.x0, b.x0 + b.total_length());
                 if !(p.x.is_finite() && p.x >= a && p.x <= e) {
-                    v.push(Issue::new(at.key("x"), format!("x = {} m is off beam `{}` ([{a}, {e}] m)", p.x, b.name)));
+                    v.push(Issue::new(
+                        at.key("x"),
+                        format!("x = {} m is off beam `{}` ([{a}, {e}] m)", p.x, b.name),
+                    ));
                 }
             }
         }
@@ -118,7 +144,10 @@ impl ModelSpec<'_> {
         let loads = self
             .loads
             .iter()
-            .map(|l| BoundLoad { beam: l.beam().and_then(|b| structure.beam_index(b)).unwrap_or(0), load: l.clone() })
+            .map(|l| BoundLoad {
+                beam: l.beam().and_then(|b| structure.beam_index(b)).unwrap_or(0),
+                load: l.clone(),
+            })
             .collect();
         let mut probes = Vec::new();
         for (i, p) in self.probes.iter().enumerate() {
@@ -130,7 +159,12 @@ impl ModelSpec<'_> {
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
-        Ok(Model { structure, loads, speed: self.speed, probes })
+        Ok(Model {
+            structure,
+            loads,
+            speed: self.speed,
+            probes,
+        })
     }
 }
 
@@ -145,7 +179,8 @@ impl Model {
                 let x = lead - off;
                 let b = &self.structure.beams[bl.beam];
                 if x >= b.x0 && x <= b.x0 + b.length {
-                    self.structure.add_point_force(bl.beam, x, bl.load.force(k, t), f);
+                    self.structure
+                        .add_point_force(bl.beam, x, bl.load.force(k, t), f);
                 }
             }
         }

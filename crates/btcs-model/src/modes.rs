@@ -9,7 +9,7 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use crate::error::ModelError;
-use crate::linalg::{SolverChoice, SparseMatrix, factorise, mul_vec};
+use crate::linalg::{SolverChoice, SparseMatrix, entries, factorise, mul_vec};
 
 /// The lowest modes, sorted by frequency.
 #[derive(Debug, Clone)]
@@ -25,20 +25,18 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
     let n = k.nrows();
     let p = count.min(n);
     if p == 0 {
-        return Ok(Modes { omega_squared: vec![], shapes: vec![] });
+        return Ok(Modes {
+            omega_squared: vec![],
+            shapes: vec![],
+        });
     }
     let q = (2 * p).max(p + 8).min(n);
     let diag = |a: &SparseMatrix| {
-        let mut s = 0.0;
-        let (cp, ri) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
-        for j in 0..n {
-            for idx in cp[j]..cp[j + 1] {
-                if ri[idx] == j {
-                    s += a.val()[idx].abs();
-                }
-            }
-        }
-        s / n as f64
+        entries(a)
+            .filter(|e| e.0 == e.1)
+            .map(|e| e.2.abs())
+            .sum::<f64>()
+            / n as f64
     };
     let sigma = 1e-6 * diag(k) / diag(m).max(f64::MIN_POSITIVE);
     let shifted = crate::linalg::linear_combination(&[(1.0, k), (sigma, m)])?;
@@ -77,15 +75,22 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
         mr.gemm_tr(1.0, &y, &my, 0.0);
         let mr = (&mr + mr.transpose()) * 0.5;
         let kr = (&kr + kr.transpose()) * 0.5;
-        let chol = mr.clone().cholesky().ok_or_else(|| ModelError::LinearAlgebra {
-            context: "subspace iteration".into(),
-            message: "Ritz mass matrix not positive definite (zero-mass degrees of freedom?)".into(),
-        })?;
+        let chol = mr
+            .clone()
+            .cholesky()
+            .ok_or_else(|| ModelError::LinearAlgebra {
+                context: "subspace iteration".into(),
+                message: "Ritz mass matrix not positive definite (zero-mass degrees of freedom?)"
+                    .into(),
+            })?;
         let l = chol.l();
-        let linv = l.clone().try_inverse().ok_or_else(|| ModelError::LinearAlgebra {
-            context: "subspace iteration".into(),
-            message: "singular Ritz basis".into(),
-        })?;
+        let linv = l
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| ModelError::LinearAlgebra {
+                context: "subspace iteration".into(),
+                message: "singular Ritz basis".into(),
+            })?;
         let a = &linv * &kr * linv.transpose();
         let a = (&a + a.transpose()) * 0.5;
         let eig = SymmetricEigen::new(a);
@@ -104,8 +109,13 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
         }
     }
     let omega_squared = lambda[..p].iter().map(|l| l - sigma).collect();
-    let shapes = (0..p).map(|j| x.column(j).iter().copied().collect()).collect();
-    Ok(Modes { omega_squared, shapes })
+    let shapes = (0..p)
+        .map(|j| x.column(j).iter().copied().collect())
+        .collect();
+    Ok(Modes {
+        omega_squared,
+        shapes,
+    })
 }
 
 #[cfg(test)]
@@ -131,8 +141,14 @@ mod tests {
         let m = sparse_from_triplets(n, &me).unwrap();
         let modes = lowest_modes(&k, &m, 4).unwrap();
         for (j, w2) in modes.omega_squared.iter().enumerate() {
-            let exact = 4.0 * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin().powi(2);
-            assert!((w2 - exact).abs() < 1e-10 * exact.max(1.0), "mode {j}: {w2} vs {exact}");
+            let exact = 4.0
+                * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64))
+                    .sin()
+                    .powi(2);
+            assert!(
+                (w2 - exact).abs() < 1e-10 * exact.max(1.0),
+                "mode {j}: {w2} vs {exact}"
+            );
         }
     }
 }

@@ -74,25 +74,41 @@ pub struct CompiledProbe {
     pub quantity: Quantity,
     /// State vector read.
     pub field: StateField,
-    /// `(dof, weight)` pairs: value = Σ weight · state[dof].
+    /// `(dof, weight)` pairs: value = Σ weight · `state[dof]`.
     pub terms: Vec<(usize, f64)>,
 }
 
 impl CompiledProbe {
     /// Compiles `spec`; `path` points at its table for error reports.
-    pub fn compile(spec: &ProbeSpec, model: &StructuralModel, path: &KeyPath) -> Result<Self, Issue> {
+    pub fn compile(
+        spec: &ProbeSpec,
+        model: &StructuralModel,
+        path: &KeyPath,
+    ) -> Result<Self, Issue> {
         let beam = match &spec.beam {
             Some(name) => model.beam_index(name).ok_or_else(|| {
                 let known: Vec<_> = model.beams.iter().map(|b| b.name.as_str()).collect();
-                Issue::new(path.key("beam"), format!("no beam named `{name}`; beams: {}", known.join(", ")))
+                Issue::new(
+                    path.key("beam"),
+                    format!("no beam named `{name}`; beams: {}", known.join(", ")),
+                )
             })?,
             None => 0,
         };
-        let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
+        let b = model
+            .beams
+            .get(beam)
+            .ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
         let (ei, xi) = b.locate(spec.x).ok_or_else(|| {
             Issue::new(
                 path.key("x"),
-                format!("x = {} m is off beam `{}` ([{}, {}] m)", spec.x, b.name, b.x0, b.x0 + b.length),
+                format!(
+                    "x = {} m is off beam `{}` ([{}, {}] m)",
+                    spec.x,
+                    b.name,
+                    b.x0,
+                    b.x0 + b.length
+                ),
             )
         })?;
         let weights_at = |ei: usize, xi: f64| {
@@ -104,7 +120,11 @@ impl CompiledProbe {
                 Quantity::Rotation => b.element.rotation_weights(xi, e.length),
                 Quantity::BendingMoment => b.element.moment_weights(xi, e.length),
             };
-            e.dofs.iter().zip(w).filter_map(|(d, w)| d.map(|d| (d, w))).collect::<Vec<_>>()
+            e.dofs
+                .iter()
+                .zip(w)
+                .filter_map(|(d, w)| d.map(|d| (d, w)))
+                .collect::<Vec<_>>()
         };
         let mut terms = weights_at(ei, xi);
         // Rotation and moment jump across nodes of a Hermite mesh; on a node, take the mean of
@@ -120,7 +140,12 @@ impl CompiledProbe {
             Quantity::Acceleration => StateField::Acceleration,
             _ => StateField::Displacement,
         };
-        Ok(Self { name: spec.name.clone(), quantity: spec.quantity, field, terms })
+        Ok(Self {
+            name: spec.name.clone(),
+            quantity: spec.quantity,
+            field,
+            terms,
+        })
     }
 
     /// The probe's value for the given state.

@@ -64,7 +64,9 @@ pub fn plugins_of(kind: &str) -> Vec<&'static PluginDescriptor> {
 
 /// Looks a plugin up by kind and name.
 pub fn find_plugin(kind: &str, name: &str) -> Option<&'static PluginDescriptor> {
-    plugins().into_iter().find(|d| d.kind == kind && d.name == name)
+    plugins()
+        .into_iter()
+        .find(|d| d.kind == kind && d.name == name)
 }
 
 /// The names registered for a kind, for "expected one of …" messages.
@@ -127,7 +129,9 @@ pub fn one_of_plugins(generator: &mut SchemaGenerator, kind: &str) -> Schema {
                     serde_json::json!({ "const": d.name, "description": "plugin name" }),
                 );
             }
-            let req = obj.entry("required").or_insert_with(|| serde_json::json!([]));
+            let req = obj
+                .entry("required")
+                .or_insert_with(|| serde_json::json!([]));
             if let Some(r) = req.as_array_mut() {
                 r.push(serde_json::Value::String("type".into()));
             }
@@ -137,7 +141,10 @@ pub fn one_of_plugins(generator: &mut SchemaGenerator, kind: &str) -> Schema {
     let mut schema = Schema::default();
     schema.insert("oneOf".into(), serde_json::Value::Array(variants));
     // Marks the slot for validators: the `type` key selects the branch.
-    schema.insert(PLUGIN_KIND_KEY.into(), serde_json::Value::String(kind.to_string()));
+    schema.insert(
+        PLUGIN_KIND_KEY.into(),
+        serde_json::Value::String(kind.to_string()),
+    );
     schema.insert(
         "description".into(),
         serde_json::Value::String(format!("a `{kind}` plugin, selected by its `type` key")),

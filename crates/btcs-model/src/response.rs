@@ -45,9 +45,20 @@ impl ProbeRecorder {
         let records = steps / every + 2;
         let channels = probes
             .iter()
-            .map(|p| Channel { name: p.name.clone(), unit: p.quantity.unit(), values: Vec::with_capacity(records) })
+            .map(|p| Channel {
+                name: p.name.clone(),
+                unit: p.quantity.unit(),
+                values: Vec::with_capacity(records),
+            })
             .collect();
-        Self { probes, every, response: Response { time: Vec::with_capacity(records), channels } }
+        Self {
+            probes,
+            every,
+            response: Response {
+                time: Vec::with_capacity(records),
+                channels,
+            },
+        }
     }
 
     /// Records step `step` (0 = initial state) if it is due.

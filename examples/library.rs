@@ -1,0 +1,87 @@
+//! Using btcs as a library: build a model in code, run it, read a probe history — no file.
+//!
+//! Run with `cargo run --release --example library`.
+
+use btcs::criteria::{ProbeStatistic, Statistic};
+use btcs::integrators::HhtAlpha;
+use btcs::model::{
+    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity,
+    StructureSpec,
+};
+use btcs::{AnalysisSpec, OutputSpec, Scenario};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // Two 20 m spans, continuous over the middle support, 1 % damping at modes 1 and 2.
+    let deck = BeamSpec {
+        name: "deck".into(),
+        x0: 0.0,
+        spans: Some(vec![20.0, 20.0]),
+        length: None,
+        element_length: 0.5,
+        left_end: EndCondition::Pinned,
+        right_end: EndCondition::Pinned,
+        continuous: true,
+        springs: vec![],
+        damping: Damping {
+            ratio: Some(0.01),
+            modes: Some([1, 2]),
+            ..Damping::default()
+        },
+        element: Box::new(EulerBernoulli {
+            youngs_modulus: 3.45e10,
+            second_moment: 8.0,
+            mass_per_length: 25_000.0,
+        }),
+    };
+    // A bogie: two 170 kN axles 2.5 m apart.
+    let bogie = MovingForce {
+        load: 1.7e5,
+        offsets: vec![0.0, 2.5],
+        start: 0.0,
+        beam: None,
+    };
+    let scenario = Scenario {
+        title: "library example".into(),
+        speed: 300.0 / 3.6,
+        structure: StructureSpec { beams: vec![deck] },
+        loads: vec![Box::new(bogie)],
+        analysis: AnalysisSpec {
+            time_step: 5e-4,
+            duration: None,
+            free_vibration: 0.5,
+            integrator: Box::new(HhtAlpha { alpha: -0.05 }),
+            solver: Default::default(),
+        },
+        probes: vec![ProbeSpec {
+            name: "w_span1".into(),
+            beam: None,
+            x: 10.0,
+            quantity: Quantity::Displacement,
+        }],
+        criteria: vec![Box::new(ProbeStatistic {
+            probe: "w_span1".into(),
+            statistic: Statistic::AbsMax,
+            name: None,
+        })],
+        output: OutputSpec::default(),
+    };
+
+    let outcome = btcs::simulate(&scenario)?;
+    let w = outcome.response.channel("w_span1").expect("probe recorded");
+    let (i_min, w_min) =
+        w.values.iter().enumerate().fold(
+            (0, 0.0),
+            |acc, (i, &v)| if v < acc.1 { (i, v) } else { acc },
+        );
+    println!(
+        "{} DOF, {} steps: largest deflection at x = 10 m is {:.3} mm at t = {:.3} s (criterion {} = {:.4e} {})",
+        outcome.run.dofs,
+        outcome.run.steps,
+        -w_min * 1e3,
+        outcome.response.time[i_min],
+        outcome.criteria[0].name,
+        outcome.criteria[0].value,
+        outcome.criteria[0].unit,
+    );
+    Ok(())
+}
