@@ -182,8 +182,11 @@ impl Observer for Progress {
                 self.bar.set_draw_target(ProgressDrawTarget::stderr());
                 self.shown = true;
             }
-            self.bar.set_position(step as u64);
-            self.bar.set_message(format!("{t:.3} s"));
+            // Only a visible bar costs a message (and its allocation).
+            if self.shown {
+                self.bar.set_position(step as u64);
+                self.bar.set_message(format!("{t:.3} s"));
+            }
         }
         ControlFlow::Continue(())
     }
