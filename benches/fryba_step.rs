@@ -6,22 +6,19 @@
 
 use std::hint::black_box;
 
-use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State};
+use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions};
 use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn scenario(elements: usize) -> btcs::Scenario {
-    let text = include_str!("../examples/verification/fryba.toml").replace(
-        "element_length = 0.5",
-        &format!("element_length = {}", 25.0 / elements as f64),
-    );
+    let text = include_str!("../examples/verification/fryba.toml")
+        .replace("element_length = 0.5", &format!("element_length = {}", 25.0 / elements as f64));
     btcs::diagnostics::parse(&text, "fryba.toml", btcs::diagnostics::Format::Toml).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("fryba");
-    g.sample_size(30)
-        .measurement_time(std::time::Duration::from_secs(3));
+    g.sample_size(30).measurement_time(std::time::Duration::from_secs(3));
     for elements in [200usize, 2000] {
         let s = scenario(elements);
         let model = btcs::prepare(&s).unwrap().model;
@@ -30,14 +27,16 @@ fn bench(c: &mut Criterion) {
         for choice in [SolverChoice::Banded, SolverChoice::SparseCholesky] {
             let label = format!(
                 "{elements}el/{}",
-                if choice == SolverChoice::Banded {
-                    "banded"
-                } else {
-                    "faer-sparse"
-                }
+                if choice == SolverChoice::Banded { "banded" } else { "faer-sparse" }
             );
             let mut stepper = Newmark::average_acceleration()
-                .prepare(&model, dt, 0.0, State::at_rest(n), choice)
+                .prepare(
+                    &model,
+                    dt,
+                    0.0,
+                    State::at_rest(n),
+                    &StepOptions { solver: choice, ..Default::default() },
+                )
                 .unwrap();
             g.bench_function(BenchmarkId::new("newmark_step", &label), |b| {
                 b.iter(|| stepper.step().unwrap())

@@ -5,8 +5,7 @@
 use btcs::criteria::{ProbeStatistic, Statistic};
 use btcs::integrators::HhtAlpha;
 use btcs::model::{
-    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity,
-    StructureSpec,
+    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity, StructureSpec,
 };
 use btcs::{AnalysisSpec, OutputSpec, Scenario};
 
@@ -22,41 +21,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         right_end: EndCondition::Pinned,
         continuous: true,
         springs: vec![],
-        damping: Damping {
-            ratio: Some(0.01),
-            modes: Some([1, 2]),
-            ..Damping::default()
-        },
+        damping: Damping { ratio: Some(0.01), modes: Some([1, 2]), ..Damping::default() },
         element: Box::new(EulerBernoulli {
             youngs_modulus: 3.45e10,
             second_moment: 8.0,
             mass_per_length: 25_000.0,
         }),
+        extra_nodes: vec![],
+        section_scale: None,
     };
     // A bogie: two 170 kN axles 2.5 m apart.
-    let bogie = MovingForce {
-        load: 1.7e5,
-        offsets: vec![0.0, 2.5],
-        start: 0.0,
-        beam: None,
-    };
+    let bogie = MovingForce { load: 1.7e5, offsets: vec![0.0, 2.5], start: 0.0, beam: None };
     let scenario = Scenario {
         title: "library example".into(),
         speed: 300.0 / 3.6,
+        gravity: 0.0,
         structure: StructureSpec { beams: vec![deck] },
+        track: None,
+        zones: vec![],
+        controls: Default::default(),
         loads: vec![Box::new(bogie)],
         analysis: AnalysisSpec {
-            time_step: 5e-4,
-            duration: None,
             free_vibration: 0.5,
             integrator: Box::new(HhtAlpha { alpha: -0.05 }),
-            solver: Default::default(),
+            ..AnalysisSpec::with_time_step(5e-4)
         },
         probes: vec![ProbeSpec {
             name: "w_span1".into(),
             beam: None,
             x: 10.0,
             quantity: Quantity::Displacement,
+            layer: None,
         }],
         criteria: vec![Box::new(ProbeStatistic {
             probe: "w_span1".into(),
@@ -69,10 +64,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let outcome = btcs::simulate(&scenario)?;
     let w = outcome.response.channel("w_span1").expect("probe recorded");
     let (i_min, w_min) =
-        w.values.iter().enumerate().fold(
-            (0, 0.0),
-            |acc, (i, &v)| if v < acc.1 { (i, v) } else { acc },
-        );
+        w.values.iter().enumerate().fold((0, 0.0), |acc, (i, &v)| if v < acc.1 { (i, v) } else { acc });
     println!(
         "{} DOF, {} steps: largest deflection at x = 10 m is {:.3} mm at t = {:.3} s (criterion {} = {:.4e} {})",
         outcome.run.dofs,

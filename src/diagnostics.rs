@@ -60,17 +60,9 @@ pub struct Diagnostic {
 impl std::fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.key.is_empty() {
-            write!(
-                f,
-                "{}:{}:{}: {}",
-                self.file, self.line, self.column, self.message
-            )
+            write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)
         } else {
-            write!(
-                f,
-                "{}:{}:{}: key `{}`: {}",
-                self.file, self.line, self.column, self.key, self.message
-            )
+            write!(f, "{}:{}:{}: key `{}`: {}", self.file, self.line, self.column, self.key, self.message)
         }
     }
 }
@@ -101,10 +93,8 @@ pub enum ScenarioError {
 /// Reads and validates a scenario file (TOML, or JSON by extension).
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        file: file.clone(),
-        source,
-    })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
     parse(&text, &file, Format::from_path(path))
 }
 
@@ -117,10 +107,8 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
         diagnostics,
     };
     let located = |issues: Vec<Issue>| {
-        let mut d: Vec<Diagnostic> = issues
-            .into_iter()
-            .map(|i| locator.diagnostic(file, &i.path, i.message))
-            .collect();
+        let mut d: Vec<Diagnostic> =
+            issues.into_iter().map(|i| locator.diagnostic(file, &i.path, i.message)).collect();
         d.sort_by_key(|d| (d.line, d.column));
         d
     };
@@ -166,20 +154,11 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
     // 3. Deserialisation.
     let scenario: Scenario = match format {
         Format::Toml => {
-            let de = toml::Deserializer::parse(text).map_err(|e| {
-                fail(vec![locator.diagnostic(
-                    file,
-                    &KeyPath::root(),
-                    e.to_string(),
-                )])
-            })?;
+            let de = toml::Deserializer::parse(text)
+                .map_err(|e| fail(vec![locator.diagnostic(file, &KeyPath::root(), e.to_string())]))?;
             serde_path_to_error::deserialize(de).map_err(|e| {
                 let path = KeyPath::parse(&e.path().to_string());
-                fail(vec![locator.diagnostic(
-                    file,
-                    &path,
-                    e.inner().message().to_string(),
-                )])
+                fail(vec![locator.diagnostic(file, &path, e.inner().message().to_string())])
             })?
         }
         Format::Json => {
@@ -243,20 +222,8 @@ impl<'t> Locator<'t> {
         }
         let before = &self.text[..offset];
         let line = before.matches('\n').count() + 1;
-        let column = before
-            .rsplit('\n')
-            .next()
-            .map(|l| l.chars().count())
-            .unwrap_or(0)
-            + 1;
-        Diagnostic {
-            file: file.to_string(),
-            line,
-            column,
-            key,
-            message,
-            span,
-        }
+        let column = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+        Diagnostic { file: file.to_string(), line, column, key, message, span }
     }
 
     fn at_line_col(
@@ -288,14 +255,8 @@ fn toml_span(root: &Spanned<DeTable<'_>>, path: &KeyPath) -> Option<Range<usize>
         match seg {
             PathSegment::Key(k) => {
                 let t = table?;
-                let (key, value) = t
-                    .iter()
-                    .find(|(key, _)| key.get_ref().as_ref() == k.as_str())?;
-                best = if key.span().is_empty() {
-                    value.span()
-                } else {
-                    key.span()
-                };
+                let (key, value) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k.as_str())?;
+                best = if key.span().is_empty() { value.span() } else { key.span() };
                 current = Some(value.get_ref());
             }
             PathSegment::Index(i) => {

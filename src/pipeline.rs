@@ -1,7 +1,8 @@
 //! The pipeline: scenario → model assembly → time integration → response → criteria.
 
 use btcs_criteria::CriterionError;
-use btcs_integrators::{IntegrationError, Observer, Observers, Stepper, executor};
+use btcs_integrators::model_system::ModelRecorder;
+use btcs_integrators::{IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor};
 use btcs_model::error::{Issue, ModelError};
 use btcs_model::{Model, ProbeRecorder, Response};
 use serde::Serialize;
@@ -40,6 +41,10 @@ pub struct RunInfo {
     pub integrator: String,
     /// Linear solver used for the effective matrix.
     pub solver: String,
+    /// Linear solves (nonlinear iterations) over the run.
+    pub iterations: usize,
+    /// Refactorisations of the iteration matrix with the current tangent.
+    pub refactorisations: usize,
     /// Wall-clock time of assembly, factorisation and stepping, s.
     pub wall_s: f64,
 }
@@ -88,18 +93,10 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
     }
     let model = scenario.model_spec().build()?;
     let dt = scenario.analysis.time_step;
-    let duration = scenario
-        .analysis
-        .duration
-        .unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
+    let duration =
+        scenario.analysis.duration.unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
     let steps = (duration / dt - 1e-9).ceil().max(0.0) as usize;
-    Ok(Prepared {
-        scenario,
-        model,
-        steps,
-        duration,
-        started,
-    })
+    Ok(Prepared { scenario, model, steps, duration, started })
 }
 
 impl Prepared<'_> {
@@ -109,22 +106,27 @@ impl Prepared<'_> {
         let s = self.scenario;
         let dt = s.analysis.time_step;
         let n = self.model.structure.dim();
-        let mut stepper: Box<dyn Stepper + '_> = s.analysis.integrator.prepare(
-            &self.model,
-            dt,
-            0.0,
-            btcs_integrators::State::at_rest(n),
-            s.analysis.solver,
-        )?;
-        let mut recorder =
-            ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
+        let options = StepOptions {
+            solver: s.analysis.solver,
+            tolerance: s.analysis.tolerance,
+            max_iterations: s.analysis.max_iterations,
+        };
+        let mut initial = State::at_rest(n);
+        if s.analysis.static_initialisation && (self.model.self_weight.is_some() || self.model.nonlinear) {
+            initial.u = btcs_integrators::static_equilibrium(&self.model, 0.0, s.analysis.solver)?;
+        }
+        let mut stepper: Box<dyn Stepper + '_> =
+            s.analysis.integrator.prepare(&self.model, dt, 0.0, initial, &options)?;
+        let recorder = ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
+        let mut recorder = ModelRecorder { model: &self.model, recorder };
         let stats = {
             let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
+        let (iterations, refactorisations) = (stepper.iterations(), stepper.refactorisations());
         let solver = stepper.solver_name().to_string();
         drop(stepper);
-        let response = recorder.into_response();
+        let response = recorder.recorder.into_response();
         let mut criteria = Vec::new();
         for c in &s.criteria {
             criteria.push(CriterionValue {
@@ -143,6 +145,8 @@ impl Prepared<'_> {
                 duration: self.duration,
                 integrator: s.analysis.integrator.label(),
                 solver,
+                iterations,
+                refactorisations,
                 wall_s: self.started.elapsed().as_secs_f64(),
             },
         })

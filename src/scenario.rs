@@ -9,7 +9,7 @@ use btcs_criteria::Criterion;
 use btcs_integrators::{Integrator, Newmark};
 use btcs_model::error::{Issue, KeyPath, require_positive};
 use btcs_model::linalg::SolverChoice;
-use btcs_model::{Load, ModelSpec, ProbeSpec, StructureSpec};
+use btcs_model::{ControlsSpec, Load, ModelSpec, ProbeSpec, StructureSpec, TrackSpec, ZoneSpec};
 use serde::{Deserialize, Serialize};
 
 /// A complete run: structure, loads, analysis settings, probes, criteria, output options.
@@ -22,8 +22,24 @@ pub struct Scenario {
     /// Speed of every moving load, m/s (positive: towards +x). 100 m/s = 360 km/h.
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub speed: f64,
-    /// The structure: beams with their supports, springs and damping.
+    /// Gravitational acceleration g, m/s²: 9.81 puts the self-weight of every beam and mass on
+    /// the structure, which then starts from its static equilibrium. Default 0 (the response
+    /// to the moving loads alone, as in the classical moving-load problems).
+    #[serde(default)]
+    #[schemars(extend("minimum" = 0))]
+    pub gravity: f64,
+    /// Explicitly described beams with their supports, springs and damping.
+    #[serde(default)]
     pub structure: StructureSpec,
+    /// The layered track (rail, pads, sleepers, ballast, subgrade) over the zones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<TrackSpec>,
+    /// Zones of the track from x = 0, left to right: embankments, transitions, bridges.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<ZoneSpec>,
+    /// Controlling functions γ(x), δ(x), α(x).
+    #[serde(default)]
+    pub controls: ControlsSpec,
     /// Moving loads.
     #[serde(default)]
     pub loads: Vec<Box<dyn Load>>,
@@ -63,6 +79,45 @@ pub struct AnalysisSpec {
     /// `banded` or `sparse-cholesky`.
     #[serde(default)]
     pub solver: SolverChoice,
+    /// Relative tolerance of the nonlinear iteration in each step (default 1e-8).
+    #[serde(default = "default_tolerance")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub tolerance: f64,
+    /// Nonlinear iterations allowed per step (default 50).
+    #[serde(default = "default_iterations")]
+    #[schemars(extend("minimum" = 1))]
+    pub max_iterations: usize,
+    /// Start from the static equilibrium under the loads at t = 0 (self-weight, standing
+    /// loads); default `true`. Without gravity and loads on the structure at t = 0 it is the
+    /// unloaded state anyway.
+    #[serde(default = "yes")]
+    pub static_initialisation: bool,
+}
+
+fn default_tolerance() -> f64 {
+    1e-8
+}
+fn default_iterations() -> usize {
+    50
+}
+fn yes() -> bool {
+    true
+}
+
+impl AnalysisSpec {
+    /// A run with time step `dt` and every other setting at its default.
+    pub fn with_time_step(dt: f64) -> Self {
+        Self {
+            time_step: dt,
+            duration: None,
+            free_vibration: 0.0,
+            integrator: default_integrator(),
+            solver: SolverChoice::Auto,
+            tolerance: default_tolerance(),
+            max_iterations: default_iterations(),
+            static_initialisation: true,
+        }
+    }
 }
 
 fn default_integrator() -> Box<dyn Integrator> {
@@ -98,6 +153,10 @@ impl Scenario {
             loads: &self.loads,
             speed: self.speed,
             probes: &self.probes,
+            track: self.track.as_ref(),
+            zones: &self.zones,
+            controls: &self.controls,
+            gravity: self.gravity,
         }
     }
 
@@ -111,20 +170,12 @@ impl Scenario {
             v.extend(b.validate(&root.key("structure").key("beams").index(i)));
         }
         let a = root.key("analysis");
-        require_positive(
-            &mut v,
-            a.key("time_step"),
-            self.analysis.time_step,
-            "time step (s)",
-        );
+        require_positive(&mut v, a.key("time_step"), self.analysis.time_step, "time step (s)");
         if let Some(d) = self.analysis.duration {
             require_positive(&mut v, a.key("duration"), d, "duration (s)");
         }
         if !(self.analysis.free_vibration.is_finite() && self.analysis.free_vibration >= 0.0) {
-            v.push(Issue::new(
-                a.key("free_vibration"),
-                "free-vibration time must be ≥ 0 s",
-            ));
+            v.push(Issue::new(a.key("free_vibration"), "free-vibration time must be ≥ 0 s"));
         }
         v.extend(self.analysis.integrator.validate(&a.key("integrator")));
         let mut names = Vec::new();

@@ -43,10 +43,7 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
     }
     if let Some(c) = obj.get("const") {
         if c != value {
-            out.push(Issue::new(
-                path.clone(),
-                format!("expected {c}, found {value}"),
-            ));
+            out.push(Issue::new(path.clone(), format!("expected {c}, found {value}")));
         }
     }
     if let Some(e) = obj.get("enum").and_then(Value::as_array) {
@@ -61,22 +58,13 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
     if let Some(x) = value.as_f64() {
         let bound = |k: &str| obj.get(k).and_then(Value::as_f64);
         if let Some(m) = bound("exclusiveMinimum").filter(|&m| x <= m) {
-            out.push(Issue::new(
-                path.clone(),
-                format!("must be > {m}{what}, found {x}"),
-            ));
+            out.push(Issue::new(path.clone(), format!("must be > {m}{what}, found {x}")));
         }
         if let Some(m) = bound("minimum").filter(|&m| x < m) {
-            out.push(Issue::new(
-                path.clone(),
-                format!("must be ≥ {m}{what}, found {x}"),
-            ));
+            out.push(Issue::new(path.clone(), format!("must be ≥ {m}{what}, found {x}")));
         }
         if let Some(m) = bound("maximum").filter(|&m| x > m) {
-            out.push(Issue::new(
-                path.clone(),
-                format!("must be ≤ {m}{what}, found {x}"),
-            ));
+            out.push(Issue::new(path.clone(), format!("must be ≤ {m}{what}, found {x}")));
         }
     }
     match value {
@@ -87,9 +75,8 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
                 match props.and_then(|p| p.get(k)) {
                     Some(s) => check(root, s, v, &path.key(k), out),
                     None if closed => {
-                        let known: Vec<&str> = props
-                            .map(|p| p.keys().map(String::as_str).collect())
-                            .unwrap_or_default();
+                        let known: Vec<&str> =
+                            props.map(|p| p.keys().map(String::as_str).collect()).unwrap_or_default();
                         out.push(Issue::new(
                             path.key(k),
                             format!("unknown key `{k}`; expected one of: {}", known.join(", ")),
@@ -112,25 +99,11 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
         }
         Value::Array(items) => {
             let n = items.len() as u64;
-            if let Some(m) = obj
-                .get("minItems")
-                .and_then(Value::as_u64)
-                .filter(|&m| n < m)
-            {
-                out.push(Issue::new(
-                    path.clone(),
-                    format!("expected at least {m} items{what}, found {n}"),
-                ));
+            if let Some(m) = obj.get("minItems").and_then(Value::as_u64).filter(|&m| n < m) {
+                out.push(Issue::new(path.clone(), format!("expected at least {m} items{what}, found {n}")));
             }
-            if let Some(m) = obj
-                .get("maxItems")
-                .and_then(Value::as_u64)
-                .filter(|&m| n > m)
-            {
-                out.push(Issue::new(
-                    path.clone(),
-                    format!("expected at most {m} items{what}, found {n}"),
-                ));
+            if let Some(m) = obj.get("maxItems").and_then(Value::as_u64).filter(|&m| n > m) {
+                out.push(Issue::new(path.clone(), format!("expected at most {m} items{what}, found {n}")));
             }
             if let Some(s) = obj.get("items") {
                 for (i, v) in items.iter().enumerate() {
@@ -162,39 +135,26 @@ fn check_plugin(
         return;
     };
     let Some(t) = map.get("type") else {
-        out.push(Issue::new(
-            path.clone(),
-            format!("missing key `type`: which {kind} (one of: {known})"),
-        ));
+        out.push(Issue::new(path.clone(), format!("missing key `type`: which {kind} (one of: {known})")));
         return;
     };
     let Some(name) = t.as_str() else {
         out.push(Issue::new(
             path.key("type"),
-            format!(
-                "expected a string naming a {kind} (one of: {known}), found {}",
-                found(t)
-            ),
+            format!("expected a string naming a {kind} (one of: {known}), found {}", found(t)),
         ));
         return;
     };
-    let branch = schema
-        .get("oneOf")
-        .and_then(Value::as_array)
-        .and_then(|bs| {
-            bs.iter().find(|b| {
-                resolve(root, b)
-                    .pointer("/properties/type/const")
-                    .and_then(Value::as_str)
-                    == Some(name)
-            })
-        });
+    let branch = schema.get("oneOf").and_then(Value::as_array).and_then(|bs| {
+        bs.iter().find(|b| {
+            resolve(root, b).pointer("/properties/type/const").and_then(Value::as_str) == Some(name)
+        })
+    });
     match branch {
         Some(b) => check(root, b, value, path, out),
-        None => out.push(Issue::new(
-            path.key("type"),
-            format!("unknown {kind} type `{name}`; known: {known}"),
-        )),
+        None => {
+            out.push(Issue::new(path.key("type"), format!("unknown {kind} type `{name}`; known: {known}")))
+        }
     }
 }
 
@@ -221,9 +181,7 @@ fn check_alternatives(
         .iter()
         .filter_map(|b| {
             let b = resolve(root, b);
-            b.get("const")
-                .map(|c| c.to_string())
-                .or_else(|| b.get("enum").map(|e| e.to_string()))
+            b.get("const").map(|c| c.to_string()).or_else(|| b.get("enum").map(|e| e.to_string()))
         })
         .collect();
     if consts.len() == branches.len() && !consts.is_empty() {
@@ -239,11 +197,7 @@ fn check_alternatives(
 fn resolve<'a>(root: &'a Value, schema: &'a Value) -> &'a Value {
     let mut s = schema;
     for _ in 0..32 {
-        match s
-            .get("$ref")
-            .and_then(Value::as_str)
-            .and_then(|r| r.strip_prefix('#'))
-        {
+        match s.get("$ref").and_then(Value::as_str).and_then(|r| r.strip_prefix('#')) {
             Some(pointer) => match root.pointer(pointer) {
                 Some(t) => s = t,
                 None => return s,

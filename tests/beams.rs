@@ -39,10 +39,7 @@ fn assert_frequencies(spec: BeamSpec, expected: &[f64], tol: f64) {
     let f = model.natural_frequencies(expected.len()).unwrap();
     for (j, (fe, ex)) in f.iter().zip(expected).enumerate() {
         let err = (fe - ex).abs() / ex;
-        println!(
-            "mode {}: FE {fe:.6} Hz, closed form {ex:.6} Hz, error {err:.2e}",
-            j + 1
-        );
+        println!("mode {}: FE {fe:.6} Hz, closed form {ex:.6} Hz, error {err:.2e}", j + 1);
         assert!(err < tol, "mode {}: {fe} vs {ex} ({err:e})", j + 1);
     }
 }
@@ -87,22 +84,13 @@ fn two_span_continuous_and_hinged() {
     // (λL = π, 2π), symmetric ones clamped–pinned span modes (λL = 3.9266).
     assert_frequencies(
         beam("spans = [20.0, 20.0]"),
-        &[
-            frequency(PI, l),
-            frequency(3.926602312, l),
-            frequency(2.0 * PI, l),
-        ],
+        &[frequency(PI, l), frequency(3.926602312, l), frequency(2.0 * PI, l)],
         1e-3,
     );
     // Simply supported spans in a row: two independent spans, each frequency twice.
     assert_frequencies(
         beam("spans = [20.0, 20.0]\ncontinuous = false"),
-        &[
-            frequency(PI, l),
-            frequency(PI, l),
-            frequency(2.0 * PI, l),
-            frequency(2.0 * PI, l),
-        ],
+        &[frequency(PI, l), frequency(PI, l), frequency(2.0 * PI, l), frequency(2.0 * PI, l)],
         1e-3,
     );
 }
@@ -124,11 +112,7 @@ fn static_midspan_load_with_a_midspan_spring() {
         let mid = model.beams[0].locate(12.5).unwrap();
         let dof = model.beams[0].elements[mid.0].dofs[0].unwrap();
         let exact = -p / (k + 48.0 * E * I / l.powi(3));
-        assert!(
-            (u[dof] - exact).abs() / exact.abs() < 1e-10,
-            "{} vs {exact}",
-            u[dof]
-        );
+        assert!((u[dof] - exact).abs() / exact.abs() < 1e-10, "{} vs {exact}", u[dof]);
     }
 }
 
@@ -158,11 +142,7 @@ fn off_node_load_is_distributed_by_shape_functions() {
         let (ei, xi) = model.beams[0].locate(x).unwrap();
         let e = &model.beams[0].elements[ei];
         let n = model.beams[0].element.displacement_weights(xi, e.length);
-        e.dofs
-            .iter()
-            .zip(n)
-            .map(|(d, n)| d.map_or(0.0, |d| f[d] * n))
-            .sum::<f64>()
+        e.dofs.iter().zip(n).map(|(d, n)| d.map_or(0.0, |d| f[d] * n)).sum::<f64>()
     };
     for x in [2.0, 5.0, 7.0, 7.5, 12.5, 20.0] {
         assert!(

@@ -22,16 +22,10 @@ fn errors(alpha: f64) -> (f64, f64) {
     // Mesh of 50 elements (f₃ error < 1e-6); Δt = T₁/1000 keeps the period error of the
     // trapezoidal rule, (ωΔt)²/12, below 4e-6 for mode 1; two periods of free vibration.
     let (t, w) = run(&case, 50, t1 / 1000.0, 2.0 * t1);
-    let reference: Vec<f64> = t
-        .iter()
-        .map(|&t| case.series(case.length / 2.0, t, 200))
-        .collect();
+    let reference: Vec<f64> = t.iter().map(|&t| case.series(case.length / 2.0, t, 200)).collect();
     let peak = w.iter().cloned().fold(0.0, f64::min);
     let peak_ref = reference.iter().cloned().fold(0.0, f64::min);
-    (
-        (peak - peak_ref).abs() / peak_ref.abs(),
-        relative_rms_error(&w, &reference),
-    )
+    ((peak - peak_ref).abs() / peak_ref.abs(), relative_rms_error(&w, &reference))
 }
 
 #[test]
@@ -68,16 +62,10 @@ fn series_reference_is_self_consistent() {
     let slow = FrybaCase::with_speed_parameter(1e-4);
     let mid = slow.length / 2.0;
     let w = slow.series(mid, mid / slow.speed, 200);
-    assert!(
-        (w + slow.static_midspan()).abs() / slow.static_midspan() < 2e-4,
-        "{w}"
-    );
+    assert!((w + slow.static_midspan()).abs() / slow.static_midspan() < 2e-4, "{w}");
     let c = FrybaCase::with_speed_parameter(0.5);
     let te = c.length / c.speed;
-    assert!(
-        (c.series(mid, te * (1.0 - 1e-9), 200) - c.series(mid, te * (1.0 + 1e-9), 200)).abs()
-            < 1e-9
-    );
+    assert!((c.series(mid, te * (1.0 - 1e-9), 200) - c.series(mid, te * (1.0 + 1e-9), 200)).abs() < 1e-9);
 }
 
 #[test]
@@ -88,47 +76,21 @@ fn slow_crossing_gives_the_static_deflection() {
     let (_, w) = run(&case, 50, 1.0 / case.f1() / 50.0, 0.0);
     let peak = -w.iter().cloned().fold(0.0, f64::min);
     let err = (peak - case.static_midspan()).abs() / case.static_midspan();
-    println!(
-        "v -> 0: peak {peak:.6e} m vs PL^3/48EI = {:.6e} m, error {err:.3e}",
-        case.static_midspan()
-    );
+    println!("v -> 0: peak {peak:.6e} m vs PL^3/48EI = {:.6e} m, error {err:.3e}", case.static_midspan());
     assert!(err < 0.005, "{err}");
 }
 
 #[test]
 fn example_file_matches_the_series() {
     let s = btcs::diagnostics::load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/verification/fryba.toml"
-        )
-        .as_ref(),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/examples/verification/fryba.toml").as_ref(),
     )
     .expect("example parses");
     let out = btcs::simulate(&s).unwrap();
-    let case = FrybaCase {
-        length: 25.0,
-        ei: 2.943e10 * 2.9,
-        mass: 2303.0,
-        force: 1.0e5,
-        speed: 100.0,
-    };
-    let reference = out
-        .response
-        .time
-        .iter()
-        .map(|&t| case.series(12.5, t, 200))
-        .fold(0.0, f64::min);
-    let peak = out
-        .criteria
-        .iter()
-        .find(|c| c.name == "peak_midspan_deflection")
-        .unwrap()
-        .value;
+    let case = FrybaCase { length: 25.0, ei: 2.943e10 * 2.9, mass: 2303.0, force: 1.0e5, speed: 100.0 };
+    let reference = out.response.time.iter().map(|&t| case.series(12.5, t, 200)).fold(0.0, f64::min);
+    let peak = out.criteria.iter().find(|c| c.name == "peak_midspan_deflection").unwrap().value;
     let err = (peak - reference.abs()).abs() / reference.abs();
-    println!(
-        "fryba.toml: peak {peak:.6e} m vs series {:.6e} m, error {err:.3e}",
-        reference.abs()
-    );
+    println!("fryba.toml: peak {peak:.6e} m vs series {:.6e} m, error {err:.3e}", reference.abs());
     assert!(err < 0.01, "{err}");
 }

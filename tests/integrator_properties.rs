@@ -2,8 +2,8 @@
 //! `M ü + K u = 0` (proptest): energy conservation of the trapezoidal rule, energy decay of
 //! HHT-α, and second-order convergence of both against the exact modal solution.
 
-use btcs::integrators::{HhtAlpha, Integrator, LinearSystem, Newmark, State, mechanical_energy};
-use btcs::model::linalg::{SolverChoice, sparse_from_triplets};
+use btcs::integrators::{HhtAlpha, Integrator, LinearSystem, Newmark, State, StepOptions, mechanical_energy};
+use btcs::model::linalg::sparse_from_triplets;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
@@ -30,12 +30,7 @@ fn random_system() -> impl Strategy<Value = RandomSystem> {
                 let b = DMatrix::from_vec(n, n, b);
                 let k = (a.transpose() * &a + DMatrix::identity(n, n) * 0.1) * 10f64.powf(log_k);
                 let m = b.transpose() * &b + DMatrix::identity(n, n) * 0.5;
-                RandomSystem {
-                    m,
-                    k,
-                    u0: DVector::from_vec(u),
-                    v0: DVector::from_vec(v),
-                }
+                RandomSystem { m, k, u0: DVector::from_vec(u), v0: DVector::from_vec(v) }
             })
     })
 }
@@ -75,19 +70,14 @@ impl RandomSystem {
         let (w, phi) = self.modes();
         let eta0 = phi.transpose() * &self.m * &self.u0;
         let deta0 = phi.transpose() * &self.m * &self.v0;
-        let eta = DVector::from_fn(w.len(), |i, _| {
-            eta0[i] * (w[i] * t).cos() + deta0[i] / w[i] * (w[i] * t).sin()
-        });
+        let eta =
+            DVector::from_fn(w.len(), |i, _| eta0[i] * (w[i] * t).cos() + deta0[i] / w[i] * (w[i] * t).sin());
         phi * eta
     }
 
     fn initial(&self) -> State {
         let n = self.m.nrows();
-        State {
-            u: self.u0.iter().copied().collect(),
-            v: self.v0.iter().copied().collect(),
-            a: vec![0.0; n],
-        }
+        State { u: self.u0.iter().copied().collect(), v: self.v0.iter().copied().collect(), a: vec![0.0; n] }
     }
 
     fn omega_max(&self) -> f64 {
@@ -97,17 +87,9 @@ impl RandomSystem {
 
 /// Largest error against the exact solution over the run, sampled every `stride` steps
 /// (a single instant can sit near a zero of the dominant phase error and mislead).
-fn max_error(
-    sys: &RandomSystem,
-    scheme: &dyn Integrator,
-    dt: f64,
-    steps: usize,
-    stride: usize,
-) -> f64 {
+fn max_error(sys: &RandomSystem, scheme: &dyn Integrator, dt: f64, steps: usize, stride: usize) -> f64 {
     let ls = sys.linear_system();
-    let mut s = scheme
-        .prepare(&ls, dt, 0.0, sys.initial(), SolverChoice::Auto)
-        .unwrap();
+    let mut s = scheme.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
     let mut worst: f64 = 0.0;
     for n in 1..=steps {
         s.step().unwrap();
@@ -129,7 +111,7 @@ proptest! {
     fn average_acceleration_conserves_energy(sys in random_system(), log_wdt in -2.0..1.0f64) {
         let ls = sys.linear_system();
         let dt = 10f64.powf(log_wdt) / sys.omega_max();
-        let mut s = Newmark::average_acceleration().prepare(&ls, dt, 0.0, sys.initial(), SolverChoice::Auto).unwrap();
+        let mut s = Newmark::average_acceleration().prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
         let e0 = mechanical_energy(&ls, s.state());
         let mut worst: f64 = 0.0;
         for _ in 0..10_000 {
@@ -149,7 +131,7 @@ proptest! {
     fn hht_alpha_never_increases_energy(sys in random_system(), log_wdt in -1.0..1.0f64, alpha in -1.0/3.0..-0.02f64) {
         let ls = sys.linear_system();
         let dt = 10f64.powf(log_wdt) / sys.omega_max();
-        let mut s = HhtAlpha { alpha }.prepare(&ls, dt, 0.0, sys.initial(), SolverChoice::Auto).unwrap();
+        let mut s = HhtAlpha { alpha }.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
         let e0 = mechanical_energy(&ls, s.state());
         s.step().unwrap();
         let bound = e0.max(mechanical_energy(&ls, s.state()));

@@ -4,7 +4,7 @@
 use btcs::criteria::Criterion;
 use btcs::integrators::Integrator;
 use btcs::model::registry::{kind, plugins};
-use btcs::model::{BeamElement, Load};
+use btcs::model::{BeamElement, FoundationLaw, Load};
 
 fn deserialise(kind: &str, example: &str) -> Result<String, String> {
     let text = format!("x = {example}");
@@ -13,18 +13,15 @@ fn deserialise(kind: &str, example: &str) -> Result<String, String> {
         x: T,
     }
     fn read<T: serde::de::DeserializeOwned + std::fmt::Debug>(t: &str) -> Result<String, String> {
-        toml::from_str::<Wrap<T>>(t)
-            .map(|w| format!("{:?}", w.x))
-            .map_err(|e| e.to_string())
+        toml::from_str::<Wrap<T>>(t).map(|w| format!("{:?}", w.x)).map_err(|e| e.to_string())
     }
     match kind {
         kind::BEAM_ELEMENT => read::<Box<dyn BeamElement>>(&text),
         kind::LOAD => read::<Box<dyn Load>>(&text),
         kind::INTEGRATOR => read::<Box<dyn Integrator>>(&text),
         kind::CRITERION => read::<Box<dyn Criterion>>(&text),
-        other => Err(format!(
-            "no test deserialiser for plugin kind `{other}`: add it here"
-        )),
+        kind::FOUNDATION_LAW => read::<Box<dyn FoundationLaw>>(&text),
+        other => Err(format!("no test deserialiser for plugin kind `{other}`: add it here")),
     }
 }
 
@@ -34,16 +31,11 @@ fn every_example_deserialises_and_matches_its_name() {
     let all = plugins();
     assert!(all.len() >= 6);
     for d in all {
-        let parsed = deserialise(d.kind, d.example)
-            .unwrap_or_else(|e| panic!("{} `{}`: {e}", d.kind, d.name));
+        let parsed =
+            deserialise(d.kind, d.example).unwrap_or_else(|e| panic!("{} `{}`: {e}", d.kind, d.name));
         let table: toml::Value =
             toml::from_str::<toml::Table>(&format!("x = {}", d.example)).unwrap()["x"].clone();
-        assert_eq!(
-            table["type"].as_str(),
-            Some(d.name),
-            "example of `{}` selects another plugin",
-            d.name
-        );
+        assert_eq!(table["type"].as_str(), Some(d.name), "example of `{}` selects another plugin", d.name);
         assert!(!parsed.is_empty());
     }
 }
@@ -60,11 +52,12 @@ fn engine_and_external_plugins_are_registered() {
         (kind::INTEGRATOR, "newmark"),
         (kind::INTEGRATOR, "hht-alpha"),
         (kind::CRITERION, "probe-statistic"),
+        (kind::FOUNDATION_LAW, "kelvin-voigt"),
+        (kind::FOUNDATION_LAW, "tensionless"),
+        (kind::FOUNDATION_LAW, "direction-dependent"),
+        (kind::FOUNDATION_LAW, "bilinear"),
     ] {
-        assert!(
-            names.contains(&expected),
-            "{expected:?} missing from {names:?}"
-        );
+        assert!(names.contains(&expected), "{expected:?} missing from {names:?}");
     }
     let mut sorted = names.clone();
     sorted.dedup();
@@ -82,15 +75,9 @@ fn schema_lists_every_plugin_with_units() {
         "hht-alpha",
         "probe-statistic",
     ] {
-        assert!(
-            schema.contains(&format!("\"const\":\"{name}\"")),
-            "{name} not in schema"
-        );
+        assert!(schema.contains(&format!("\"const\":\"{name}\"")), "{name} not in schema");
     }
     for unit in ["Pa", "m⁴", "kg/m", "m/s", "N"] {
-        assert!(
-            schema.contains(unit),
-            "unit {unit} missing from descriptions"
-        );
+        assert!(schema.contains(unit), "unit {unit} missing from descriptions");
     }
 }

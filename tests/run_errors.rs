@@ -12,9 +12,7 @@ fn divergence_names_time_beam_and_position() {
         "type = \"moving-harmonic-force\"\nload = 1.0e308\namplitude = 1.0e308\nfrequency = 1.0",
     );
     let s = common::parse(&text);
-    let err = btcs::simulate(&s)
-        .expect_err("must not succeed")
-        .to_string();
+    let err = btcs::simulate(&s).expect_err("must not succeed").to_string();
     assert!(err.contains("numerical divergence at t = "), "{err}");
     assert!(err.contains("beam `bridge`, x = "), "{err}");
 }
@@ -26,12 +24,7 @@ fn unstable_explicit_like_scheme_is_refused_before_running() {
     // β = 0 is rejected by validation with the key named.
     match btcs::diagnostics::parse(&text, "t.toml", btcs::diagnostics::Format::Toml) {
         Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
-            assert!(
-                diagnostics
-                    .iter()
-                    .any(|d| d.key == "analysis.integrator.beta"),
-                "{diagnostics:?}"
-            )
+            assert!(diagnostics.iter().any(|d| d.key == "analysis.integrator.beta"), "{diagnostics:?}")
         }
         other => panic!("{other:?}"),
     }

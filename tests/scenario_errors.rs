@@ -17,9 +17,7 @@ fn diagnostics(text: &str, format: Format) -> Vec<Diagnostic> {
 }
 
 fn find<'a>(d: &'a [Diagnostic], key: &str) -> &'a Diagnostic {
-    d.iter()
-        .find(|d| d.key == key)
-        .unwrap_or_else(|| panic!("no diagnostic for `{key}` in {d:#?}"))
+    d.iter().find(|d| d.key == key).unwrap_or_else(|| panic!("no diagnostic for `{key}` in {d:#?}"))
 }
 
 #[test]
@@ -46,31 +44,18 @@ fn four_mistakes_in_one_file_are_all_reported_with_line_and_key() {
     assert_eq!(plugin.line, 11);
     assert!(
         plugin.message.contains("moving-forse")
-            && plugin
-                .message
-                .contains("moving-force, moving-harmonic-force")
+            && plugin.message.contains("moving-force, moving-harmonic-force")
     );
     // The missing element_length (misspelt) is reported too, at the beam's table.
-    assert!(
-        find(&d, "structure.beams[0]")
-            .message
-            .contains("missing key `element_length`")
-    );
+    assert!(find(&d, "structure.beams[0]").message.contains("missing key `element_length`"));
     // Rendered form: file:line:col: key `…`: message.
-    assert!(
-        negative
-            .to_string()
-            .starts_with("test.toml:6:1: key `structure.beams[0].length`")
-    );
+    assert!(negative.to_string().starts_with("test.toml:6:1: key `structure.beams[0].length`"));
 }
 
 #[test]
 fn unknown_key_inside_a_plugin_table_is_caught() {
     // typetag alone would ignore `poisson_ratio` silently.
-    let text = FRYBA.replace(
-        "mass_per_length = 2303.0 }",
-        "mass_per_length = 2303.0, poisson_ratio = 0.2 }",
-    );
+    let text = FRYBA.replace("mass_per_length = 2303.0 }", "mass_per_length = 2303.0, poisson_ratio = 0.2 }");
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "structure.beams[0].element.poisson_ratio");
     assert!(k.message.contains("unknown key") && k.message.contains("youngs_modulus"));
@@ -79,17 +64,11 @@ fn unknown_key_inside_a_plugin_table_is_caught() {
 
 #[test]
 fn unknown_integrator_lists_the_known_ones() {
-    let text = FRYBA.replace(
-        r#"type = "newmark", variant = "average-acceleration""#,
-        r#"type = "runge-kutta""#,
-    );
+    let text =
+        FRYBA.replace(r#"type = "newmark", variant = "average-acceleration""#, r#"type = "runge-kutta""#);
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "analysis.integrator.type");
-    assert!(
-        k.message.contains("hht-alpha") && k.message.contains("newmark"),
-        "{}",
-        k.message
-    );
+    assert!(k.message.contains("hht-alpha") && k.message.contains("newmark"), "{}", k.message);
 }
 
 #[test]
@@ -97,20 +76,13 @@ fn bad_enum_value_lists_the_choices() {
     let text = FRYBA.replace(r#"left_end = "pinned""#, r#"left_end = "hinged""#);
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "structure.beams[0].left_end");
-    assert!(
-        k.message.contains("\"clamped\"") && k.message.contains("\"free\""),
-        "{}",
-        k.message
-    );
+    assert!(k.message.contains("\"clamped\"") && k.message.contains("\"free\""), "{}", k.message);
 }
 
 #[test]
 fn inconsistencies_are_located() {
     let text = FRYBA
-        .replace(
-            "x = 12.5\nquantity = \"displacement\"",
-            "x = 40.0\nquantity = \"displacement\"",
-        )
+        .replace("x = 12.5\nquantity = \"displacement\"", "x = 40.0\nquantity = \"displacement\"")
         .replace(
             "name = \"midspan_moment\"\nbeam = \"bridge\"",
             "name = \"midspan_moment\"\nbeam = \"deck\"",
@@ -118,15 +90,8 @@ fn inconsistencies_are_located() {
     let d = diagnostics(&text, Format::Toml);
     let off = find(&d, "probes[0].x");
     assert!(off.message.contains("off beam `bridge`"), "{}", off.message);
-    assert_eq!(
-        off.line,
-        text.lines().position(|l| l == "x = 40.0").unwrap() + 1
-    );
-    assert!(
-        find(&d, "probes[1].beam")
-            .message
-            .contains("no beam named `deck`")
-    );
+    assert_eq!(off.line, text.lines().position(|l| l == "x = 40.0").unwrap() + 1);
+    assert!(find(&d, "probes[1].beam").message.contains("no beam named `deck`"));
 }
 
 #[test]
@@ -134,10 +99,7 @@ fn syntax_errors_name_the_line() {
     let text = FRYBA.replace("speed = 100.0", "speed = 100.0.0");
     let d = diagnostics(&text, Format::Toml);
     assert_eq!(d.len(), 1);
-    assert_eq!(
-        d[0].line,
-        text.lines().position(|l| l.starts_with("speed")).unwrap() + 1
-    );
+    assert_eq!(d[0].line, text.lines().position(|l| l.starts_with("speed")).unwrap() + 1);
 }
 
 #[test]
@@ -152,13 +114,7 @@ fn json_is_accepted_and_gives_the_same_run() {
     let bad = json.replace("\"element_length\"", "\"element_lenght\"");
     let d = diagnostics(&bad, Format::Json);
     let k = find(&d, "structure.beams[0].element_lenght");
-    assert_eq!(
-        k.line,
-        bad.lines()
-            .position(|l| l.contains("element_lenght"))
-            .unwrap()
-            + 1
-    );
+    assert_eq!(k.line, bad.lines().position(|l| l.contains("element_lenght")).unwrap() + 1);
     let broken = json.replacen('{', "{,", 1);
     assert_eq!(diagnostics(&broken, Format::Json)[0].line, 1);
 }

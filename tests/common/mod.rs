@@ -21,13 +21,7 @@ pub struct FrybaCase {
 impl FrybaCase {
     /// The 25 m beam of `examples/verification/fryba.toml` at the speed giving `alpha`.
     pub fn with_speed_parameter(alpha: f64) -> Self {
-        let mut c = Self {
-            length: 25.0,
-            ei: 2.943e10 * 2.9,
-            mass: 2303.0,
-            force: 1.0e5,
-            speed: 1.0,
-        };
+        let mut c = Self { length: 25.0, ei: 2.943e10 * 2.9, mass: 2303.0, force: 1.0e5, speed: 1.0 };
         c.speed = alpha * 2.0 * c.f1() * c.length;
         c
     }
@@ -86,13 +80,7 @@ impl FrybaCase {
     }
 
     /// A scenario of this case with a mid-span displacement probe `midspan_w`.
-    pub fn scenario(
-        &self,
-        elements: usize,
-        dt: f64,
-        free_vibration: f64,
-        integrator: &str,
-    ) -> String {
+    pub fn scenario(&self, elements: usize, dt: f64, free_vibration: f64, integrator: &str) -> String {
         format!(
             r#"
             speed = {v:e}
@@ -135,11 +123,7 @@ pub fn parse(text: &str) -> btcs::Scenario {
 
 /// RMS of the difference of two equally sampled histories, relative to the RMS of `reference`.
 pub fn relative_rms_error(values: &[f64], reference: &[f64]) -> f64 {
-    let num: f64 = values
-        .iter()
-        .zip(reference)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum();
+    let num: f64 = values.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum();
     let den: f64 = reference.iter().map(|b| b * b).sum();
     (num / den).sqrt()
 }

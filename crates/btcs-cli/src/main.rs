@@ -57,10 +57,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Schema => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&diagnostics::scenario_schema()).unwrap_or_default()
-            );
+            println!("{}", serde_json::to_string_pretty(&diagnostics::scenario_schema()).unwrap_or_default());
             Ok(())
         }
     };
@@ -85,20 +82,12 @@ fn load(file: &Path) -> Result<btcs::Scenario, Vec<Report>> {
 fn scenario_reports(e: ScenarioError) -> Vec<Report> {
     match e {
         ScenarioError::Io { .. } => vec![Report::msg(e.to_string())],
-        ScenarioError::Invalid {
-            file,
-            source_text,
-            diagnostics,
-        } => diagnostics
+        ScenarioError::Invalid { file, source_text, diagnostics } => diagnostics
             .into_iter()
             .map(|d| {
                 let mut m = MietteDiagnostic::new(d.to_string()).with_code("btcs::scenario");
                 if let Some(span) = d.span.clone() {
-                    let label = if d.key.is_empty() {
-                        "here".to_string()
-                    } else {
-                        format!("`{}`", d.key)
-                    };
+                    let label = if d.key.is_empty() { "here".to_string() } else { format!("`{}`", d.key) };
                     m = m.with_label(LabeledSpan::at(span, label));
                 }
                 Report::new(m).with_source_code(NamedSource::new(file.clone(), source_text.clone()))
@@ -127,16 +116,11 @@ fn simulate(file: &Path, out: &Path, quiet: bool) -> CliResult {
     let s = load(file)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
     let mut progress = Progress::new(prepared.steps as u64, quiet);
-    let outcome = prepared
-        .run(&mut progress)
-        .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
+    let outcome =
+        prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
     progress.bar.finish_and_clear();
-    btcs::output::write_run(out, &outcome, &s.title).map_err(|e| {
-        vec![Report::msg(format!(
-            "cannot write results to {}: {e}",
-            out.display()
-        ))]
-    })?;
+    btcs::output::write_run(out, &outcome, &s.title)
+        .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
     if !quiet {
         eprintln!(
             "{} steps, {} DOF, {:.2} s → {}",
@@ -166,12 +150,7 @@ impl Progress {
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        Self {
-            bar,
-            started: Instant::now(),
-            shown: false,
-            quiet,
-        }
+        Self { bar, started: Instant::now(), shown: false, quiet }
     }
 }
 
@@ -210,11 +189,7 @@ fn print_plugins() {
         if let Some(props) = schema.get("properties").and_then(|p| p.as_object()) {
             for (k, v) in props {
                 let desc = v.get("description").and_then(|x| x.as_str()).unwrap_or("");
-                let opt = if required.contains(&k.as_str()) {
-                    ""
-                } else {
-                    " (optional)"
-                };
+                let opt = if required.contains(&k.as_str()) { "" } else { " (optional)" };
                 println!("      {k}{opt}: {}", desc.replace('\n', " "));
             }
         }

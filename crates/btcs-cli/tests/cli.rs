@@ -4,11 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn btcs(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_btcs"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run btcs")
+    Command::new(env!("CARGO_BIN_EXE_btcs")).args(args).current_dir(root()).output().expect("run btcs")
 }
 
 fn root() -> PathBuf {
@@ -51,13 +47,8 @@ fn plugins_lists_every_kind_and_the_external_plugin() {
 #[test]
 fn simulate_writes_the_output_contract() {
     let dir = scratch("sim").join("out");
-    let o = btcs(&[
-        "simulate",
-        "examples/verification/fryba.toml",
-        "--out",
-        dir.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o =
+        btcs(&["simulate", "examples/verification/fryba.toml", "--out", dir.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("histories.csv")).unwrap();
     let mut lines = csv.lines();
@@ -74,9 +65,7 @@ fn simulate_writes_the_output_contract() {
     }
     assert_eq!(summary["run"]["steps"], 5000);
     // The criterion is the extreme of the probe history, and the binary gives the library's numbers.
-    let peak = summary["criteria"]["peak_midspan_deflection"]["value"]
-        .as_f64()
-        .unwrap();
+    let peak = summary["criteria"]["peak_midspan_deflection"]["value"].as_f64().unwrap();
     assert_eq!(peak, -w["min"].as_f64().unwrap());
     let s = btcs::diagnostics::load(&root().join("examples/verification/fryba.toml")).unwrap();
     let lib = btcs::simulate(&s).unwrap();
@@ -111,29 +100,14 @@ fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     // Linear acceleration with Δt far above its stability limit for this mesh: refused.
     let scenario = std::fs::read_to_string(root().join("examples/verification/fryba.toml"))
         .unwrap()
-        .replace(
-            r#"variant = "average-acceleration""#,
-            r#"variant = "linear-acceleration""#,
-        )
+        .replace(r#"variant = "average-acceleration""#, r#"variant = "linear-acceleration""#)
         .replace("time_step = 1.0e-4", "time_step = 1.0e-2");
     let file = base.join("unstable.toml");
     std::fs::write(&file, scenario).unwrap();
-    let o = btcs(&[
-        "simulate",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
-    assert!(
-        text(&o.stderr).contains("conditionally stable"),
-        "{}",
-        text(&o.stderr)
-    );
-    assert_eq!(
-        std::fs::read_to_string(out.join("marker")).unwrap(),
-        "previous run"
-    );
+    assert!(text(&o.stderr).contains("conditionally stable"), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("marker")).unwrap(), "previous run");
     let leftovers: Vec<_> = std::fs::read_dir(&base)
         .unwrap()
         .filter_map(|e| e.ok())
@@ -148,12 +122,7 @@ fn schema_and_help() {
     let o = btcs(&["schema"]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(
-        v["properties"]["speed"]["description"]
-            .as_str()
-            .unwrap()
-            .contains("m/s")
-    );
+    assert!(v["properties"]["speed"]["description"].as_str().unwrap().contains("m/s"));
     for sub in ["simulate", "check", "plugins", "schema"] {
         let h = btcs(&[sub, "--help"]);
         assert!(h.status.success(), "{sub} --help");

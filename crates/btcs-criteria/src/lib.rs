@@ -73,13 +73,7 @@ pub struct Statistics {
 /// Statistics of `values` sampled at `time`; `None` when there are no samples.
 pub fn statistics(time: &[f64], values: &[f64]) -> Option<Statistics> {
     let first = *values.first()?;
-    let mut s = Statistics {
-        max: first,
-        min: first,
-        t_max: time[0],
-        t_min: time[0],
-        rms: 0.0,
-    };
+    let mut s = Statistics { max: first, min: first, t_max: time[0], t_min: time[0], rms: 0.0 };
     let mut sq = 0.0;
     for (&t, &x) in time.iter().zip(values) {
         if x > s.max {
@@ -131,36 +125,23 @@ pub struct ProbeStatistic {
 impl Criterion for ProbeStatistic {
     fn name(&self) -> String {
         self.name.clone().unwrap_or_else(|| {
-            let s = serde_json::to_value(self.statistic)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from));
+            let s = serde_json::to_value(self.statistic).ok().and_then(|v| v.as_str().map(String::from));
             format!("{}.{}", self.probe, s.unwrap_or_default())
         })
     }
     fn unit(&self, response: &Response) -> String {
         match self.statistic {
             Statistic::TMax | Statistic::TMin => "s".into(),
-            _ => response
-                .channel(&self.probe)
-                .map(|c| c.unit.to_string())
-                .unwrap_or_default(),
+            _ => response.channel(&self.probe).map(|c| c.unit.to_string()).unwrap_or_default(),
         }
     }
     fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
-        let c = response
-            .channel(&self.probe)
-            .ok_or_else(|| CriterionError::MissingProbe {
-                criterion: self.name(),
-                probe: self.probe.clone(),
-                known: response
-                    .channels
-                    .iter()
-                    .map(|c| c.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
-        let s = statistics(&response.time, &c.values)
-            .ok_or_else(|| CriterionError::Empty(self.name()))?;
+        let c = response.channel(&self.probe).ok_or_else(|| CriterionError::MissingProbe {
+            criterion: self.name(),
+            probe: self.probe.clone(),
+            known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+        })?;
+        let s = statistics(&response.time, &c.values).ok_or_else(|| CriterionError::Empty(self.name()))?;
         Ok(match self.statistic {
             Statistic::Max => s.max,
             Statistic::Min => s.min,
@@ -196,30 +177,15 @@ mod tests {
     fn statistics_are_the_extremes_of_the_history() {
         let r = Response {
             time: vec![0.0, 1.0, 2.0, 3.0],
-            channels: vec![Channel {
-                name: "w".into(),
-                unit: "m",
-                values: vec![0.0, -3.0, 4.0, 1.0],
-            }],
+            channels: vec![Channel { name: "w".into(), unit: "m", values: vec![0.0, -3.0, 4.0, 1.0] }],
         };
         let s = statistics(&r.time, &r.channels[0].values).unwrap();
         assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));
         assert!((s.rms - (26.0f64 / 4.0).sqrt()).abs() < 1e-15);
-        let c = ProbeStatistic {
-            probe: "w".into(),
-            statistic: Statistic::AbsMax,
-            name: None,
-        };
+        let c = ProbeStatistic { probe: "w".into(), statistic: Statistic::AbsMax, name: None };
         assert_eq!(c.evaluate(&r).unwrap(), 4.0);
         assert_eq!(c.name(), "w.abs-max");
-        let missing = ProbeStatistic {
-            probe: "x".into(),
-            statistic: Statistic::Max,
-            name: None,
-        };
-        assert!(matches!(
-            missing.evaluate(&r),
-            Err(CriterionError::MissingProbe { .. })
-        ));
+        let missing = ProbeStatistic { probe: "x".into(), statistic: Statistic::Max, name: None };
+        assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
     }
 }

@@ -62,24 +62,15 @@ pub fn run(
 ) -> Result<RunStats, IntegrationError> {
     let start = Instant::now();
     let mut taken = 0;
-    if observer
-        .observe(stepper.steps_taken(), stepper.time(), stepper.state())
-        .is_continue()
-    {
+    if observer.observe(stepper.steps_taken(), stepper.time(), stepper.state()).is_continue() {
         for _ in 0..steps {
             stepper.step()?;
             taken += 1;
-            if observer
-                .observe(stepper.steps_taken(), stepper.time(), stepper.state())
-                .is_break()
-            {
+            if observer.observe(stepper.steps_taken(), stepper.time(), stepper.state()).is_break() {
                 break;
             }
         }
     }
     observer.finish(stepper.steps_taken(), stepper.time(), stepper.state());
-    Ok(RunStats {
-        steps: taken,
-        wall_s: start.elapsed().as_secs_f64(),
-    })
+    Ok(RunStats { steps: taken, wall_s: start.elapsed().as_secs_f64() })
 }

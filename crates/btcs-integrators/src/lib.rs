@@ -7,8 +7,8 @@
 //! * [`executor::run`] — the loop, reporting to [`Observer`]s (probe recording, progress).
 //!
 //! ```
-//! use btcs_integrators::{Integrator, LinearSystem, Newmark, State, executor};
-//! use btcs_model::linalg::{SolverChoice, sparse_from_triplets};
+//! use btcs_integrators::{Integrator, LinearSystem, Newmark, State, StepOptions, executor};
+//! use btcs_model::linalg::sparse_from_triplets;
 //! // One mass on a spring, ω = 2π rad/s, released from u = 1.
 //! let k = 4.0 * std::f64::consts::PI.powi(2);
 //! let sys = LinearSystem {
@@ -18,7 +18,7 @@
 //!     load: None,
 //! };
 //! let init = State { u: vec![1.0], v: vec![0.0], a: vec![0.0] };
-//! let mut stepper = Newmark::average_acceleration().prepare(&sys, 1e-3, 0.0, init, SolverChoice::Auto).unwrap();
+//! let mut stepper = Newmark::average_acceleration().prepare(&sys, 1e-3, 0.0, init, &StepOptions::default()).unwrap();
 //! executor::run(stepper.as_mut(), 1000, &mut executor::NoObserver).unwrap();
 //! assert!((stepper.state().u[0] - 1.0).abs() < 1e-4); // one full period later
 //! ```
@@ -29,9 +29,11 @@ pub mod error;
 pub mod executor;
 pub mod model_system;
 pub mod newmark;
+pub mod statics;
 pub mod system;
 
 pub use error::IntegrationError;
 pub use executor::{NoObserver, Observer, Observers, RunStats};
-pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, Stepper};
+pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, StepOptions, Stepper};
+pub use statics::static_equilibrium;
 pub use system::{LinearSystem, SecondOrderSystem, State, mechanical_energy};

@@ -28,14 +28,31 @@ impl SecondOrderSystem for Model {
     fn describe_dof(&self, dof: usize) -> String {
         self.structure.describe_dof(dof)
     }
+    fn has_nonlinear_forces(&self) -> bool {
+        self.nonlinear
+    }
+    fn add_nonlinear_forces(&self, _t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.structure.connections.add_pseudo_forces(u, v, out);
+    }
+    fn nonlinear_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+        self.structure.connections.tangent_corrections(u, v, out);
+    }
 }
 
-impl Observer for ProbeRecorder {
+/// Records a model's probes as the run goes.
+pub struct ModelRecorder<'m> {
+    /// The model whose connections the bed probes read.
+    pub model: &'m Model,
+    /// The recorder.
+    pub recorder: ProbeRecorder,
+}
+
+impl Observer for ModelRecorder<'_> {
     fn observe(&mut self, step: usize, t: f64, s: &State) -> ControlFlow<()> {
-        self.record(step, t, &s.u, &s.v, &s.a);
+        self.recorder.record(&self.model.structure.connections, step, t, &s.u, &s.v, &s.a);
         ControlFlow::Continue(())
     }
     fn finish(&mut self, step: usize, t: f64, s: &State) {
-        self.record_last(step, t, &s.u, &s.v, &s.a);
+        self.recorder.record_last(&self.model.structure.connections, step, t, &s.u, &s.v, &s.a);
     }
 }

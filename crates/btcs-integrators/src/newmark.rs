@@ -18,7 +18,7 @@ use std::fmt::Debug;
 
 use btcs_model::error::{Issue, KeyPath};
 use btcs_model::linalg::{
-    LinearSolver, SolverChoice, factorise, linear_combination, mul_vec, mul_vec_add,
+    LinearSolver, SolverChoice, SparseMatrix, factorise, linear_combination, mul_vec, mul_vec_add,
 };
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
@@ -27,6 +27,24 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
 use crate::system::{SecondOrderSystem, State};
+
+/// Settings every scheme needs besides its own parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOptions {
+    /// Linear solver for the iteration matrix.
+    pub solver: SolverChoice,
+    /// Relative tolerance of the nonlinear iteration: a step has converged when the
+    /// nonlinear forces change by less than `tolerance × max(|g|, |f|)` (∞-norms).
+    pub tolerance: f64,
+    /// Iterations allowed per step before the run stops with an error.
+    pub max_iterations: usize,
+}
+
+impl Default for StepOptions {
+    fn default() -> Self {
+        Self { solver: SolverChoice::Auto, tolerance: 1e-8, max_iterations: 50 }
+    }
+}
 
 /// A time-integration scheme (an extension point).
 #[typetag::serde(tag = "type")]
@@ -43,7 +61,7 @@ pub trait Integrator: Debug + DynClone + Send + Sync {
         dt: f64,
         t0: f64,
         initial: State,
-        solver: SolverChoice,
+        options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError>;
 }
 
@@ -62,6 +80,14 @@ pub trait Stepper {
     fn step(&mut self) -> Result<(), IntegrationError>;
     /// Name of the linear solver in use.
     fn solver_name(&self) -> &'static str;
+    /// Total nonlinear iterations (solves) so far; equals the step count for linear systems.
+    fn iterations(&self) -> usize {
+        self.steps_taken()
+    }
+    /// Times the iteration matrix was refactorised with the current tangent.
+    fn refactorisations(&self) -> usize {
+        0
+    }
 }
 
 /// Newmark-β scheme parameters.
@@ -94,11 +120,7 @@ pub enum NewmarkVariant {
 impl Newmark {
     /// The average-acceleration (trapezoidal) scheme.
     pub fn average_acceleration() -> Self {
-        Self {
-            variant: Some(NewmarkVariant::AverageAcceleration),
-            beta: None,
-            gamma: None,
-        }
+        Self { variant: Some(NewmarkVariant::AverageAcceleration), beta: None, gamma: None }
     }
 
     /// `(β, γ)` after applying the variant and overrides.
@@ -140,12 +162,10 @@ impl Integrator for Newmark {
         dt: f64,
         t0: f64,
         initial: State,
-        solver: SolverChoice,
+        options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
         let (beta, gamma) = self.coefficients();
-        Ok(Box::new(NewmarkStepper::new(
-            system, dt, t0, initial, 0.0, beta, gamma, solver,
-        )?))
+        Ok(Box::new(NewmarkStepper::new(system, dt, t0, initial, 0.0, beta, gamma, options)?))
     }
 }
 
@@ -181,10 +201,7 @@ impl Integrator for HhtAlpha {
         if a.is_finite() && (-1.0 / 3.0..=0.0).contains(&a) {
             vec![]
         } else {
-            vec![Issue::new(
-                path.key("alpha"),
-                format!("α must lie in [−1/3, 0], got {a}"),
-            )]
+            vec![Issue::new(path.key("alpha"), format!("α must lie in [−1/3, 0], got {a}"))]
         }
     }
     fn prepare<'s>(
@@ -193,14 +210,12 @@ impl Integrator for HhtAlpha {
         dt: f64,
         t0: f64,
         initial: State,
-        solver: SolverChoice,
+        options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
         let a = self.alpha;
         let beta = (1.0 - a) * (1.0 - a) / 4.0;
         let gamma = 0.5 - a;
-        Ok(Box::new(NewmarkStepper::new(
-            system, dt, t0, initial, a, beta, gamma, solver,
-        )?))
+        Ok(Box::new(NewmarkStepper::new(system, dt, t0, initial, a, beta, gamma, options)?))
     }
 }
 
@@ -216,6 +231,21 @@ register_plugin! {
 pub struct NewmarkStepper<'s> {
     system: &'s dyn SecondOrderSystem,
     solver: Box<dyn LinearSolver>,
+    options: StepOptions,
+    /// The effective matrix S (reference tangent), kept for refreshes.
+    effective: SparseMatrix,
+    /// A refreshed iteration matrix `S + ΔS(tangent)` and its correction triplets, if any.
+    refreshed: Option<(Box<dyn LinearSolver>, Vec<(usize, usize, f64)>)>,
+    nonlinear: bool,
+    iterations: usize,
+    refactorisations: usize,
+    g_now: Vec<f64>,
+    g_iter: Vec<f64>,
+    g_last: Vec<f64>,
+    rhs_lin: Vec<f64>,
+    a_iter: Vec<f64>,
+    u_iter: Vec<f64>,
+    v_iter: Vec<f64>,
     dt: f64,
     alpha: f64,
     beta: f64,
@@ -245,13 +275,12 @@ impl<'s> NewmarkStepper<'s> {
         alpha: f64,
         beta: f64,
         gamma: f64,
-        choice: SolverChoice,
+        options: &StepOptions,
     ) -> Result<Self, IntegrationError> {
+        let choice = options.solver;
         let n = system.dim();
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(IntegrationError::Setup(format!(
-                "time step must be > 0, got {dt}"
-            )));
+            return Err(IntegrationError::Setup(format!("time step must be > 0, got {dt}")));
         }
         if initial.u.len() != n || initial.v.len() != n || initial.a.len() != n {
             return Err(IntegrationError::Setup(format!(
@@ -260,20 +289,25 @@ impl<'s> NewmarkStepper<'s> {
         }
         let c1 = (1.0 + alpha) * gamma * dt;
         let c2 = (1.0 + alpha) * beta * dt * dt;
-        let s = linear_combination(&[
-            (1.0, system.mass()),
-            (c1, system.damping()),
-            (c2, system.stiffness()),
-        ])?;
+        let s =
+            linear_combination(&[(1.0, system.mass()), (c1, system.damping()), (c2, system.stiffness())])?;
         let solver = factorise(&s, choice)?;
+        let nonlinear = system.has_nonlinear_forces();
 
-        // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀.
+        // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀ − g(u₀, v₀).
         let mut f_now = vec![0.0; n];
         system.external_force(t0, &mut f_now);
-        let mut rhs = f_now.clone();
+        let mut g_now = vec![0.0; n];
+        if nonlinear {
+            system.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
+        }
+        let mut rhs: Vec<f64> = f_now.iter().zip(&g_now).map(|(f, g)| f - g).collect();
         mul_vec_add(system.damping(), &initial.v, -1.0, &mut rhs);
         mul_vec_add(system.stiffness(), &initial.u, -1.0, &mut rhs);
-        if rhs.iter().any(|&x| x != 0.0) {
+        // Below round-off of the load, the start is at rest in equilibrium (a static
+        // initialisation leaves exactly such residues).
+        let scale = f_now.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if rhs.iter().any(|&x| x.abs() > 1e-12 * scale) {
             let mut m = factorise(system.mass(), choice)?;
             m.solve_in_place(&mut rhs);
             initial.a.copy_from_slice(&rhs);
@@ -286,6 +320,19 @@ impl<'s> NewmarkStepper<'s> {
         Ok(Self {
             system,
             solver,
+            options: *options,
+            effective: s,
+            refreshed: None,
+            nonlinear,
+            iterations: 0,
+            refactorisations: 0,
+            g_now,
+            g_iter: vec![0.0; n],
+            g_last: vec![0.0; n],
+            rhs_lin: vec![0.0; n],
+            a_iter: vec![0.0; n],
+            u_iter: vec![0.0; n],
+            v_iter: vec![0.0; n],
             dt,
             alpha,
             beta,
@@ -317,9 +364,7 @@ fn check_conditional_stability(
 ) -> Result<(), IntegrationError> {
     let n = system.dim();
     let mut m = factorise(system.mass(), choice)?;
-    let mut x: Vec<f64> = (0..n)
-        .map(|i| if i % 2 == 0 { 1.0 } else { -0.7 })
-        .collect();
+    let mut x: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { 1.0 } else { -0.7 }).collect();
     let mut y = vec![0.0; n];
     let mut lambda = 0.0;
     for _ in 0..60 {
@@ -382,7 +427,12 @@ impl Stepper for NewmarkStepper<'_> {
             self.work[i] = (1.0 + a_hht) * self.u_pred[i] - a_hht * st.u[i];
         }
         mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs);
-        self.solver.solve_in_place(&mut self.rhs);
+        if self.nonlinear {
+            self.iterate_nonlinear(t_next)?;
+        } else {
+            self.solver.solve_in_place(&mut self.rhs);
+            self.iterations += 1;
+        }
         if !self.rhs.iter().sum::<f64>().is_finite() {
             let dof = self.rhs.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(IntegrationError::Divergence {
@@ -392,6 +442,7 @@ impl Stepper for NewmarkStepper<'_> {
                 location: self.system.describe_dof(dof),
             });
         }
+        let st = &mut self.state;
         let (bu, gv) = (beta * dt * dt, gamma * dt);
         for i in 0..st.u.len() {
             let a = self.rhs[i];
@@ -400,8 +451,124 @@ impl Stepper for NewmarkStepper<'_> {
             st.v[i] = self.v_pred[i] + gv * a;
         }
         std::mem::swap(&mut self.f_now, &mut self.f_next);
+        if self.nonlinear {
+            // g at the converged state is the last evaluated one.
+            std::mem::swap(&mut self.g_now, &mut self.g_iter);
+        }
         self.t = t_next;
         self.steps += 1;
+        Ok(())
+    }
+
+    fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    fn refactorisations(&self) -> usize {
+        self.refactorisations
+    }
+}
+
+impl NewmarkStepper<'_> {
+    /// Solves `S a = r_lin − (1+α) g(u(a), v(a)) + α gₙ` by pseudo-force iteration on the
+    /// factorised S, refreshing the iteration matrix with the current tangent when the
+    /// iteration contracts slowly (modified Newton). On return `self.rhs` holds `aₙ₊₁` and
+    /// `self.g_iter` the nonlinear forces of that state. Allocation-free unless a refresh
+    /// happens.
+    fn iterate_nonlinear(&mut self, t_next: f64) -> Result<(), IntegrationError> {
+        let (dt, a_hht, beta, gamma) = (self.dt, self.alpha, self.beta, self.gamma);
+        let (bu, gv) = (beta * dt * dt, gamma * dt);
+        let n = self.rhs.len();
+        self.rhs_lin.copy_from_slice(&self.rhs);
+        self.a_iter.copy_from_slice(&self.state.a);
+        let f_scale = self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let mut last_change = f64::INFINITY;
+        let mut refreshed_this_step = false;
+        for k in 0..=self.options.max_iterations {
+            for i in 0..n {
+                self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
+                self.v_iter[i] = self.v_pred[i] + gv * self.a_iter[i];
+            }
+            self.g_iter.iter_mut().for_each(|x| *x = 0.0);
+            self.system.add_nonlinear_forces(t_next, &self.u_iter, &self.v_iter, &mut self.g_iter);
+            if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
+                // Every layer is back on its reference branch: S itself is exact again.
+                self.refreshed = None;
+            }
+            if k > 0 {
+                let (mut change, mut worst, mut g_max) = (0.0f64, 0usize, 0.0f64);
+                for i in 0..n {
+                    let d = (self.g_iter[i] - self.g_last[i]).abs();
+                    if d > change {
+                        change = d;
+                        worst = i;
+                    }
+                    g_max = g_max.max(self.g_iter[i].abs());
+                }
+                if change <= self.options.tolerance * g_max.max(f_scale) {
+                    self.rhs.copy_from_slice(&self.a_iter);
+                    return Ok(());
+                }
+                if k == self.options.max_iterations {
+                    return Err(IntegrationError::NotConverged {
+                        time: t_next,
+                        step: self.steps + 1,
+                        iterations: k,
+                        change,
+                        location: self.system.describe_dof(worst),
+                    });
+                }
+                // Slow contraction: refresh the iteration matrix with the current tangent.
+                if k >= 2 && change > 0.3 * last_change && !refreshed_this_step {
+                    self.refresh(t_next)?;
+                    refreshed_this_step = true;
+                }
+                last_change = change;
+            }
+            // r = r_lin − (1+α) g + α gₙ (+ ΔS a when the matrix was refreshed)
+            for i in 0..n {
+                self.rhs[i] = self.rhs_lin[i] - (1.0 + a_hht) * self.g_iter[i] + a_hht * self.g_now[i];
+            }
+            let solver = match &mut self.refreshed {
+                Some((solver, corrections)) => {
+                    for &(i, j, c) in corrections.iter() {
+                        self.rhs[i] += c * self.a_iter[j];
+                    }
+                    solver
+                }
+                None => &mut self.solver,
+            };
+            solver.solve_in_place(&mut self.rhs);
+            self.iterations += 1;
+            std::mem::swap(&mut self.g_last, &mut self.g_iter);
+            self.a_iter.copy_from_slice(&self.rhs);
+            if !self.a_iter.iter().sum::<f64>().is_finite() {
+                self.rhs.copy_from_slice(&self.a_iter);
+                return Ok(()); // reported as divergence by the caller
+            }
+        }
+        Ok(())
+    }
+
+    /// Refactorises `S + (1+α)(βΔt² ∂g/∂u + γΔt ∂g/∂u̇)` at the current iterate.
+    fn refresh(&mut self, t: f64) -> Result<(), IntegrationError> {
+        let (dt, a_hht) = (self.dt, self.alpha);
+        let mut tangent = Vec::new();
+        self.system.nonlinear_tangent(t, &self.u_iter, &self.v_iter, &mut tangent);
+        let corrections: Vec<(usize, usize, f64)> = tangent
+            .iter()
+            .map(|&(i, j, dk, dc)| (i, j, (1.0 + a_hht) * (self.beta * dt * dt * dk + self.gamma * dt * dc)))
+            .collect();
+        if corrections.is_empty() {
+            self.refreshed = None;
+            return Ok(());
+        }
+        let mut entries: Vec<(usize, usize, f64)> = btcs_model::linalg::entries(&self.effective).collect();
+        entries.extend(corrections.iter().copied());
+        let matrix = btcs_model::linalg::sparse_from_triplets(self.rhs.len(), &entries)?;
+        let solver = factorise(&matrix, self.options.solver)?;
+        self.refreshed = Some((solver, corrections));
+        self.refactorisations += 1;
         Ok(())
     }
 }

@@ -24,6 +24,19 @@ pub trait SecondOrderSystem {
     fn describe_dof(&self, dof: usize) -> String {
         format!("degree of freedom {dof}")
     }
+
+    /// `true` when the system has forces beyond M, C, K (nonlinear layers, contact).
+    fn has_nonlinear_forces(&self) -> bool {
+        false
+    }
+    /// Adds the nonlinear internal forces `g(t, u, u̇)` — the part not in K and C — to `out`
+    /// (they act on the left-hand side: `M ü + C u̇ + K u + g = f`). Called in every
+    /// iteration of every step: it must not allocate.
+    fn add_nonlinear_forces(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut [f64]) {}
+    /// Pushes the tangent of `g` as `(i, j, ∂gᵢ/∂uⱼ, ∂gᵢ/∂u̇ⱼ)` triplets: used to refresh
+    /// the iteration matrix when the plain pseudo-force iteration converges slowly (rare, so
+    /// it may allocate).
+    fn nonlinear_tangent(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut Vec<(usize, usize, f64, f64)>) {}
 }
 
 /// Displacements, velocities and accelerations at one instant.
@@ -40,11 +53,7 @@ pub struct State {
 impl State {
     /// The state at rest, `u = u̇ = 0`.
     pub fn at_rest(n: usize) -> Self {
-        Self {
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-        }
+        Self { u: vec![0.0; n], v: vec![0.0; n], a: vec![0.0; n] }
     }
 }
 
@@ -87,6 +96,5 @@ impl SecondOrderSystem for LinearSystem {
 /// Energy `½ u̇ᵀ M u̇ + ½ uᵀ K u` of a state (J for a structural model).
 pub fn mechanical_energy(system: &dyn SecondOrderSystem, state: &State) -> f64 {
     use btcs_model::linalg::quadratic_form;
-    0.5 * quadratic_form(system.mass(), &state.v)
-        + 0.5 * quadratic_form(system.stiffness(), &state.u)
+    0.5 * quadratic_form(system.mass(), &state.v) + 0.5 * quadratic_form(system.stiffness(), &state.u)
 }

@@ -1,27 +1,106 @@
 //! Finite-element assembly of the structure.
 //!
-//! Each beam is meshed between its *break points* — its ends, interior supports and point
-//! springs — into equal elements no longer than the target length. Degrees of freedom are
-//! numbered node by node along x (w then θ), so a beam's matrices have a half band width of
-//! three (four where a hinge duplicates a rotation), which the banded solver exploits.
+//! Each beam is meshed between its *break points* — its ends, interior supports, point
+//! springs and any extra nodes a generator asks for (sleeper positions) — into equal elements
+//! no longer than the target length. Point masses (sleepers, ballast blocks) add one vertical
+//! DOF each, and connections (pads, ballast, subgrade, distributed beds) couple them.
+//! Degrees of freedom are finally **numbered by x** across all subsystems, so a rail over its
+//! sleepers over a bridge deck keeps a narrow band, which the banded solver exploits.
 //! Constrained degrees of freedom (supports) are eliminated rather than penalised: the
-//! assembled matrices are positive definite whenever the beam is supported at all.
+//! assembled matrices are positive definite whenever the structure is supported at all.
 
 use crate::beam::{BeamSpec, Damping, EndCondition};
+use crate::connection::{ConnectionItem, ConnectionSet};
 use crate::element::{BeamElement, ElementMatrix};
 use crate::error::{Issue, KeyPath, ModelError};
+use crate::foundation::FoundationLaw;
 use crate::linalg::{SparseMatrix, sparse_from_triplets};
 use crate::modes::lowest_modes;
+
+/// Which subsystem owns a degree of freedom.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Owner {
+    /// A beam, by index in [`StructuralModel::beams`].
+    Beam(usize),
+    /// A point mass, by index in [`StructuralModel::masses`].
+    Mass(usize),
+}
 
 /// What a global degree of freedom is, for error reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DofLabel {
-    /// Index of the beam in [`StructuralModel::beams`].
-    pub beam: usize,
-    /// Global x of its node, m.
+    /// Its subsystem.
+    pub owner: Owner,
+    /// Global x of its node or mass, m.
     pub x: f64,
     /// `"w"` (displacement) or `"θ"` (rotation).
     pub component: &'static str,
+}
+
+/// A point mass with one vertical DOF (a sleeper, a ballast block).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointMass {
+    /// Group name (`"sleeper"`, `"ballast"`), used by probes.
+    pub group: String,
+    /// Global x, m.
+    pub x: f64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Its DOF.
+    pub dof: usize,
+}
+
+/// Where a connection attaches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attach {
+    /// Fixed ground (no DOF).
+    Ground,
+    /// A point mass, by index in [`StructureInput::masses`].
+    Mass(usize),
+    /// A beam at x, read through the element's shape functions (a node or not).
+    Beam {
+        /// Beam index in [`StructureInput::beams`].
+        beam: usize,
+        /// Global x, m.
+        x: f64,
+    },
+}
+
+/// A connection to assemble: a layer between `upper` and `lower`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionSpec {
+    /// The body above (rail, sleeper).
+    pub upper: Attach,
+    /// The body below (sleeper, ballast, deck, ground).
+    pub lower: Attach,
+    /// Index of the law in [`StructureInput::laws`].
+    pub law: usize,
+    /// Stiffness multiplier γ.
+    pub gamma: f64,
+    /// Weight of the reaction (1 per support; length/δ for a bed integration point).
+    pub weight: f64,
+    /// Index of the layer name in [`StructureInput::layers`].
+    pub layer: usize,
+    /// Global x, m.
+    pub x: f64,
+}
+
+/// Everything the assembly needs: beams, point masses, laws and connections.
+#[derive(Debug, Clone, Default)]
+pub struct StructureInput {
+    /// Beams.
+    pub beams: Vec<BeamSpec>,
+    /// Point-mass groups: `(group, x, mass)`.
+    pub masses: Vec<(String, f64, f64)>,
+    /// Foundation laws used by the connections.
+    pub laws: Vec<Box<dyn FoundationLaw>>,
+    /// Layer names.
+    pub layers: Vec<String>,
+    /// Connections.
+    pub connections: Vec<ConnectionSpec>,
+    /// Extra inertia `m` at an attachment (`M += m t tᵀ`): distributed track mass integrated
+    /// at Gauss points of the rail.
+    pub inertias: Vec<(Attach, f64)>,
 }
 
 /// One element of a meshed beam.
@@ -52,6 +131,8 @@ pub struct MeshedBeam {
     pub rayleigh: (f64, f64),
     /// Global x of the supports (ends that are not free, interior supports), m.
     pub supports: Vec<f64>,
+    /// Section scale α of each element (EI × α⁴, m × α²); all 1 without α(x).
+    pub alpha: Vec<f64>,
 }
 
 impl MeshedBeam {
@@ -63,10 +144,7 @@ impl MeshedBeam {
         if !(x >= self.x0 - 1e-12 && x <= end + 1e-12) {
             return None;
         }
-        let i = self
-            .elements
-            .partition_point(|e| e.x_start <= x)
-            .saturating_sub(1);
+        let i = self.elements.partition_point(|e| e.x_start <= x).saturating_sub(1);
         let e = &self.elements[i];
         Some((i, ((x - e.x_start) / e.length).clamp(0.0, 1.0)))
     }
@@ -92,6 +170,10 @@ pub struct StructuralModel {
     pub stiffness: SparseMatrix,
     /// Label of every free degree of freedom.
     pub dofs: Vec<DofLabel>,
+    /// Point masses.
+    pub masses: Vec<PointMass>,
+    /// Connections (their reference stiffness and damping are in K and C).
+    pub connections: ConnectionSet,
 }
 
 /// Per-beam result of meshing and DOF numbering.
@@ -103,6 +185,7 @@ struct BeamMesh {
 }
 
 fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> BeamMesh {
+    let owner = Owner::Beam(beam_index);
     let spans = spec.span_lengths();
     let total: f64 = spans.iter().sum();
     let x0 = spec.x0;
@@ -118,6 +201,7 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     for s in &spec.springs {
         breaks.push(s.x);
     }
+    breaks.extend(spec.extra_nodes.iter().copied().filter(|&x| x > x0 && x < x0 + total));
     breaks.sort_by(f64::total_cmp);
     breaks.dedup_by(|a, b| (*a - *b).abs() <= tol);
 
@@ -136,11 +220,7 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     let mut supports = Vec::new();
     let mut next = labels.len();
     let mut new_dof = |x: f64, component: &'static str, labels: &mut Vec<DofLabel>| {
-        labels.push(DofLabel {
-            beam: beam_index,
-            x,
-            component,
-        });
+        labels.push(DofLabel { owner, x, component });
         next += 1;
         next - 1
     };
@@ -149,16 +229,10 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     for (ni, &x) in nodes.iter().enumerate() {
         let joint = is_joint(x);
         let (fix_w, fix_theta, hinge) = match joint {
-            Some(0) => (
-                spec.left_end != EndCondition::Free,
-                spec.left_end == EndCondition::Clamped,
-                false,
-            ),
-            Some(j) if j + 1 == n_joints => (
-                spec.right_end != EndCondition::Free,
-                spec.right_end == EndCondition::Clamped,
-                false,
-            ),
+            Some(0) => (spec.left_end != EndCondition::Free, spec.left_end == EndCondition::Clamped, false),
+            Some(j) if j + 1 == n_joints => {
+                (spec.right_end != EndCondition::Free, spec.right_end == EndCondition::Clamped, false)
+            }
             Some(_) => (true, false, !spec.continuous),
             None => (false, false, false),
         };
@@ -167,50 +241,26 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
         }
         let w = (!fix_w).then(|| new_dof(x, "w", labels));
         let theta_left = (!fix_theta).then(|| new_dof(x, "θ", labels));
-        let theta_right = if hinge {
-            Some(new_dof(x, "θ", labels))
-        } else {
-            theta_left
-        };
+        let theta_right = if hinge { Some(new_dof(x, "θ", labels)) } else { theta_left };
         if ni > 0 {
             let xs = nodes[ni - 1];
-            elements.push(MeshElement {
-                x_start: xs,
-                length: x - xs,
-                dofs: [prev.0, prev.1, w, theta_left],
-            });
+            elements.push(MeshElement { x_start: xs, length: x - xs, dofs: [prev.0, prev.1, w, theta_left] });
         }
         prev = (w, theta_right);
     }
     let mut springs = Vec::new();
     for s in &spec.springs {
-        let ni = nodes
-            .iter()
-            .position(|&x| (x - s.x).abs() <= tol)
-            .unwrap_or(0);
+        let ni = nodes.iter().position(|&x| (x - s.x).abs() <= tol).unwrap_or(0);
         // The w DOF of that node: from the element on its left or right.
-        let dof = if ni > 0 {
-            elements[ni - 1].dofs[2]
-        } else {
-            elements.first().and_then(|e| e.dofs[0])
-        };
+        let dof = if ni > 0 { elements[ni - 1].dofs[2] } else { elements.first().and_then(|e| e.dofs[0]) };
         if let Some(d) = dof {
             springs.push((d, s.stiffness, s.damping));
         }
     }
-    BeamMesh {
-        elements,
-        supports,
-        springs,
-    }
+    BeamMesh { elements, supports, springs }
 }
 
-fn scatter(
-    entries: &mut Vec<(usize, usize, f64)>,
-    dofs: &[Option<usize>; 4],
-    m: &ElementMatrix,
-    scale: f64,
-) {
+fn scatter(entries: &mut Vec<(usize, usize, f64)>, dofs: &[Option<usize>; 4], m: &ElementMatrix, scale: f64) {
     if scale == 0.0 {
         return;
     }
@@ -227,20 +277,34 @@ fn scatter(
 /// Triplets `(row, col, value)` of a matrix under assembly.
 type Entries = Vec<(usize, usize, f64)>;
 
-/// Mass and stiffness entries of one beam's elements.
-fn element_entries(spec: &BeamSpec, elements: &[MeshElement]) -> (Entries, Entries) {
+/// Section scale α of each element, sampled at its midpoint.
+fn element_alpha(spec: &BeamSpec, elements: &[MeshElement]) -> Vec<f64> {
+    elements
+        .iter()
+        .map(|e| spec.section_scale.as_ref().map_or(1.0, |a| a.at(e.x_start + 0.5 * e.length)))
+        .collect()
+}
+
+/// Mass and stiffness entries of one beam's elements (mass × α², stiffness × α⁴).
+fn element_entries(spec: &BeamSpec, elements: &[MeshElement], alpha: &[f64]) -> (Entries, Entries) {
     let (mut m, mut k) = (Vec::new(), Vec::new());
-    for e in elements {
-        scatter(&mut m, &e.dofs, &spec.element.mass(e.length), 1.0);
-        scatter(&mut k, &e.dofs, &spec.element.stiffness(e.length), 1.0);
+    for (e, &a) in elements.iter().zip(alpha) {
+        scatter(&mut m, &e.dofs, &spec.element.mass(e.length), a * a);
+        scatter(&mut k, &e.dofs, &spec.element.stiffness(e.length), a.powi(4));
     }
     (m, k)
 }
 
 impl StructuralModel {
-    /// Meshes and assembles the beams. Checks the descriptions first and reports every
-    /// problem found, then fails with a located error if a beam is a mechanism.
+    /// Meshes and assembles beams alone (see [`StructuralModel::assemble_input`]).
     pub fn assemble(specs: &[BeamSpec]) -> Result<Self, ModelError> {
+        Self::assemble_input(&StructureInput { beams: specs.to_vec(), ..Default::default() })
+    }
+
+    /// Meshes and assembles beams, point masses and connections. Checks the beam
+    /// descriptions first and reports every problem found.
+    pub fn assemble_input(input: &StructureInput) -> Result<Self, ModelError> {
+        let specs = &input.beams;
         let mut issues = Vec::new();
         for (i, b) in specs.iter().enumerate() {
             issues.extend(b.validate(&KeyPath::root().key("structure").key("beams").index(i)));
@@ -253,11 +317,17 @@ impl StructuralModel {
         for (i, spec) in specs.iter().enumerate() {
             meshes.push(mesh_beam(spec, i, &mut labels));
         }
+        let mut masses = Vec::new();
+        for (i, (group, x, m)) in input.masses.iter().enumerate() {
+            labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: "w" });
+            masses.push(PointMass { group: group.clone(), x: *x, mass: *m, dof: labels.len() - 1 });
+        }
         let n = labels.len();
         let (mut me, mut ke, mut ce) = (Vec::new(), Vec::new(), Vec::new());
         let mut beams = Vec::new();
         for (bi, (spec, mesh)) in specs.iter().zip(meshes).enumerate() {
-            let (m_b, mut k_b) = element_entries(spec, &mesh.elements);
+            let alpha = element_alpha(spec, &mesh.elements);
+            let (m_b, mut k_b) = element_entries(spec, &mesh.elements, &alpha);
             for &(d, k, _) in &mesh.springs {
                 k_b.push((d, d, k));
             }
@@ -269,12 +339,7 @@ impl StructuralModel {
                     ce.extend(entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)));
                 }
             }
-            ce.extend(
-                mesh.springs
-                    .iter()
-                    .filter(|s| s.2 != 0.0)
-                    .map(|&(d, _, c)| (d, d, c)),
-            );
+            ce.extend(mesh.springs.iter().filter(|s| s.2 != 0.0).map(|&(d, _, c)| (d, d, c)));
             me.extend(m_b);
             ke.extend(k_b);
             beams.push(MeshedBeam {
@@ -285,16 +350,64 @@ impl StructuralModel {
                 element: spec.element.clone(),
                 rayleigh,
                 supports: mesh.supports,
+                alpha,
             });
         }
-        let model = Self {
+        for p in &masses {
+            me.push((p.dof, p.dof, p.mass));
+        }
+        let mut connections =
+            ConnectionSet { laws: input.laws.clone(), layers: input.layers.clone(), ..Default::default() };
+        let mut terms = Vec::new();
+        for c in &input.connections {
+            terms.clear();
+            attach_terms(&beams, &masses, c.lower, 1.0, &mut terms);
+            attach_terms(&beams, &masses, c.upper, -1.0, &mut terms);
+            let item =
+                ConnectionItem { law: c.law, gamma: c.gamma, weight: c.weight, layer: c.layer, x: c.x };
+            connections.push(item, &terms);
+        }
+        connections.reference_entries(&mut ke, &mut ce);
+        for &(at, m) in &input.inertias {
+            terms.clear();
+            attach_terms(&beams, &masses, at, 1.0, &mut terms);
+            for &(i, wi) in &terms {
+                for &(j, wj) in &terms {
+                    me.push((i, j, m * wi * wj));
+                }
+            }
+        }
+
+        // Number the DOFs by x (stable: subsystem order breaks ties) for a narrow band.
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| labels[a].x.total_cmp(&labels[b].x).then(a.cmp(&b)));
+        let mut new_index = vec![0; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+        let renumber =
+            |e: &mut Entries| e.iter_mut().for_each(|t| (t.0, t.1) = (new_index[t.0], new_index[t.1]));
+        renumber(&mut me);
+        renumber(&mut ke);
+        renumber(&mut ce);
+        for b in &mut beams {
+            for e in &mut b.elements {
+                e.dofs.iter_mut().flatten().for_each(|d| *d = new_index[*d]);
+            }
+        }
+        masses.iter_mut().for_each(|p| p.dof = new_index[p.dof]);
+        connections.terms.iter_mut().for_each(|t| t.0 = new_index[t.0]);
+        let dofs = order.iter().map(|&old| labels[old].clone()).collect();
+
+        Ok(Self {
             beams,
             mass: sparse_from_triplets(n, &me)?,
             damping: sparse_from_triplets(n, &ce)?,
             stiffness: sparse_from_triplets(n, &ke)?,
-            dofs: labels,
-        };
-        Ok(model)
+            dofs,
+            masses,
+            connections,
+        })
     }
 
     /// Number of free degrees of freedom.
@@ -325,26 +438,72 @@ impl StructuralModel {
         true
     }
 
-    /// Readable description of a degree of freedom: beam, x, component.
+    /// Readable description of a degree of freedom: subsystem, x, component.
     pub fn describe_dof(&self, dof: usize) -> String {
         match self.dofs.get(dof) {
-            Some(l) => format!(
-                "beam `{}`, x = {:.3} m, {}",
-                self.beams[l.beam].name, l.x, l.component
-            ),
+            Some(DofLabel { owner: Owner::Beam(b), x, component }) => {
+                format!("beam `{}`, x = {x:.3} m, {component}", self.beams[*b].name)
+            }
+            Some(DofLabel { owner: Owner::Mass(m), x, .. }) => {
+                format!("{} mass at x = {x:.3} m", self.masses[*m].group)
+            }
             None => format!("dof {dof}"),
         }
+    }
+
+    /// Shape-function weights `(dof, weight)` of the displacement of beam `beam` at `x`.
+    pub fn beam_point_terms(&self, beam: usize, x: f64) -> Option<Vec<(usize, f64)>> {
+        let mut t = Vec::new();
+        beam_terms(&self.beams[beam], x, 1.0, &mut t).then_some(t)
+    }
+
+    /// The gravity load `−g M e` (N), e = 1 on every vertical-displacement DOF: the
+    /// consistent self-weight of beams and masses.
+    pub fn gravity_load(&self, g: f64) -> Vec<f64> {
+        let e: Vec<f64> = self.dofs.iter().map(|l| if l.component == "w" { 1.0 } else { 0.0 }).collect();
+        let mut f = vec![0.0; self.dim()];
+        crate::linalg::mul_vec(&self.mass, &e, &mut f);
+        f.iter_mut().for_each(|x| *x *= -g);
+        f
     }
 
     /// The lowest `count` natural frequencies of the undamped structure, Hz.
     pub fn natural_frequencies(&self, count: usize) -> Result<Vec<f64>, ModelError> {
         let modes = lowest_modes(&self.stiffness, &self.mass, count)?;
-        Ok(modes
-            .omega_squared
-            .iter()
-            .map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI))
-            .collect())
+        Ok(modes.omega_squared.iter().map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect())
     }
+}
+
+/// Appends the closure terms of an attachment with sign `sign` (+1 lower, −1 upper).
+fn attach_terms(
+    beams: &[MeshedBeam],
+    masses: &[PointMass],
+    a: Attach,
+    sign: f64,
+    out: &mut Vec<(usize, f64)>,
+) {
+    match a {
+        Attach::Ground => {}
+        Attach::Mass(i) => out.push((masses[i].dof, sign)),
+        Attach::Beam { beam, x } => {
+            beam_terms(&beams[beam], x, sign, out);
+        }
+    }
+}
+
+/// Appends `sign · N(ξ)` on the DOFs of the element of `b` containing `x`.
+fn beam_terms(b: &MeshedBeam, x: f64, sign: f64, out: &mut Vec<(usize, f64)>) -> bool {
+    let Some((ei, xi)) = b.locate(x) else { return false };
+    let e = &b.elements[ei];
+    let n = b.element.displacement_weights(xi, e.length);
+    for (d, w) in e.dofs.iter().zip(n) {
+        if let Some(d) = d {
+            if w != 0.0 {
+                out.push((*d, sign * w));
+            }
+        }
+    }
+    true
 }
 
 fn rayleigh_coefficients(
@@ -358,27 +517,16 @@ fn rayleigh_coefficients(
         let [i, j] = d.modes.unwrap_or([1, 2]);
         // Frequencies of this beam alone: its DOFs form a contiguous block.
         let dofs: Vec<usize> = m.iter().map(|e| e.0).collect();
-        let (lo, hi) = (
-            dofs.iter().copied().min().unwrap_or(0),
-            dofs.iter().copied().max().unwrap_or(0),
-        );
+        let (lo, hi) = (dofs.iter().copied().min().unwrap_or(0), dofs.iter().copied().max().unwrap_or(0));
         let nb = if dofs.is_empty() { 0 } else { hi - lo + 1 };
-        let shift = |e: &[(usize, usize, f64)]| {
-            e.iter()
-                .map(|&(r, c, v)| (r - lo, c - lo, v))
-                .collect::<Vec<_>>()
-        };
+        let shift =
+            |e: &[(usize, usize, f64)]| e.iter().map(|&(r, c, v)| (r - lo, c - lo, v)).collect::<Vec<_>>();
         let mb = sparse_from_triplets(nb, &shift(m))?;
         let kb = sparse_from_triplets(nb, &shift(k))?;
         let need = i.max(j);
         if need > nb {
             return Err(ModelError::Invalid(vec![Issue::new(
-                KeyPath::root()
-                    .key("structure")
-                    .key("beams")
-                    .index(beam_index)
-                    .key("damping")
-                    .key("modes"),
+                KeyPath::root().key("structure").key("beams").index(beam_index).key("damping").key("modes"),
                 format!("mode {need} requested but the mesh has only {nb} degrees of freedom"),
             )]));
         }
@@ -386,9 +534,6 @@ fn rayleigh_coefficients(
         let w = |k: usize| modes.omega_squared[k - 1].max(0.0).sqrt();
         Ok(Damping::rayleigh_for_ratio(ratio, w(i), w(j)))
     } else {
-        Ok((
-            d.mass_coefficient.unwrap_or(0.0),
-            d.stiffness_coefficient.unwrap_or(0.0),
-        ))
+        Ok((d.mass_coefficient.unwrap_or(0.0), d.stiffness_coefficient.unwrap_or(0.0)))
     }
 }

@@ -76,10 +76,7 @@ impl Damping {
         let mut v = Vec::new();
         if let Some(r) = self.ratio {
             if !(r.is_finite() && (0.0..1.0).contains(&r)) {
-                v.push(Issue::new(
-                    path.key("ratio"),
-                    format!("damping ratio must be in [0, 1), got {r}"),
-                ));
+                v.push(Issue::new(path.key("ratio"), format!("damping ratio must be in [0, 1), got {r}")));
             }
             if self.mass_coefficient.is_some() || self.stiffness_coefficient.is_some() {
                 v.push(Issue::new(
@@ -147,6 +144,15 @@ pub struct BeamSpec {
     pub damping: Damping,
     /// The finite-element formulation and its section properties.
     pub element: Box<dyn BeamElement>,
+    /// Extra mesh nodes (global x, m), e.g. sleeper positions; set by generators, not files.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub extra_nodes: Vec<f64>,
+    /// Section scale α per element as a function of x (EI × α⁴, m × α²), sampled at element
+    /// midpoints; set from the controlling function α(x), not from files.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub section_scale: Option<crate::controls::Control>,
 }
 
 fn pinned() -> EndCondition {
@@ -175,23 +181,16 @@ impl BeamSpec {
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.name.trim().is_empty() {
-            v.push(Issue::new(
-                path.key("name"),
-                "a beam needs a non-empty name",
-            ));
+            v.push(Issue::new(path.key("name"), "a beam needs a non-empty name"));
         }
         match (&self.spans, self.length) {
-            (Some(_), Some(_)) => v.push(Issue::new(
-                path.key("length"),
-                "give either `spans` or `length`, not both",
-            )),
+            (Some(_), Some(_)) => {
+                v.push(Issue::new(path.key("length"), "give either `spans` or `length`, not both"))
+            }
             (None, None) => v.push(Issue::new(path.clone(), "missing `spans` or `length` (m)")),
             (Some(s), None) => {
                 if s.is_empty() {
-                    v.push(Issue::new(
-                        path.key("spans"),
-                        "`spans` needs at least one span length",
-                    ));
+                    v.push(Issue::new(path.key("spans"), "`spans` needs at least one span length"));
                 }
                 for (i, &l) in s.iter().enumerate() {
                     require_positive(&mut v, path.key("spans").index(i), l, "span length");
@@ -202,12 +201,7 @@ impl BeamSpec {
         if !self.x0.is_finite() {
             v.push(Issue::new(path.key("x0"), "x0 must be finite"));
         }
-        require_positive(
-            &mut v,
-            path.key("element_length"),
-            self.element_length,
-            "element length",
-        );
+        require_positive(&mut v, path.key("element_length"), self.element_length, "element length");
         let (a, b) = (self.x0, self.x0 + self.total_length());
         for (i, s) in self.springs.iter().enumerate() {
             let p = path.key("springs").index(i);

@@ -48,43 +48,24 @@ pub trait BeamElement: Debug + DynClone + Send + Sync {
 }
 
 dyn_clone::clone_trait_object!(BeamElement);
-crate::plugin_slot_schema!(
-    crate::element::BeamElement,
-    kind::BEAM_ELEMENT,
-    "BeamElement"
-);
+crate::plugin_slot_schema!(crate::element::BeamElement, kind::BEAM_ELEMENT, "BeamElement");
 
 /// Cubic Hermite shape functions at `ξ = s / le`.
 pub fn hermite(xi: f64, le: f64) -> [f64; 4] {
     let (x2, x3) = (xi * xi, xi * xi * xi);
-    [
-        1.0 - 3.0 * x2 + 2.0 * x3,
-        le * (xi - 2.0 * x2 + x3),
-        3.0 * x2 - 2.0 * x3,
-        le * (x3 - x2),
-    ]
+    [1.0 - 3.0 * x2 + 2.0 * x3, le * (xi - 2.0 * x2 + x3), 3.0 * x2 - 2.0 * x3, le * (x3 - x2)]
 }
 
 /// First x-derivatives of the Hermite shape functions.
 pub fn hermite_slope(xi: f64, le: f64) -> [f64; 4] {
     let x2 = xi * xi;
-    [
-        (6.0 * x2 - 6.0 * xi) / le,
-        1.0 - 4.0 * xi + 3.0 * x2,
-        (6.0 * xi - 6.0 * x2) / le,
-        3.0 * x2 - 2.0 * xi,
-    ]
+    [(6.0 * x2 - 6.0 * xi) / le, 1.0 - 4.0 * xi + 3.0 * x2, (6.0 * xi - 6.0 * x2) / le, 3.0 * x2 - 2.0 * xi]
 }
 
 /// Second x-derivatives (curvatures) of the Hermite shape functions.
 pub fn hermite_curvature(xi: f64, le: f64) -> [f64; 4] {
     let l2 = le * le;
-    [
-        (12.0 * xi - 6.0) / l2,
-        (6.0 * xi - 4.0) / le,
-        (6.0 - 12.0 * xi) / l2,
-        (6.0 * xi - 2.0) / le,
-    ]
+    [(12.0 * xi - 6.0) / l2, (6.0 * xi - 4.0) / le, (6.0 - 12.0 * xi) / l2, (6.0 * xi - 2.0) / le]
 }
 
 /// Euler–Bernoulli stiffness matrix `EI/le³ · […]`.
@@ -143,24 +124,9 @@ impl BeamElement for EulerBernoulli {
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        require_positive(
-            &mut v,
-            path.key("youngs_modulus"),
-            self.youngs_modulus,
-            "Young's modulus",
-        );
-        require_positive(
-            &mut v,
-            path.key("second_moment"),
-            self.second_moment,
-            "second moment of area",
-        );
-        require_positive(
-            &mut v,
-            path.key("mass_per_length"),
-            self.mass_per_length,
-            "mass per length",
-        );
+        require_positive(&mut v, path.key("youngs_modulus"), self.youngs_modulus, "Young's modulus");
+        require_positive(&mut v, path.key("second_moment"), self.second_moment, "second moment of area");
+        require_positive(&mut v, path.key("mass_per_length"), self.mass_per_length, "mass per length");
         v
     }
 }

@@ -89,10 +89,7 @@ pub struct Issue {
 impl Issue {
     /// A new issue at `path`.
     pub fn new(path: KeyPath, message: impl Into<String>) -> Self {
-        Self {
-            path,
-            message: message.into(),
-        }
+        Self { path, message: message.into() }
     }
 }
 
@@ -105,20 +102,14 @@ impl fmt::Display for Issue {
 /// Pushes an issue unless `value` is finite and strictly positive.
 pub fn require_positive(issues: &mut Vec<Issue>, path: KeyPath, value: f64, what: &str) {
     if !(value.is_finite() && value > 0.0) {
-        issues.push(Issue::new(
-            path,
-            format!("{what} must be a finite number > 0, got {value}"),
-        ));
+        issues.push(Issue::new(path, format!("{what} must be a finite number > 0, got {value}")));
     }
 }
 
 /// Pushes an issue unless `value` is finite and not negative.
 pub fn require_non_negative(issues: &mut Vec<Issue>, path: KeyPath, value: f64, what: &str) {
     if !(value.is_finite() && value >= 0.0) {
-        issues.push(Issue::new(
-            path,
-            format!("{what} must be a finite number ≥ 0, got {value}"),
-        ));
+        issues.push(Issue::new(path, format!("{what} must be a finite number ≥ 0, got {value}")));
     }
 }
 

@@ -31,8 +31,11 @@
 
 pub mod assembly;
 pub mod beam;
+pub mod connection;
+pub mod controls;
 pub mod element;
 pub mod error;
+pub mod foundation;
 pub mod linalg;
 pub mod load;
 pub mod model;
@@ -40,15 +43,19 @@ pub mod modes;
 pub mod probe;
 pub mod registry;
 pub mod response;
+pub mod track;
 
-pub use assembly::{MeshedBeam, StructuralModel};
+pub use assembly::{MeshedBeam, StructuralModel, StructureInput};
 pub use beam::{BeamSpec, Damping, EndCondition, PointSpring};
+pub use controls::{Control, ControlsSpec};
 pub use element::{BeamElement, EulerBernoulli};
 pub use error::{Issue, KeyPath, ModelError};
+pub use foundation::FoundationLaw;
 pub use load::{Load, MovingForce, MovingHarmonicForce};
 pub use model::{Model, ModelSpec, StructureSpec};
 pub use probe::{ProbeSpec, Quantity};
 pub use response::{Channel, ProbeRecorder, Response};
+pub use track::{BridgeSpec, TrackSpec, ZoneSpec};
 
 /// Re-exported so downstream plugin crates use the same versions as the registry.
 pub use {inventory, schemars, typetag};

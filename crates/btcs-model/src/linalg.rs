@@ -16,8 +16,7 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
@@ -29,14 +28,8 @@ use crate::error::ModelError;
 pub type SparseMatrix = SparseColMat<usize, f64>;
 
 /// Builds an `n × n` sparse matrix from (row, col, value) entries; duplicates are summed.
-pub fn sparse_from_triplets(
-    n: usize,
-    entries: &[(usize, usize, f64)],
-) -> Result<SparseMatrix, ModelError> {
-    let t: Vec<Triplet<usize, usize, f64>> = entries
-        .iter()
-        .map(|&(r, c, v)| Triplet::new(r, c, v))
-        .collect();
+pub fn sparse_from_triplets(n: usize, entries: &[(usize, usize, f64)]) -> Result<SparseMatrix, ModelError> {
+    let t: Vec<Triplet<usize, usize, f64>> = entries.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
     SparseColMat::try_new_from_triplets(n, n, &t).map_err(|e| ModelError::LinearAlgebra {
         context: "sparse assembly".into(),
         message: format!("{e:?}"),
@@ -47,8 +40,7 @@ pub fn sparse_from_triplets(
 pub fn entries(a: &SparseMatrix) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
     let col_ptr = a.symbolic().col_ptr();
     let row_idx = a.symbolic().row_idx();
-    (0..a.ncols())
-        .flat_map(move |j| (col_ptr[j]..col_ptr[j + 1]).map(move |p| (row_idx[p], j, a.val()[p])))
+    (0..a.ncols()).flat_map(move |j| (col_ptr[j]..col_ptr[j + 1]).map(move |p| (row_idx[p], j, a.val()[p])))
 }
 
 /// `y = A x`, overwriting `y`. Allocation-free.
@@ -118,9 +110,7 @@ pub trait LinearSolver: Send {
 }
 
 /// Which factorisation to use.
-#[derive(
-    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum SolverChoice {
     /// Banded LDLᵀ when the half band width is at most 64 (or small against n), else sparse Cholesky.
@@ -133,10 +123,7 @@ pub enum SolverChoice {
 }
 
 /// Factorises `a` with the chosen solver.
-pub fn factorise(
-    a: &SparseMatrix,
-    choice: SolverChoice,
-) -> Result<Box<dyn LinearSolver>, ModelError> {
+pub fn factorise(a: &SparseMatrix, choice: SolverChoice) -> Result<Box<dyn LinearSolver>, ModelError> {
     let banded = match choice {
         SolverChoice::Banded => true,
         SolverChoice::SparseCholesky => false,
@@ -145,11 +132,7 @@ pub fn factorise(
             b <= 64 || b * b <= a.nrows()
         }
     };
-    if banded {
-        Ok(Box::new(BandedLdlt::new(a)?))
-    } else {
-        Ok(Box::new(SparseCholesky::new(a)?))
-    }
+    if banded { Ok(Box::new(BandedLdlt::new(a)?)) } else { Ok(Box::new(SparseCholesky::new(a)?)) }
 }
 
 /// Banded LDLᵀ factor of a symmetric positive definite matrix.
@@ -271,9 +254,8 @@ impl SparseCholesky {
         )
         .map_err(|e| fail("sparse Cholesky analysis", format!("{e:?}")))?;
         let mut values = vec![0.0; symbolic.len_val()];
-        let mut mem = MemBuffer::new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-        );
+        let mut mem =
+            MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()));
         symbolic
             .factorize_numeric_llt(
                 &mut values,
@@ -285,17 +267,10 @@ impl SparseCholesky {
                 Default::default(),
             )
             .map_err(|e| {
-                fail(
-                    "sparse Cholesky factorisation",
-                    format!("{e:?}: matrix not positive definite"),
-                )
+                fail("sparse Cholesky factorisation", format!("{e:?}: matrix not positive definite"))
             })?;
         let workspace = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        Ok(Self {
-            symbolic,
-            values,
-            workspace,
-        })
+        Ok(Self { symbolic, values, workspace })
     }
 }
 
@@ -348,11 +323,7 @@ mod tests {
                 let mut s = factorise(&a, choice).unwrap();
                 let mut y = rhs.clone();
                 s.solve_in_place(&mut y);
-                let err = x
-                    .iter()
-                    .zip(&y)
-                    .map(|(p, q)| (p - q).abs())
-                    .fold(0.0, f64::max);
+                let err = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
                 assert!(err < 1e-12, "{} n={n} b={b} err={err}", s.name());
             }
         }

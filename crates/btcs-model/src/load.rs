@@ -40,18 +40,10 @@ fn validate_axles(v: &mut Vec<Issue>, path: &KeyPath, start: f64, offsets: &[f64
         v.push(Issue::new(path.key("start"), "start must be finite (m)"));
     }
     if offsets.is_empty() {
-        v.push(Issue::new(
-            path.key("offsets"),
-            "at least one axle offset is needed (m)",
-        ));
+        v.push(Issue::new(path.key("offsets"), "at least one axle offset is needed (m)"));
     }
     for (i, &o) in offsets.iter().enumerate() {
-        require_non_negative(
-            v,
-            path.key("offsets").index(i),
-            o,
-            "axle offset behind the leading axle",
-        );
+        require_non_negative(v, path.key("offsets").index(i), o, "axle offset behind the leading axle");
     }
 }
 
@@ -142,26 +134,16 @@ impl Load for MovingHarmonicForce {
         &self.offsets
     }
     fn force(&self, _axle: usize, t: f64) -> f64 {
-        -(self.load
-            + self.amplitude * (2.0 * std::f64::consts::PI * self.frequency * t + self.phase).sin())
+        -(self.load + self.amplitude * (2.0 * std::f64::consts::PI * self.frequency * t + self.phase).sin())
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        for (k, x) in [
-            ("load", self.load),
-            ("amplitude", self.amplitude),
-            ("phase", self.phase),
-        ] {
+        for (k, x) in [("load", self.load), ("amplitude", self.amplitude), ("phase", self.phase)] {
             if !x.is_finite() {
                 v.push(Issue::new(path.key(k), format!("{k} must be finite")));
             }
         }
-        require_non_negative(
-            &mut v,
-            path.key("frequency"),
-            self.frequency,
-            "frequency (Hz)",
-        );
+        require_non_negative(&mut v, path.key("frequency"), self.frequency, "frequency (Hz)");
         validate_axles(&mut v, path, self.start, &self.offsets);
         v
     }

@@ -2,17 +2,20 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::assembly::StructuralModel;
+use crate::assembly::{StructuralModel, StructureInput};
 use crate::beam::BeamSpec;
+use crate::controls::ControlsSpec;
 use crate::error::{Issue, KeyPath, ModelError, require_positive};
 use crate::load::Load;
 use crate::probe::{CompiledProbe, ProbeSpec};
+use crate::track::{TrackSpec, ZoneSpec};
 
-/// The structure section of a scenario.
-#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+/// The structure section of a scenario: explicitly described beams.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StructureSpec {
     /// The beams; each is meshed and assembled on its own degrees of freedom.
+    #[serde(default)]
     pub beams: Vec<BeamSpec>,
 }
 
@@ -27,6 +30,14 @@ pub struct ModelSpec<'a> {
     pub speed: f64,
     /// Probes to record.
     pub probes: &'a [ProbeSpec],
+    /// The layered track over its zones, if any.
+    pub track: Option<&'a TrackSpec>,
+    /// Zones of the track, left to right from x = 0.
+    pub zones: &'a [ZoneSpec],
+    /// Controlling functions γ(x), δ(x), α(x).
+    pub controls: &'a ControlsSpec,
+    /// Gravitational acceleration, m/s² (0: no self-weight).
+    pub gravity: f64,
 }
 
 /// A load bound to the beam it runs on.
@@ -49,6 +60,10 @@ pub struct Model {
     pub speed: f64,
     /// The compiled probes.
     pub probes: Vec<CompiledProbe>,
+    /// Self-weight load vector (N), when gravity is on.
+    pub self_weight: Option<Vec<f64>>,
+    /// `true` when some connection law is nonlinear.
+    pub nonlinear: bool,
 }
 
 impl ModelSpec<'_> {
@@ -57,18 +72,23 @@ impl ModelSpec<'_> {
         let root = KeyPath::root();
         let mut v = Vec::new();
         require_positive(&mut v, root.key("speed"), self.speed, "speed (m/s)");
-        if self.structure.beams.is_empty() {
+        if !(self.gravity.is_finite() && self.gravity >= 0.0) {
+            v.push(Issue::new(root.key("gravity"), "gravity must be ≥ 0 m/s²"));
+        }
+        if self.structure.beams.is_empty() && self.track.is_none() {
             v.push(Issue::new(
                 root.key("structure").key("beams"),
-                "the structure needs at least one beam",
+                "the structure needs at least one beam or a track",
             ));
         }
-        let names: Vec<&str> = self
-            .structure
-            .beams
-            .iter()
-            .map(|b| b.name.as_str())
-            .collect();
+        if let Some(t) = self.track {
+            v.extend(t.validate(self.zones, self.controls));
+        } else if !self.zones.is_empty() {
+            v.push(Issue::new(root.key("zones"), "zones need a [track]"));
+        }
+        let generated = self.generated_names();
+        let mut names: Vec<&str> = generated.iter().map(String::as_str).collect();
+        names.extend(self.structure.beams.iter().map(|b| b.name.as_str()));
         for (i, n) in names.iter().enumerate() {
             if names[..i].contains(n) {
                 v.push(Issue::new(
@@ -105,9 +125,12 @@ impl ModelSpec<'_> {
             }
             seen.push(&p.name);
             let at = root.key("probes").index(i);
+            let extents = self.beam_extents();
+            let mass_group = p.beam.as_deref().is_some_and(|b| ["sleeper", "ballast"].contains(&b));
             let beam = match &p.beam {
-                Some(b) => match self.structure.beams.iter().find(|x| &x.name == b) {
-                    Some(x) => Some(x),
+                Some(_) if mass_group && self.track.is_some() => None,
+                Some(b) => match extents.iter().find(|x| &x.0 == b) {
+                    Some(x) => Some(x.clone()),
                     None => {
                         v.push(Issue::new(
                             at.key("beam"),
@@ -116,14 +139,14 @@ impl ModelSpec<'_> {
                         None
                     }
                 },
-                None => self.structure.beams.first(),
+                None => extents.first().cloned(),
             };
-            if let Some(b) = beam {
-                let (a, e) = (b.x0, b.x0 + b.total_length());
+            let along_beam = p.quantity != crate::probe::Quantity::BedEnergy;
+            if let Some((name, a, e)) = beam.filter(|_| along_beam) {
                 if !(p.x.is_finite() && p.x >= a && p.x <= e) {
                     v.push(Issue::new(
                         at.key("x"),
-                        format!("x = {} m is off beam `{}` ([{a}, {e}] m)", p.x, b.name),
+                        format!("x = {} m is off beam `{name}` ([{a}, {e}] m)", p.x),
                     ));
                 }
             }
@@ -140,7 +163,12 @@ impl ModelSpec<'_> {
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
-        let structure = StructuralModel::assemble(&self.structure.beams)?;
+        let mut input = StructureInput::default();
+        if let Some(t) = self.track {
+            t.generate(self.zones, self.controls, &mut input);
+        }
+        input.beams.extend(self.structure.beams.iter().cloned());
+        let structure = StructuralModel::assemble_input(&input)?;
         let loads = self
             .loads
             .iter()
@@ -159,19 +187,47 @@ impl ModelSpec<'_> {
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
-        Ok(Model {
-            structure,
-            loads,
-            speed: self.speed,
-            probes,
-        })
+        let self_weight = (self.gravity > 0.0).then(|| structure.gravity_load(self.gravity));
+        let nonlinear = structure.connections.any_nonlinear();
+        Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear })
+    }
+
+    /// Names of the beams a track generates: `rail`, then one per bridge zone.
+    fn generated_names(&self) -> Vec<String> {
+        match self.track {
+            None => vec![],
+            Some(_) => std::iter::once("rail".to_string())
+                .chain(self.zones.iter().filter(|z| z.bridge.is_some()).map(|z| z.name.clone()))
+                .collect(),
+        }
+    }
+
+    /// `(name, x_start, x_end)` of every beam, generated ones first.
+    fn beam_extents(&self) -> Vec<(String, f64, f64)> {
+        let mut v = Vec::new();
+        if self.track.is_some() {
+            let zones = crate::track::zone_extents(self.zones);
+            let total = zones.last().map_or(0.0, |z| z.2);
+            v.push(("rail".to_string(), 0.0, total));
+            for (z, e) in self.zones.iter().zip(zones) {
+                if z.bridge.is_some() {
+                    v.push(e);
+                }
+            }
+        }
+        v.extend(self.structure.beams.iter().map(|b| (b.name.clone(), b.x0, b.x0 + b.total_length())));
+        v
     }
 }
 
 impl Model {
-    /// Writes the external load vector at time `t` into `f` (overwriting it). Allocation-free.
+    /// Writes the external load vector at time `t` into `f` (overwriting it): self-weight
+    /// plus the moving loads. Allocation-free.
     pub fn external_force(&self, t: f64, f: &mut [f64]) {
-        f.iter_mut().for_each(|x| *x = 0.0);
+        match &self.self_weight {
+            Some(w) => f.copy_from_slice(w),
+            None => f.iter_mut().for_each(|x| *x = 0.0),
+        }
         let advance = self.speed * t;
         for bl in &self.loads {
             let lead = bl.load.start() + advance;
@@ -179,8 +235,7 @@ impl Model {
                 let x = lead - off;
                 let b = &self.structure.beams[bl.beam];
                 if x >= b.x0 && x <= b.x0 + b.length {
-                    self.structure
-                        .add_point_force(bl.beam, x, bl.load.force(k, t), f);
+                    self.structure.add_point_force(bl.beam, x, bl.load.force(k, t), f);
                 }
             }
         }

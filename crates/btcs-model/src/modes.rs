@@ -25,19 +25,11 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
     let n = k.nrows();
     let p = count.min(n);
     if p == 0 {
-        return Ok(Modes {
-            omega_squared: vec![],
-            shapes: vec![],
-        });
+        return Ok(Modes { omega_squared: vec![], shapes: vec![] });
     }
     let q = (2 * p).max(p + 8).min(n);
-    let diag = |a: &SparseMatrix| {
-        entries(a)
-            .filter(|e| e.0 == e.1)
-            .map(|e| e.2.abs())
-            .sum::<f64>()
-            / n as f64
-    };
+    let diag =
+        |a: &SparseMatrix| entries(a).filter(|e| e.0 == e.1).map(|e| e.2.abs()).sum::<f64>() / n as f64;
     let sigma = 1e-6 * diag(k) / diag(m).max(f64::MIN_POSITIVE);
     let shifted = crate::linalg::linear_combination(&[(1.0, k), (sigma, m)])?;
     let mut solver = factorise(&shifted, SolverChoice::Auto)?;
@@ -75,22 +67,15 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
         mr.gemm_tr(1.0, &y, &my, 0.0);
         let mr = (&mr + mr.transpose()) * 0.5;
         let kr = (&kr + kr.transpose()) * 0.5;
-        let chol = mr
-            .clone()
-            .cholesky()
-            .ok_or_else(|| ModelError::LinearAlgebra {
-                context: "subspace iteration".into(),
-                message: "Ritz mass matrix not positive definite (zero-mass degrees of freedom?)"
-                    .into(),
-            })?;
+        let chol = mr.clone().cholesky().ok_or_else(|| ModelError::LinearAlgebra {
+            context: "subspace iteration".into(),
+            message: "Ritz mass matrix not positive definite (zero-mass degrees of freedom?)".into(),
+        })?;
         let l = chol.l();
-        let linv = l
-            .clone()
-            .try_inverse()
-            .ok_or_else(|| ModelError::LinearAlgebra {
-                context: "subspace iteration".into(),
-                message: "singular Ritz basis".into(),
-            })?;
+        let linv = l.clone().try_inverse().ok_or_else(|| ModelError::LinearAlgebra {
+            context: "subspace iteration".into(),
+            message: "singular Ritz basis".into(),
+        })?;
         let a = &linv * &kr * linv.transpose();
         let a = (&a + a.transpose()) * 0.5;
         let eig = SymmetricEigen::new(a);
@@ -109,13 +94,8 @@ pub fn lowest_modes(k: &SparseMatrix, m: &SparseMatrix, count: usize) -> Result<
         }
     }
     let omega_squared = lambda[..p].iter().map(|l| l - sigma).collect();
-    let shapes = (0..p)
-        .map(|j| x.column(j).iter().copied().collect())
-        .collect();
-    Ok(Modes {
-        omega_squared,
-        shapes,
-    })
+    let shapes = (0..p).map(|j| x.column(j).iter().copied().collect()).collect();
+    Ok(Modes { omega_squared, shapes })
 }
 
 #[cfg(test)]
@@ -142,13 +122,8 @@ mod tests {
         let modes = lowest_modes(&k, &m, 4).unwrap();
         for (j, w2) in modes.omega_squared.iter().enumerate() {
             let exact = 4.0
-                * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64))
-                    .sin()
-                    .powi(2);
-            assert!(
-                (w2 - exact).abs() < 1e-10 * exact.max(1.0),
-                "mode {j}: {w2} vs {exact}"
-            );
+                * (((2 * j + 1) as f64) * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64)).sin().powi(2);
+            assert!((w2 - exact).abs() < 1e-10 * exact.max(1.0), "mode {j}: {w2} vs {exact}");
         }
     }
 }

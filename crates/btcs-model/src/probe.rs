@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::assembly::StructuralModel;
+use crate::connection::ConnectionSet;
 use crate::error::{Issue, KeyPath};
 
 /// The quantity a probe records.
@@ -24,6 +25,11 @@ pub enum Quantity {
     Rotation,
     /// Bending moment EI ∂²w/∂x², N·m (positive sagging).
     BendingMoment,
+    /// Reaction of a resilient layer (`layer`, default the top one: `pad` or `bed`) at the
+    /// support nearest to x, N per support, positive in compression: the rail-bed load.
+    BedForce,
+    /// Energy dissipated in a layer (`layer`) over the whole structure since t = 0, J.
+    BedEnergy,
 }
 
 impl Quantity {
@@ -35,6 +41,8 @@ impl Quantity {
             Quantity::Acceleration => "m/s^2",
             Quantity::Rotation => "rad",
             Quantity::BendingMoment => "N m",
+            Quantity::BedForce => "N",
+            Quantity::BedEnergy => "J",
         }
     }
 }
@@ -45,13 +53,18 @@ impl Quantity {
 pub struct ProbeSpec {
     /// Column name in `histories.csv` and key in `summary.json`.
     pub name: String,
-    /// Beam to read; default the first beam.
+    /// Beam to read (`rail`, a bridge zone's name, or an explicit beam), or a mass group
+    /// (`sleeper`, `ballast`: the mass nearest to x); default the first beam.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beam: Option<String>,
-    /// Global x of the point, m.
+    /// Global x of the point, m (ignored by `bed-energy`).
+    #[serde(default)]
     pub x: f64,
     /// What to record.
     pub quantity: Quantity,
+    /// Layer for `bed-force` and `bed-energy`: `pad`, `ballast`, `subgrade`, `bed`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer: Option<String>,
 }
 
 /// Which state vector a probe reads.
@@ -65,6 +78,28 @@ pub enum StateField {
     Acceleration,
 }
 
+/// How a compiled probe computes its value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProbeKind {
+    /// A linear functional of one state vector.
+    Linear {
+        /// State vector read.
+        field: StateField,
+        /// `(dof, weight)` pairs: value = Σ weight · `state[dof]`.
+        terms: Vec<(usize, f64)>,
+    },
+    /// The reaction (per support) of one connection.
+    BedForce {
+        /// Connection index.
+        connection: usize,
+    },
+    /// Energy dissipated in a layer, integrated over time by the recorder.
+    BedEnergy {
+        /// Layer index.
+        layer: usize,
+    },
+}
+
 /// A probe compiled against an assembled structure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompiledProbe {
@@ -72,59 +107,96 @@ pub struct CompiledProbe {
     pub name: String,
     /// Quantity recorded.
     pub quantity: Quantity,
-    /// State vector read.
-    pub field: StateField,
-    /// `(dof, weight)` pairs: value = Σ weight · `state[dof]`.
-    pub terms: Vec<(usize, f64)>,
+    /// How its value is computed.
+    pub kind: ProbeKind,
 }
 
 impl CompiledProbe {
     /// Compiles `spec`; `path` points at its table for error reports.
-    pub fn compile(
-        spec: &ProbeSpec,
-        model: &StructuralModel,
-        path: &KeyPath,
-    ) -> Result<Self, Issue> {
+    pub fn compile(spec: &ProbeSpec, model: &StructuralModel, path: &KeyPath) -> Result<Self, Issue> {
+        let make = |kind| Self { name: spec.name.clone(), quantity: spec.quantity, kind };
+        let cs = &model.connections;
+        match spec.quantity {
+            Quantity::BedForce | Quantity::BedEnergy => {
+                let layer_name = spec.layer.clone().unwrap_or_else(|| {
+                    if cs.layer_index("pad").is_some() { "pad".into() } else { "bed".into() }
+                });
+                let layer = cs.layer_index(&layer_name).ok_or_else(|| {
+                    Issue::new(
+                        path.key("layer"),
+                        format!(
+                            "no layer `{layer_name}` in this structure; layers: {}",
+                            cs.layers.join(", ")
+                        ),
+                    )
+                })?;
+                if spec.quantity == Quantity::BedEnergy {
+                    return Ok(make(ProbeKind::BedEnergy { layer }));
+                }
+                let connection = cs
+                    .nearest(layer, spec.x)
+                    .ok_or_else(|| Issue::new(path.key("x"), "no support near x"))?;
+                return Ok(make(ProbeKind::BedForce { connection }));
+            }
+            _ => {}
+        }
+        let field = match spec.quantity {
+            Quantity::Velocity => StateField::Velocity,
+            Quantity::Acceleration => StateField::Acceleration,
+            _ => StateField::Displacement,
+        };
+        if let Some(group) = &spec.beam {
+            if model.beam_index(group).is_none() && model.masses.iter().any(|m| &m.group == group) {
+                if !matches!(
+                    spec.quantity,
+                    Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration
+                ) {
+                    return Err(Issue::new(
+                        path.key("quantity"),
+                        "a mass has only displacement, velocity and acceleration",
+                    ));
+                }
+                let m = model
+                    .masses
+                    .iter()
+                    .filter(|m| &m.group == group)
+                    .min_by(|a, b| (a.x - spec.x).abs().total_cmp(&(b.x - spec.x).abs()))
+                    .expect("group is not empty");
+                return Ok(make(ProbeKind::Linear { field, terms: vec![(m.dof, 1.0)] }));
+            }
+        }
         let beam = match &spec.beam {
             Some(name) => model.beam_index(name).ok_or_else(|| {
-                let known: Vec<_> = model.beams.iter().map(|b| b.name.as_str()).collect();
+                let mut known: Vec<_> = model.beams.iter().map(|b| b.name.as_str()).collect();
+                for m in &model.masses {
+                    if !known.contains(&m.group.as_str()) {
+                        known.push(&m.group);
+                    }
+                }
                 Issue::new(
                     path.key("beam"),
-                    format!("no beam named `{name}`; beams: {}", known.join(", ")),
+                    format!("no beam or mass group named `{name}`; known: {}", known.join(", ")),
                 )
             })?,
             None => 0,
         };
-        let b = model
-            .beams
-            .get(beam)
-            .ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
+        let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
         let (ei, xi) = b.locate(spec.x).ok_or_else(|| {
             Issue::new(
                 path.key("x"),
-                format!(
-                    "x = {} m is off beam `{}` ([{}, {}] m)",
-                    spec.x,
-                    b.name,
-                    b.x0,
-                    b.x0 + b.length
-                ),
+                format!("x = {} m is off beam `{}` ([{}, {}] m)", spec.x, b.name, b.x0, b.x0 + b.length),
             )
         })?;
         let weights_at = |ei: usize, xi: f64| {
             let e = &b.elements[ei];
             let w = match spec.quantity {
-                Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration => {
-                    b.element.displacement_weights(xi, e.length)
-                }
                 Quantity::Rotation => b.element.rotation_weights(xi, e.length),
-                Quantity::BendingMoment => b.element.moment_weights(xi, e.length),
+                Quantity::BendingMoment => {
+                    b.element.moment_weights(xi, e.length).map(|m| m * b.alpha[ei].powi(4))
+                }
+                _ => b.element.displacement_weights(xi, e.length),
             };
-            e.dofs
-                .iter()
-                .zip(w)
-                .filter_map(|(d, w)| d.map(|d| (d, w)))
-                .collect::<Vec<_>>()
+            e.dofs.iter().zip(w).filter_map(|(d, w)| d.map(|d| (d, w))).collect::<Vec<_>>()
         };
         let mut terms = weights_at(ei, xi);
         // Rotation and moment jump across nodes of a Hermite mesh; on a node, take the mean of
@@ -135,27 +207,31 @@ impl CompiledProbe {
             both.extend(terms);
             terms = both.into_iter().map(|(d, w)| (d, 0.5 * w)).collect();
         }
-        let field = match spec.quantity {
-            Quantity::Velocity => StateField::Velocity,
-            Quantity::Acceleration => StateField::Acceleration,
-            _ => StateField::Displacement,
-        };
-        Ok(Self {
-            name: spec.name.clone(),
-            quantity: spec.quantity,
-            field,
-            terms,
-        })
+        Ok(make(ProbeKind::Linear { field, terms }))
     }
 
-    /// The probe's value for the given state.
+    /// The probe's value for the given state (`BedEnergy` gives the dissipated *power*, W,
+    /// which the recorder integrates).
     #[inline]
-    pub fn evaluate(&self, u: &[f64], v: &[f64], a: &[f64]) -> f64 {
-        let s = match self.field {
-            StateField::Displacement => u,
-            StateField::Velocity => v,
-            StateField::Acceleration => a,
-        };
-        self.terms.iter().map(|&(d, w)| w * s[d]).sum()
+    pub fn evaluate(&self, connections: &ConnectionSet, u: &[f64], v: &[f64], a: &[f64]) -> f64 {
+        match &self.kind {
+            ProbeKind::Linear { field, terms } => {
+                let s = match field {
+                    StateField::Displacement => u,
+                    StateField::Velocity => v,
+                    StateField::Acceleration => a,
+                };
+                terms.iter().map(|&(d, w)| w * s[d]).sum()
+            }
+            ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
+            ProbeKind::BedEnergy { layer } => (0..connections.len())
+                .filter(|&c| connections.items[c].layer == *layer)
+                .map(|c| {
+                    let it = &connections.items[c];
+                    let (d, r) = connections.closure(c, u, v);
+                    it.weight * connections.laws[it.law].dissipation(d, r, it.gamma)
+                })
+                .sum(),
+        }
     }
 }

@@ -27,6 +27,8 @@ pub mod kind {
     pub const BEAM_ELEMENT: &str = "beam-element";
     /// Loads moving over the structure ([`crate::Load`]).
     pub const LOAD: &str = "load";
+    /// Laws of resilient layers: pads, ballast, beds ([`crate::FoundationLaw`]).
+    pub const FOUNDATION_LAW: &str = "foundation-law";
     /// Time-integration schemes (trait in `btcs-integrators`).
     pub const INTEGRATOR: &str = "integrator";
     /// Criteria evaluated on a response (trait in `btcs-criteria`).
@@ -64,9 +66,7 @@ pub fn plugins_of(kind: &str) -> Vec<&'static PluginDescriptor> {
 
 /// Looks a plugin up by kind and name.
 pub fn find_plugin(kind: &str, name: &str) -> Option<&'static PluginDescriptor> {
-    plugins()
-        .into_iter()
-        .find(|d| d.kind == kind && d.name == name)
+    plugins().into_iter().find(|d| d.kind == kind && d.name == name)
 }
 
 /// The names registered for a kind, for "expected one of …" messages.
@@ -116,22 +116,12 @@ pub fn one_of_plugins(generator: &mut SchemaGenerator, kind: &str) -> Schema {
         .map(|d| {
             let mut s = (d.schema)(generator);
             let obj = s.ensure_object();
-            obj.insert(
-                "description".into(),
-                serde_json::Value::String(d.summary.to_string()),
-            );
-            let props = obj
-                .entry("properties")
-                .or_insert_with(|| serde_json::json!({}));
+            obj.insert("description".into(), serde_json::Value::String(d.summary.to_string()));
+            let props = obj.entry("properties").or_insert_with(|| serde_json::json!({}));
             if let Some(p) = props.as_object_mut() {
-                p.insert(
-                    "type".into(),
-                    serde_json::json!({ "const": d.name, "description": "plugin name" }),
-                );
+                p.insert("type".into(), serde_json::json!({ "const": d.name, "description": "plugin name" }));
             }
-            let req = obj
-                .entry("required")
-                .or_insert_with(|| serde_json::json!([]));
+            let req = obj.entry("required").or_insert_with(|| serde_json::json!([]));
             if let Some(r) = req.as_array_mut() {
                 r.push(serde_json::Value::String("type".into()));
             }
@@ -141,10 +131,7 @@ pub fn one_of_plugins(generator: &mut SchemaGenerator, kind: &str) -> Schema {
     let mut schema = Schema::default();
     schema.insert("oneOf".into(), serde_json::Value::Array(variants));
     // Marks the slot for validators: the `type` key selects the branch.
-    schema.insert(
-        PLUGIN_KIND_KEY.into(),
-        serde_json::Value::String(kind.to_string()),
-    );
+    schema.insert(PLUGIN_KIND_KEY.into(), serde_json::Value::String(kind.to_string()));
     schema.insert(
         "description".into(),
         serde_json::Value::String(format!("a `{kind}` plugin, selected by its `type` key")),

@@ -1,6 +1,7 @@
 //! Response histories: the data passed from the time integration to the criteria.
 
-use crate::probe::CompiledProbe;
+use crate::connection::ConnectionSet;
+use crate::probe::{CompiledProbe, ProbeKind};
 
 /// The recorded history of one probe.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +37,8 @@ pub struct ProbeRecorder {
     probes: Vec<CompiledProbe>,
     every: usize,
     response: Response,
+    /// Per probe: (time, power) of the last step and the energy so far (energy probes).
+    energy: Vec<(f64, f64, f64)>,
 }
 
 impl ProbeRecorder {
@@ -51,35 +54,63 @@ impl ProbeRecorder {
                 values: Vec::with_capacity(records),
             })
             .collect();
-        Self {
-            probes,
-            every,
-            response: Response {
-                time: Vec::with_capacity(records),
-                channels,
-            },
-        }
+        let energy = vec![(f64::NAN, 0.0, 0.0); probes.len()];
+        Self { probes, every, response: Response { time: Vec::with_capacity(records), channels }, energy }
     }
 
-    /// Records step `step` (0 = initial state) if it is due.
+    /// Sees step `step` (0 = initial state): integrates energy probes (every step, by the
+    /// trapezoidal rule) and records the probes if the step is due.
     #[inline]
-    pub fn record(&mut self, step: usize, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
-        if step % self.every != 0 {
-            return;
-        }
-        self.response.time.push(t);
-        for (p, c) in self.probes.iter().zip(self.response.channels.iter_mut()) {
-            c.values.push(p.evaluate(u, v, a));
+    pub fn record(
+        &mut self,
+        connections: &ConnectionSet,
+        step: usize,
+        t: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+    ) {
+        self.integrate_energy(connections, t, u, v, a);
+        if step % self.every == 0 {
+            self.push(connections, t, u, v, a);
         }
     }
 
     /// Records the final step even when it is not a multiple of `every`.
-    pub fn record_last(&mut self, step: usize, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+    pub fn record_last(
+        &mut self,
+        connections: &ConnectionSet,
+        step: usize,
+        t: f64,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+    ) {
         if step % self.every != 0 {
-            self.response.time.push(t);
-            for (p, c) in self.probes.iter().zip(self.response.channels.iter_mut()) {
-                c.values.push(p.evaluate(u, v, a));
+            self.push(connections, t, u, v, a);
+        }
+    }
+
+    fn integrate_energy(&mut self, connections: &ConnectionSet, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+        for (p, e) in self.probes.iter().zip(self.energy.iter_mut()) {
+            if let ProbeKind::BedEnergy { .. } = p.kind {
+                let power = p.evaluate(connections, u, v, a);
+                if e.0.is_finite() {
+                    e.2 += 0.5 * (power + e.1) * (t - e.0);
+                }
+                (e.0, e.1) = (t, power);
             }
+        }
+    }
+
+    fn push(&mut self, connections: &ConnectionSet, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+        self.response.time.push(t);
+        for ((p, c), e) in self.probes.iter().zip(self.response.channels.iter_mut()).zip(&self.energy) {
+            let value = match p.kind {
+                ProbeKind::BedEnergy { .. } => e.2,
+                _ => p.evaluate(connections, u, v, a),
+            };
+            c.values.push(value);
         }
     }
 

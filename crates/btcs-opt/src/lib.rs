@@ -46,11 +46,9 @@ impl Domain {
         match self {
             Domain::Continuous { lower, upper } => x.clamp(*lower, *upper),
             Domain::Integer { lower, upper } => x.round().clamp(*lower as f64, *upper as f64),
-            Domain::Catalogue { values } => values
-                .iter()
-                .copied()
-                .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()))
-                .unwrap_or(x),
+            Domain::Catalogue { values } => {
+                values.iter().copied().min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs())).unwrap_or(x)
+            }
         }
     }
 }
@@ -102,11 +100,7 @@ impl Constraint {
         if value.is_nan() {
             return f64::INFINITY;
         }
-        let d = if self.lower_bound {
-            self.limit - value
-        } else {
-            value - self.limit
-        };
+        let d = if self.lower_bound { self.limit - value } else { value - self.limit };
         d.max(0.0)
     }
 }
@@ -138,11 +132,7 @@ pub trait Problem: Send + Sync {
 
     /// Total constraint violation of an evaluation (0 = feasible).
     fn violation(&self, e: &Evaluation) -> f64 {
-        self.constraints()
-            .iter()
-            .zip(&e.constraints)
-            .map(|(c, &v)| c.violation(v))
-            .sum()
+        self.constraints().iter().zip(&e.constraints).map(|(c, &v)| c.violation(v)).sum()
     }
 }
 
@@ -163,39 +153,18 @@ mod tests {
 
     #[test]
     fn domains_snap_to_admissible_values() {
-        assert_eq!(
-            Domain::Continuous {
-                lower: 0.5,
-                upper: 2.0
-            }
-            .nearest(3.0),
-            2.0
-        );
+        assert_eq!(Domain::Continuous { lower: 0.5, upper: 2.0 }.nearest(3.0), 2.0);
         assert_eq!(Domain::Integer { lower: 0, upper: 9 }.nearest(3.6), 4.0);
-        assert_eq!(
-            Domain::Catalogue {
-                values: vec![0.5, 0.8, 1.0, 1.5]
-            }
-            .nearest(0.7),
-            0.8
-        );
+        assert_eq!(Domain::Catalogue { values: vec![0.5, 0.8, 1.0, 1.5] }.nearest(0.7), 0.8);
     }
 
     #[test]
     fn violation_is_zero_only_when_satisfied() {
-        let rmin = Constraint {
-            name: "R_min".into(),
-            limit: 23_814.0,
-            lower_bound: true,
-        };
+        let rmin = Constraint { name: "R_min".into(), limit: 23_814.0, lower_bound: true };
         assert_eq!(rmin.violation(30_000.0), 0.0);
         assert_eq!(rmin.violation(20_000.0), 3_814.0);
         assert!(rmin.violation(f64::NAN).is_infinite());
-        let wmax = Constraint {
-            name: "W_max".into(),
-            limit: 0.35,
-            lower_bound: false,
-        };
+        let wmax = Constraint { name: "W_max".into(), limit: 0.35, lower_bound: false };
         assert_eq!(wmax.violation(0.3), 0.0);
         assert!((wmax.violation(0.5) - 0.15).abs() < 1e-15);
     }

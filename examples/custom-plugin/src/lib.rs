@@ -40,12 +40,7 @@ impl BeamElement for LumpedMassEulerBernoulli {
     fn mass(&self, le: f64) -> ElementMatrix {
         let m = self.mass_per_length;
         let (t, r) = (m * le / 2.0, m * le.powi(3) / 78.0);
-        [
-            [t, 0.0, 0.0, 0.0],
-            [0.0, r, 0.0, 0.0],
-            [0.0, 0.0, t, 0.0],
-            [0.0, 0.0, 0.0, r],
-        ]
+        [[t, 0.0, 0.0, 0.0], [0.0, r, 0.0, 0.0], [0.0, 0.0, t, 0.0], [0.0, 0.0, 0.0, r]]
     }
     fn mass_per_length(&self) -> f64 {
         self.mass_per_length
@@ -55,24 +50,9 @@ impl BeamElement for LumpedMassEulerBernoulli {
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        require_positive(
-            &mut v,
-            path.key("youngs_modulus"),
-            self.youngs_modulus,
-            "Young's modulus",
-        );
-        require_positive(
-            &mut v,
-            path.key("second_moment"),
-            self.second_moment,
-            "second moment of area",
-        );
-        require_positive(
-            &mut v,
-            path.key("mass_per_length"),
-            self.mass_per_length,
-            "mass per length",
-        );
+        require_positive(&mut v, path.key("youngs_modulus"), self.youngs_modulus, "Young's modulus");
+        require_positive(&mut v, path.key("second_moment"), self.second_moment, "second moment of area");
+        require_positive(&mut v, path.key("mass_per_length"), self.mass_per_length, "mass per length");
         v
     }
 }

@@ -1,0 +1,63 @@
+//! Static equilibrium `K u + g(u, 0) = f(t₀)`: the state a dynamic run starts from, so that
+//! self-weight (and later a standing train) causes no entry transient.
+
+use btcs_model::linalg::{SolverChoice, entries, factorise, mul_vec_add, sparse_from_triplets};
+
+use crate::error::IntegrationError;
+use crate::system::SecondOrderSystem;
+
+/// Solves the static equilibrium at time `t0` by Newton's method with the full tangent of
+/// the nonlinear forces (refactorised each iteration: this runs once per simulation).
+/// Converges when the update is below `1e-10` of the largest displacement.
+pub fn static_equilibrium(
+    system: &dyn SecondOrderSystem,
+    t0: f64,
+    solver: SolverChoice,
+) -> Result<Vec<f64>, IntegrationError> {
+    let n = system.dim();
+    let mut f = vec![0.0; n];
+    system.external_force(t0, &mut f);
+    let zero = vec![0.0; n];
+    let mut u = vec![0.0; n];
+    let mut tangent = Vec::new();
+    let k_entries: Vec<(usize, usize, f64)> = entries(system.stiffness()).collect();
+    for iteration in 0..60 {
+        let mut r = f.clone();
+        mul_vec_add(system.stiffness(), &u, -1.0, &mut r);
+        if system.has_nonlinear_forces() {
+            let mut g = vec![0.0; n];
+            system.add_nonlinear_forces(t0, &u, &zero, &mut g);
+            r.iter_mut().zip(&g).for_each(|(ri, gi)| *ri -= gi);
+        }
+        tangent.clear();
+        system.nonlinear_tangent(t0, &u, &zero, &mut tangent);
+        let mut kt = k_entries.clone();
+        kt.extend(tangent.iter().map(|&(i, j, dk, _)| (i, j, dk)));
+        let matrix = sparse_from_triplets(n, &kt)?;
+        let mut s = factorise(&matrix, solver).map_err(|e| {
+            IntegrationError::Setup(format!(
+                "static equilibrium: the structure cannot carry its static load \
+                 (a mechanism, or every support lifted off): {e}"
+            ))
+        })?;
+        s.solve_in_place(&mut r);
+        let mut du_max = 0.0f64;
+        for (ui, di) in u.iter_mut().zip(&r) {
+            *ui += di;
+            du_max = du_max.max(di.abs());
+        }
+        let u_max = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if !u_max.is_finite() {
+            return Err(IntegrationError::Setup("static equilibrium diverged".into()));
+        }
+        if !system.has_nonlinear_forces() || du_max <= 1e-10 * u_max.max(1e-300) {
+            return Ok(u);
+        }
+        if iteration == 59 {
+            break;
+        }
+    }
+    Err(IntegrationError::Setup(
+        "static equilibrium: Newton's method did not converge in 60 iterations".into(),
+    ))
+}

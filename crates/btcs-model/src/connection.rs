@@ -1,0 +1,162 @@
+//! Connections: resilient layers between two bodies (or a body and the ground), governed by a
+//! [`FoundationLaw`].
+//!
+//! A connection's closure is a linear functional of the displacements, `δ = Σ wᵢ uᵢ`
+//! (`w = +1` on the lower body's DOF, `−1` on the upper body's; shape-function weights when a
+//! body is a beam read between its nodes). Its reaction `r(δ, δ̇)` acts on the left-hand side
+//! as the internal force `weight · r · w`. The linear reference `(k₀, c₀)` of each law is
+//! assembled into K and C; [`ConnectionSet::add_pseudo_forces`] returns the rest, so the
+//! time stepper iterates only on what is actually nonlinear.
+
+use crate::foundation::{FoundationLaw, Reaction};
+
+/// One connection's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionItem {
+    /// Index of its law in [`ConnectionSet::laws`].
+    pub law: usize,
+    /// Stiffness multiplier γ (controlling function).
+    pub gamma: f64,
+    /// Weight multiplying the reaction: 1 for a discrete support, `length/δ(x)` for an
+    /// integration point of a distributed bed.
+    pub weight: f64,
+    /// Index of its layer name in [`ConnectionSet::layers`].
+    pub layer: usize,
+    /// Global x, m.
+    pub x: f64,
+}
+
+/// All connections of a structure, stored flat (no per-connection allocation).
+#[derive(Debug, Clone, Default)]
+pub struct ConnectionSet {
+    /// The laws, shared by many connections.
+    pub laws: Vec<Box<dyn FoundationLaw>>,
+    /// Layer names (`"pad"`, `"ballast"`, `"bed"`, …).
+    pub layers: Vec<String>,
+    /// Per-connection parameters.
+    pub items: Vec<ConnectionItem>,
+    /// `terms[ptr[c]..ptr[c+1]]` are connection c's `(dof, weight)` closure terms.
+    pub ptr: Vec<usize>,
+    /// Closure terms.
+    pub terms: Vec<(usize, f64)>,
+}
+
+impl ConnectionSet {
+    /// Number of connections.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// `true` when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Appends a connection.
+    pub fn push(&mut self, item: ConnectionItem, terms: &[(usize, f64)]) {
+        if self.ptr.is_empty() {
+            self.ptr.push(0);
+        }
+        self.terms.extend_from_slice(terms);
+        self.ptr.push(self.terms.len());
+        self.items.push(item);
+    }
+
+    /// The closure terms of connection `c`.
+    #[inline]
+    pub fn terms_of(&self, c: usize) -> &[(usize, f64)] {
+        &self.terms[self.ptr[c]..self.ptr[c + 1]]
+    }
+
+    /// `(δ, δ̇)` of connection `c`.
+    #[inline]
+    pub fn closure(&self, c: usize, u: &[f64], v: &[f64]) -> (f64, f64) {
+        self.terms_of(c).iter().fold((0.0, 0.0), |(d, r), &(i, w)| (d + w * u[i], r + w * v[i]))
+    }
+
+    /// Reaction of connection `c` per support (without its weight), positive in compression.
+    #[inline]
+    pub fn reaction(&self, c: usize, u: &[f64], v: &[f64]) -> Reaction {
+        let it = &self.items[c];
+        let (d, r) = self.closure(c, u, v);
+        self.laws[it.law].reaction(d, r, it.gamma)
+    }
+
+    /// `true` when some law is nonlinear.
+    pub fn any_nonlinear(&self) -> bool {
+        self.items.iter().any(|it| !self.laws[it.law].is_linear())
+    }
+
+    /// Reference (linear) stiffness and damping triplets `weight · (k₀, c₀) · w wᵀ`.
+    pub fn reference_entries(&self, k: &mut Vec<(usize, usize, f64)>, c: &mut Vec<(usize, usize, f64)>) {
+        for (ci, it) in self.items.iter().enumerate() {
+            let (k0, c0) = self.laws[it.law].reference(it.gamma);
+            for &(i, wi) in self.terms_of(ci) {
+                for &(j, wj) in self.terms_of(ci) {
+                    if k0 != 0.0 {
+                        k.push((i, j, it.weight * k0 * wi * wj));
+                    }
+                    if c0 != 0.0 {
+                        c.push((i, j, it.weight * c0 * wi * wj));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds the pseudo-forces `Σ weight · (r − k₀δ − c₀δ̇) · w` of the nonlinear connections
+    /// to `out`. Allocation-free.
+    pub fn add_pseudo_forces(&self, u: &[f64], v: &[f64], out: &mut [f64]) {
+        for (ci, it) in self.items.iter().enumerate() {
+            let law = &self.laws[it.law];
+            if law.is_linear() {
+                continue;
+            }
+            let (d, rate) = self.closure(ci, u, v);
+            let (k0, c0) = law.reference(it.gamma);
+            let dev = it.weight * (law.reaction(d, rate, it.gamma).force - k0 * d - c0 * rate);
+            if dev != 0.0 {
+                for &(i, w) in self.terms_of(ci) {
+                    out[i] += dev * w;
+                }
+            }
+        }
+    }
+
+    /// Tangent corrections `(i, j, ΔK, ΔC)` of the nonlinear connections away from their
+    /// reference: `weight · (k_t − k₀, c_t − c₀) · wᵢ wⱼ`.
+    pub fn tangent_corrections(&self, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+        for (ci, it) in self.items.iter().enumerate() {
+            let law = &self.laws[it.law];
+            if law.is_linear() {
+                continue;
+            }
+            let (d, rate) = self.closure(ci, u, v);
+            let (k0, c0) = law.reference(it.gamma);
+            let r = law.reaction(d, rate, it.gamma);
+            let (dk, dc) = (it.weight * (r.stiffness - k0), it.weight * (r.damping - c0));
+            if dk != 0.0 || dc != 0.0 {
+                for &(i, wi) in self.terms_of(ci) {
+                    for &(j, wj) in self.terms_of(ci) {
+                        out.push((i, j, dk * wi * wj, dc * wi * wj));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Index of the layer named `name`.
+    pub fn layer_index(&self, name: &str) -> Option<usize> {
+        self.layers.iter().position(|l| l == name)
+    }
+
+    /// The connection of layer `layer` whose x is nearest to `x`.
+    pub fn nearest(&self, layer: usize, x: f64) -> Option<usize> {
+        self.items
+            .iter()
+            .enumerate()
+            .filter(|(_, it)| it.layer == layer)
+            .min_by(|a, b| (a.1.x - x).abs().total_cmp(&(b.1.x - x).abs()))
+            .map(|(i, _)| i)
+    }
+}

@@ -1,0 +1,202 @@
+//! Controlling functions: properties that vary along the track but not in time.
+//!
+//! The seed paper's designer levers are γ(x) (pad or under-sleeper-pad stiffness multiplier),
+//! δ(x) (sleeper spacing, m) and α(x) (bridge section scale: EI × α⁴, mass × α²). Each is a
+//! function of x given by knots and values, piecewise constant or piecewise linear, with
+//! technological bounds and optionally a catalogue of admissible values (graded,
+//! mass-produced pads). The *values* are the design vector an optimiser reads and writes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Issue, KeyPath};
+
+/// How a control is interpolated between its knots.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interpolation {
+    /// `values[i]` holds on `[knots[i], knots[i+1])`; the last value beyond the last knot.
+    Constant,
+    /// Linear between knots; constant beyond the first and last.
+    #[default]
+    Linear,
+}
+
+/// A controlling function of x.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Control {
+    /// Knot positions along the track, m, strictly increasing.
+    pub knots: Vec<f64>,
+    /// Values at the knots (unit of the function: 1 for γ and α, m for δ).
+    pub values: Vec<f64>,
+    /// Interpolation between knots; default `linear`.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+    /// Technological lower bound of every value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Technological upper bound of every value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+    /// Admissible discrete values (e.g. a graded pad series); values must be among them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub catalogue: Option<Vec<f64>>,
+}
+
+impl Control {
+    /// The constant function `value`.
+    pub fn constant(value: f64) -> Self {
+        Self {
+            knots: vec![0.0],
+            values: vec![value],
+            interpolation: Interpolation::Constant,
+            lower: None,
+            upper: None,
+            catalogue: None,
+        }
+    }
+
+    /// The function's value at `x`.
+    pub fn at(&self, x: f64) -> f64 {
+        let (k, v) = (&self.knots, &self.values);
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        let i = k.partition_point(|&kx| kx <= x);
+        match self.interpolation {
+            Interpolation::Constant => v[i.saturating_sub(1).min(v.len() - 1)],
+            Interpolation::Linear => {
+                if i == 0 {
+                    v[0]
+                } else if i >= k.len() {
+                    v[v.len() - 1]
+                } else {
+                    let t = (x - k[i - 1]) / (k[i] - k[i - 1]);
+                    v[i - 1] + t * (v[i] - v[i - 1])
+                }
+            }
+        }
+    }
+
+    /// Replaces knots and values from CSV text with rows `x,value` (a header row is allowed).
+    pub fn set_from_csv(&mut self, text: &str) -> Result<(), String> {
+        let (mut knots, mut values) = (Vec::new(), Vec::new());
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut cols = line.split(',').map(str::trim);
+            let (Some(a), Some(b)) = (cols.next(), cols.next()) else {
+                return Err(format!("line {}: expected `x,value`", n + 1));
+            };
+            match (a.parse::<f64>(), b.parse::<f64>()) {
+                (Ok(x), Ok(y)) => {
+                    knots.push(x);
+                    values.push(y);
+                }
+                _ if knots.is_empty() => continue, // header
+                _ => return Err(format!("line {}: `{line}` is not two numbers", n + 1)),
+            }
+        }
+        self.knots = knots;
+        self.values = values;
+        Ok(())
+    }
+
+    /// Semantic checks; `path` points at the control's table.
+    pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if self.knots.is_empty() || self.knots.len() != self.values.len() {
+            v.push(Issue::new(
+                path.key("values"),
+                format!(
+                    "need as many values as knots (≥ 1), got {} knots and {} values",
+                    self.knots.len(),
+                    self.values.len()
+                ),
+            ));
+        }
+        if self.knots.windows(2).any(|w| !(w[1] > w[0])) || self.knots.iter().any(|k| !k.is_finite()) {
+            v.push(Issue::new(path.key("knots"), "knots must be finite and strictly increasing (m)"));
+        }
+        for (i, &x) in self.values.iter().enumerate() {
+            let p = path.key("values").index(i);
+            if !x.is_finite() {
+                v.push(Issue::new(p.clone(), "values must be finite"));
+            }
+            if self.lower.is_some_and(|l| x < l) || self.upper.is_some_and(|u| x > u) {
+                v.push(Issue::new(
+                    p.clone(),
+                    format!("{x} lies outside the bounds [{:?}, {:?}]", self.lower, self.upper),
+                ));
+            }
+            if let Some(c) = &self.catalogue {
+                if !c.iter().any(|&y| (y - x).abs() <= 1e-12 * y.abs().max(1.0)) {
+                    v.push(Issue::new(p, format!("{x} is not in the catalogue {c:?}")));
+                }
+            }
+        }
+        v
+    }
+}
+
+/// The controlling functions of a track–bridge structure; omitted ones are 1 (γ, α) or the
+/// track's nominal sleeper spacing (δ).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ControlsSpec {
+    /// γ(x): multiplier of the pad (or under-sleeper-pad) stiffness, dimensionless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<Control>,
+    /// δ(x): sleeper spacing, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<Control>,
+    /// α(x): bridge section scale, dimensionless (EI × α⁴, mass × α²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<Control>,
+}
+
+impl ControlsSpec {
+    /// Semantic checks.
+    pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        for (k, c) in [("gamma", &self.gamma), ("delta", &self.delta), ("alpha", &self.alpha)] {
+            if let Some(c) = c {
+                v.extend(c.validate(&path.key(k)));
+                if c.values.iter().any(|&x| x <= 0.0) {
+                    v.push(Issue::new(path.key(k).key("values"), format!("{k}(x) must be > 0 everywhere")));
+                }
+            }
+        }
+        v
+    }
+
+    /// Mutable access by name (`gamma`, `delta`, `alpha`), creating the control if absent.
+    pub fn by_name(&mut self, name: &str) -> Option<&mut Option<Control>> {
+        match name {
+            "gamma" => Some(&mut self.gamma),
+            "delta" => Some(&mut self.delta),
+            "alpha" => Some(&mut self.alpha),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_and_csv() {
+        let mut c =
+            Control { knots: vec![0.0, 10.0, 20.0], values: vec![1.0, 2.0, 0.5], ..Control::constant(1.0) };
+        c.interpolation = Interpolation::Linear;
+        assert_eq!((c.at(-1.0), c.at(5.0), c.at(15.0), c.at(30.0)), (1.0, 1.5, 1.25, 0.5));
+        c.interpolation = Interpolation::Constant;
+        assert_eq!((c.at(-1.0), c.at(5.0), c.at(10.0), c.at(30.0)), (1.0, 1.0, 2.0, 0.5));
+        c.set_from_csv("x,gamma\n0,1\n100,0.7\n").unwrap();
+        assert_eq!((c.knots.clone(), c.values.clone()), (vec![0.0, 100.0], vec![1.0, 0.7]));
+        assert!(c.set_from_csv("0,1\n5,abc\n").is_err());
+    }
+}
