@@ -8,7 +8,10 @@ use crate::system::SecondOrderSystem;
 
 /// Solves the static equilibrium at time `t0` by Newton's method with the full tangent of
 /// the nonlinear forces (refactorised each iteration: this runs once per simulation).
-/// Converges when the update is below `1e-10` of the largest displacement.
+/// The first iteration uses the reference (linear) stiffness — at u = 0 a compression-only
+/// layer is exactly at its kink — and so does any iteration whose tangent is singular (every
+/// layer under some body open). Converges when the update is below `1e-10` of the largest
+/// displacement.
 pub fn static_equilibrium(
     system: &dyn SecondOrderSystem,
     t0: f64,
@@ -30,16 +33,20 @@ pub fn static_equilibrium(
             r.iter_mut().zip(&g).for_each(|(ri, gi)| *ri -= gi);
         }
         tangent.clear();
-        system.nonlinear_tangent(t0, &u, &zero, &mut tangent);
+        if iteration > 0 {
+            system.nonlinear_tangent(t0, &u, &zero, &mut tangent);
+        }
         let mut kt = k_entries.clone();
         kt.extend(tangent.iter().map(|&(i, j, dk, _)| (i, j, dk)));
         let matrix = sparse_from_triplets(n, &kt)?;
-        let mut s = factorise(&matrix, solver).map_err(|e| {
-            IntegrationError::Setup(format!(
-                "static equilibrium: the structure cannot carry its static load \
-                 (a mechanism, or every support lifted off): {e}"
-            ))
-        })?;
+        let mut s = match factorise(&matrix, solver) {
+            Ok(s) => s,
+            Err(_) => factorise(system.stiffness(), solver).map_err(|e| {
+                IntegrationError::Setup(format!(
+                    "static equilibrium: the structure cannot carry its static load (a mechanism): {e}"
+                ))
+            })?,
+        };
         s.solve_in_place(&mut r);
         let mut du_max = 0.0f64;
         for (ui, di) in u.iter_mut().zip(&r) {

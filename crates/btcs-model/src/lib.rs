@@ -43,6 +43,7 @@ pub mod modes;
 pub mod probe;
 pub mod registry;
 pub mod response;
+pub mod timoshenko;
 pub mod track;
 
 pub use assembly::{MeshedBeam, StructuralModel, StructureInput};
@@ -55,6 +56,7 @@ pub use load::{Load, MovingForce, MovingHarmonicForce};
 pub use model::{Model, ModelSpec, StructureSpec};
 pub use probe::{ProbeSpec, Quantity};
 pub use response::{Channel, ProbeRecorder, Response};
+pub use timoshenko::Timoshenko;
 pub use track::{BridgeSpec, TrackSpec, ZoneSpec};
 
 /// Re-exported so downstream plugin crates use the same versions as the registry.
