@@ -52,6 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             x: 10.0,
             quantity: Quantity::Displacement,
             layer: None,
+            follow: false,
         }],
         criteria: vec![Box::new(ProbeStatistic {
             probe: "w_span1".into(),

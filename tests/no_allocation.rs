@@ -44,7 +44,7 @@ fn stepping_allocates_nothing() {
             for k in 0..2000 {
                 stepper.step().unwrap();
                 let st = stepper.state();
-                recorder.record(&model.structure.connections, k + 1, stepper.time(), &st.u, &st.v, &st.a);
+                recorder.record(&model.structure, k + 1, stepper.time(), &st.u, &st.v, &st.a);
             }
             let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
             assert_eq!(during, 0, "{} with {choice:?}: {during} allocations in 2000 steps", scheme.label());

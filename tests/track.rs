@@ -72,12 +72,14 @@ fn winkler_beam_under_a_static_point_load() {
             x: 30.0,
             quantity: btcs::model::Quantity::BendingMoment,
             layer: None,
+            follow: false,
         },
         &model.structure,
+        1.0,
         &btcs::model::KeyPath::root(),
     )
     .unwrap();
-    let m0 = probe.evaluate(&model.structure.connections, &u, &u, &u);
+    let m0 = probe.evaluate(&model.structure, 0.0, &u, &u, &u);
     let exact_m = p / (4.0 * beta);
     // First zero crossing of the deflection to the right of the load.
     let mut x = 30.0;

@@ -34,11 +34,18 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Override a controlling function from a CSV file of `x,value` rows:
+        /// `--set gamma=pads.csv` (gamma, delta or alpha; repeatable).
+        #[arg(long = "set", value_name = "NAME=FILE")]
+        set: Vec<String>,
     },
     /// Validate a scenario file without running it.
     Check {
         /// Scenario file (TOML, or JSON by extension).
         file: PathBuf,
+        /// Override a controlling function from a CSV file (as for `simulate`).
+        #[arg(long = "set", value_name = "NAME=FILE")]
+        set: Vec<String>,
     },
     /// List the registered plugins by kind, with their parameters and units.
     Plugins,
@@ -50,8 +57,8 @@ fn main() -> ExitCode {
     plugins::link_all();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, quiet } => simulate(&file, &out, quiet),
-        Command::Check { file } => check(&file),
+        Command::Simulate { file, out, quiet, set } => simulate(&file, &out, quiet, &set),
+        Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {
             print_plugins();
             Ok(())
@@ -74,8 +81,34 @@ fn main() -> ExitCode {
 
 type CliResult = Result<(), Vec<Report>>;
 
-fn load(file: &Path) -> Result<btcs::Scenario, Vec<Report>> {
-    diagnostics::load(file).map_err(scenario_reports)
+fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>> {
+    let mut s = diagnostics::load(file).map_err(scenario_reports)?;
+    for o in overrides {
+        let (name, path) = o
+            .split_once('=')
+            .ok_or_else(|| vec![Report::msg(format!("--set {o}: expected NAME=FILE, e.g. gamma=pads.csv"))])?;
+        let slot = s.controls.by_name(name).ok_or_else(|| {
+            vec![Report::msg(format!("--set {o}: unknown controlling function `{name}`; known: gamma, delta, alpha"))]
+        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| vec![Report::msg(format!("--set {o}: cannot read `{path}`: {e}"))])?;
+        let mut control = slot.clone().unwrap_or_else(|| btcs::model::Control {
+            interpolation: btcs::model::controls::Interpolation::Linear,
+            ..btcs::model::Control::constant(1.0)
+        });
+        control.set_from_csv(&text).map_err(|e| vec![Report::msg(format!("{path}: {e}"))])?;
+        *slot = Some(control);
+    }
+    if !overrides.is_empty() {
+        let issues = s.validate();
+        if !issues.is_empty() {
+            return Err(issues
+                .into_iter()
+                .map(|i| Report::msg(format!("after --set {}: {i}", overrides.join(", "))))
+                .collect());
+        }
+    }
+    Ok(s)
 }
 
 /// One miette report per located problem, each with the offending line underlined.
@@ -96,13 +129,13 @@ fn scenario_reports(e: ScenarioError) -> Vec<Report> {
     }
 }
 
-fn check(file: &Path) -> CliResult {
-    let s = load(file)?;
+fn check(file: &Path, overrides: &[String]) -> CliResult {
+    let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
     println!(
         "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s",
         file.display(),
-        s.structure.beams.len(),
+        prepared.model.structure.beams.len(),
         prepared.model.structure.dim(),
         s.loads.len(),
         s.probes.len(),
@@ -112,8 +145,8 @@ fn check(file: &Path) -> CliResult {
     Ok(())
 }
 
-fn simulate(file: &Path, out: &Path, quiet: bool) -> CliResult {
-    let s = load(file)?;
+fn simulate(file: &Path, out: &Path, quiet: bool, overrides: &[String]) -> CliResult {
+    let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
     let mut progress = Progress::new(prepared.steps as u64, quiet);
     let outcome =

@@ -49,10 +49,10 @@ pub struct ModelRecorder<'m> {
 
 impl Observer for ModelRecorder<'_> {
     fn observe(&mut self, step: usize, t: f64, s: &State) -> ControlFlow<()> {
-        self.recorder.record(&self.model.structure.connections, step, t, &s.u, &s.v, &s.a);
+        self.recorder.record(&self.model.structure, step, t, &s.u, &s.v, &s.a);
         ControlFlow::Continue(())
     }
     fn finish(&mut self, step: usize, t: f64, s: &State) {
-        self.recorder.record_last(&self.model.structure.connections, step, t, &s.u, &s.v, &s.a);
+        self.recorder.record_last(&self.model.structure, step, t, &s.u, &s.v, &s.a);
     }
 }

@@ -483,7 +483,7 @@ impl NewmarkStepper<'_> {
         self.a_iter.copy_from_slice(&self.state.a);
         let f_scale = self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut last_change = f64::INFINITY;
-        let mut refreshed_this_step = false;
+        let mut last_refresh: Option<usize> = None;
         for k in 0..=self.options.max_iterations {
             for i in 0..n {
                 self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
@@ -518,10 +518,11 @@ impl NewmarkStepper<'_> {
                         location: self.system.describe_dof(worst),
                     });
                 }
-                // Slow contraction: refresh the iteration matrix with the current tangent.
-                if k >= 2 && change > 0.3 * last_change && !refreshed_this_step {
+                // Slow contraction: refresh the iteration matrix with the current tangent (full
+                // Newton at worst), at most every other iteration.
+                if k >= 3 && change > 0.5 * last_change && last_refresh.is_none_or(|r| k >= r + 3) {
                     self.refresh(t_next)?;
-                    refreshed_this_step = true;
+                    last_refresh = Some(k);
                 }
                 last_change = change;
             }
@@ -541,7 +542,14 @@ impl NewmarkStepper<'_> {
             solver.solve_in_place(&mut self.rhs);
             self.iterations += 1;
             std::mem::swap(&mut self.g_last, &mut self.g_iter);
-            self.a_iter.copy_from_slice(&self.rhs);
+            if k < 10 {
+                self.a_iter.copy_from_slice(&self.rhs);
+            } else {
+                // A persistent cycle between the branches of a nonsmooth law: under-relax.
+                for (a, &new) in self.a_iter.iter_mut().zip(self.rhs.iter()) {
+                    *a += 0.5 * (new - *a);
+                }
+            }
             if !self.a_iter.iter().sum::<f64>().is_finite() {
                 self.rhs.copy_from_slice(&self.a_iter);
                 return Ok(()); // reported as divergence by the caller

@@ -122,11 +122,21 @@ pub struct Tensionless {
     pub damping: f64,
 }
 
-/// `max(0, kδ + cδ̇)` for δ > 0, else 0, with its tangents: contact that never pulls.
+/// Closure over which a contact's damping (and a lifted rail's friction) fades in, m. Without
+/// it the reaction would jump by c·δ̇ at the instant of contact, a discontinuity that no
+/// iteration can resolve; 1 µm is below the settlement of an unloaded rail seat (≈ 5 µm).
+pub const CONTACT_RAMP: f64 = 1e-6;
+
+/// `max(0, kδ + c s(δ) δ̇)` for δ > 0, else 0, `s = min(1, δ/δᵣ)`, with its tangents:
+/// contact that never pulls and whose reaction is continuous at δ = 0.
 fn contact(k: f64, c: f64, d: f64, rate: f64) -> Reaction {
-    let r = k * d + c * rate;
-    if d > 0.0 && r > 0.0 {
-        Reaction { force: r, stiffness: k, damping: c }
+    if d <= 0.0 {
+        return Reaction { force: 0.0, stiffness: 0.0, damping: 0.0 };
+    }
+    let (s, ds) = if d < CONTACT_RAMP { (d / CONTACT_RAMP, 1.0 / CONTACT_RAMP) } else { (1.0, 0.0) };
+    let r = k * d + c * s * rate;
+    if r > 0.0 {
+        Reaction { force: r, stiffness: k + c * ds * rate, damping: c * s }
     } else {
         Reaction { force: 0.0, stiffness: 0.0, damping: 0.0 }
     }
@@ -156,8 +166,11 @@ register_plugin! {
 }
 
 /// The seed paper's direction-dependent rail bed: compressed, it reacts elastically and
-/// viscously; once the rail has risen above its bed (δ < 0) only friction resists its
-/// motion, a regularised Coulomb force `F tanh(δ̇ / v₀)` whose magnitude never exceeds `F`.
+/// viscously; once the rail has risen above its bed (δ ≤ 0), its further *upward* motion
+/// (δ̇ < 0) meets only friction, a regularised Coulomb force `F tanh(δ̇ / v₀)` whose
+/// magnitude never exceeds `F`, while its motion back down meets nothing until contact. Both
+/// the contact damping and the friction fade in over 1 µm ([`CONTACT_RAMP`]) so the
+/// reaction is continuous.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DirectionDependent {
@@ -187,14 +200,16 @@ impl FoundationLaw for DirectionDependent {
     fn reaction(&self, d: f64, rate: f64, gamma: f64) -> Reaction {
         if d > 0.0 {
             contact(gamma * self.stiffness, self.damping, d, rate)
-        } else {
-            let s = rate / self.regularisation_velocity;
-            let t = s.tanh();
+        } else if rate < 0.0 {
+            let t = (rate / self.regularisation_velocity).tanh();
+            let (m, dm) = if -d < CONTACT_RAMP { (-d / CONTACT_RAMP, -1.0 / CONTACT_RAMP) } else { (1.0, 0.0) };
             Reaction {
-                force: self.friction * t,
-                stiffness: 0.0,
-                damping: self.friction * (1.0 - t * t) / self.regularisation_velocity,
+                force: self.friction * t * m,
+                stiffness: self.friction * t * dm,
+                damping: self.friction * (1.0 - t * t) / self.regularisation_velocity * m,
             }
+        } else {
+            Reaction { force: 0.0, stiffness: 0.0, damping: 0.0 }
         }
     }
     fn reference(&self, gamma: f64) -> (f64, f64) {
@@ -204,7 +219,8 @@ impl FoundationLaw for DirectionDependent {
         if d > 0.0 {
             contact(gamma * self.stiffness, self.damping, d, rate).damping * rate * rate
         } else {
-            self.friction * (rate / self.regularisation_velocity).tanh() * rate
+            // Friction power: the reaction times the closure rate (never negative).
+            self.reaction(d, rate, gamma).force * rate
         }
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {

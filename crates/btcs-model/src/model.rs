@@ -179,7 +179,7 @@ impl ModelSpec<'_> {
             .collect();
         let mut probes = Vec::new();
         for (i, p) in self.probes.iter().enumerate() {
-            match CompiledProbe::compile(p, &structure, &KeyPath::root().key("probes").index(i)) {
+            match CompiledProbe::compile(p, &structure, self.speed, &KeyPath::root().key("probes").index(i)) {
                 Ok(c) => probes.push(c),
                 Err(e) => issues.push(e),
             }

@@ -8,7 +8,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::assembly::StructuralModel;
-use crate::connection::ConnectionSet;
 use crate::error::{Issue, KeyPath};
 
 /// The quantity a probe records.
@@ -65,6 +64,10 @@ pub struct ProbeSpec {
     /// Layer for `bed-force` and `bed-energy`: `pad`, `ballast`, `subgrade`, `bed`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layer: Option<String>,
+    /// `true`: the probe travels with the loads, at `x + v t` (e.g. under a wheel);
+    /// displacement, velocity, acceleration and bed-force only. Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub follow: bool,
 }
 
 /// Which state vector a probe reads.
@@ -98,6 +101,24 @@ pub enum ProbeKind {
         /// Layer index.
         layer: usize,
     },
+    /// A beam quantity at a point moving with the loads, `x₀ + v t`.
+    MovingBeam {
+        /// Beam index.
+        beam: usize,
+        /// Position at t = 0, m.
+        x0: f64,
+        /// Speed, m/s.
+        speed: f64,
+    },
+    /// The reaction of the support of a layer nearest to a point moving with the loads.
+    MovingBedForce {
+        /// Position at t = 0, m.
+        x0: f64,
+        /// Speed, m/s.
+        speed: f64,
+        /// `(x, connection)` of the layer's supports, sorted by x.
+        supports: Vec<(f64, usize)>,
+    },
 }
 
 /// A probe compiled against an assembled structure.
@@ -112,8 +133,8 @@ pub struct CompiledProbe {
 }
 
 impl CompiledProbe {
-    /// Compiles `spec`; `path` points at its table for error reports.
-    pub fn compile(spec: &ProbeSpec, model: &StructuralModel, path: &KeyPath) -> Result<Self, Issue> {
+    /// Compiles `spec` for loads moving at `speed` (m/s); `path` points at its table.
+    pub fn compile(spec: &ProbeSpec, model: &StructuralModel, speed: f64, path: &KeyPath) -> Result<Self, Issue> {
         let make = |kind| Self { name: spec.name.clone(), quantity: spec.quantity, kind };
         let cs = &model.connections;
         match spec.quantity {
@@ -132,6 +153,12 @@ impl CompiledProbe {
                 })?;
                 if spec.quantity == Quantity::BedEnergy {
                     return Ok(make(ProbeKind::BedEnergy { layer }));
+                }
+                if spec.follow {
+                    let mut supports: Vec<(f64, usize)> =
+                        (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
+                    supports.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    return Ok(make(ProbeKind::MovingBedForce { x0: spec.x, speed, supports }));
                 }
                 let connection = cs
                     .nearest(layer, spec.x)
@@ -181,6 +208,12 @@ impl CompiledProbe {
             None => 0,
         };
         let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
+        if spec.follow {
+            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) {
+                return Err(Issue::new(path.key("follow"), "a moving probe records displacement, velocity, acceleration or bed-force"));
+            }
+            return Ok(make(ProbeKind::MovingBeam { beam, x0: spec.x, speed }));
+        }
         let (ei, xi) = b.locate(spec.x).ok_or_else(|| {
             Issue::new(
                 path.key("x"),
@@ -210,10 +243,17 @@ impl CompiledProbe {
         Ok(make(ProbeKind::Linear { field, terms }))
     }
 
-    /// The probe's value for the given state (`BedEnergy` gives the dissipated *power*, W,
-    /// which the recorder integrates).
+    /// The probe's value for the given state at time `t` (`BedEnergy` gives the dissipated
+    /// *power*, W, which the recorder integrates; a moving probe off its beam gives 0).
+    /// Allocation-free.
     #[inline]
-    pub fn evaluate(&self, connections: &ConnectionSet, u: &[f64], v: &[f64], a: &[f64]) -> f64 {
+    pub fn evaluate(&self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) -> f64 {
+        let connections = &structure.connections;
+        let field_of = |q: Quantity| match q {
+            Quantity::Velocity => v,
+            Quantity::Acceleration => a,
+            _ => u,
+        };
         match &self.kind {
             ProbeKind::Linear { field, terms } => {
                 let s = match field {
@@ -222,6 +262,23 @@ impl CompiledProbe {
                     StateField::Acceleration => a,
                 };
                 terms.iter().map(|&(d, w)| w * s[d]).sum()
+            }
+            ProbeKind::MovingBeam { beam, x0, speed } => {
+                let b = &structure.beams[*beam];
+                let Some((ei, xi)) = b.locate(x0 + speed * t) else { return 0.0 };
+                let e = &b.elements[ei];
+                let s = field_of(self.quantity);
+                let n = b.element.displacement_weights(xi, e.length);
+                e.dofs.iter().zip(n).map(|(d, w)| d.map_or(0.0, |d| w * s[d])).sum()
+            }
+            ProbeKind::MovingBedForce { x0, speed, supports } => {
+                let x = x0 + speed * t;
+                let i = supports.partition_point(|s| s.0 < x);
+                let nearest = match (i.checked_sub(1).map(|j| supports[j]), supports.get(i)) {
+                    (Some(l), Some(r)) => Some(if x - l.0 <= r.0 - x { l } else { *r }),
+                    (l, r) => l.or(r.copied()),
+                };
+                nearest.map_or(0.0, |(_, c)| connections.reaction(c, u, v).force)
             }
             ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
             ProbeKind::BedEnergy { layer } => (0..connections.len())

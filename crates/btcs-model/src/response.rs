@@ -1,6 +1,6 @@
 //! Response histories: the data passed from the time integration to the criteria.
 
-use crate::connection::ConnectionSet;
+use crate::assembly::StructuralModel;
 use crate::probe::{CompiledProbe, ProbeKind};
 
 /// The recorded history of one probe.
@@ -63,23 +63,23 @@ impl ProbeRecorder {
     #[inline]
     pub fn record(
         &mut self,
-        connections: &ConnectionSet,
+        structure: &StructuralModel,
         step: usize,
         t: f64,
         u: &[f64],
         v: &[f64],
         a: &[f64],
     ) {
-        self.integrate_energy(connections, t, u, v, a);
+        self.integrate_energy(structure, t, u, v, a);
         if step % self.every == 0 {
-            self.push(connections, t, u, v, a);
+            self.push(structure, t, u, v, a);
         }
     }
 
     /// Records the final step even when it is not a multiple of `every`.
     pub fn record_last(
         &mut self,
-        connections: &ConnectionSet,
+        structure: &StructuralModel,
         step: usize,
         t: f64,
         u: &[f64],
@@ -87,14 +87,14 @@ impl ProbeRecorder {
         a: &[f64],
     ) {
         if step % self.every != 0 {
-            self.push(connections, t, u, v, a);
+            self.push(structure, t, u, v, a);
         }
     }
 
-    fn integrate_energy(&mut self, connections: &ConnectionSet, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+    fn integrate_energy(&mut self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
         for (p, e) in self.probes.iter().zip(self.energy.iter_mut()) {
             if let ProbeKind::BedEnergy { .. } = p.kind {
-                let power = p.evaluate(connections, u, v, a);
+                let power = p.evaluate(structure, t, u, v, a);
                 if e.0.is_finite() {
                     e.2 += 0.5 * (power + e.1) * (t - e.0);
                 }
@@ -103,12 +103,12 @@ impl ProbeRecorder {
         }
     }
 
-    fn push(&mut self, connections: &ConnectionSet, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+    fn push(&mut self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
         self.response.time.push(t);
         for ((p, c), e) in self.probes.iter().zip(self.response.channels.iter_mut()).zip(&self.energy) {
             let value = match p.kind {
                 ProbeKind::BedEnergy { .. } => e.2,
-                _ => p.evaluate(connections, u, v, a),
+                _ => p.evaluate(structure, t, u, v, a),
             };
             c.values.push(value);
         }

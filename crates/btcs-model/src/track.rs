@@ -392,6 +392,11 @@ impl TrackSpec {
                 let ids: Vec<(usize, usize)> =
                     chain.iter().map(|(n, l, _)| (layer(n, input), law(l, input))).collect();
                 let mut previous_blocks: Option<usize> = None;
+                let shear_ids = self.ballast_shear.as_ref().map(|sh| {
+                    let kv: Box<dyn FoundationLaw> =
+                        Box::new(KelvinVoigt { stiffness: sh.stiffness.max(f64::MIN_POSITIVE), damping: sh.damping });
+                    (layer("ballast-shear", input), law(&kv, input))
+                });
                 for &x in &sleepers {
                     let mut upper = Attach::Beam { beam: rail, x };
                     for (k, ((name, _, _), &(layer_id, law_id))) in chain.iter().zip(&ids).enumerate() {
@@ -419,15 +424,9 @@ impl TrackSpec {
                             layer: layer_id,
                             x,
                         });
-                        if let (Some(shear), Attach::Mass(mi)) = (&self.ballast_shear, lower) {
+                        if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower) {
                             if k == 1 {
                                 if let Some(prev) = previous_blocks {
-                                    let sl = layer("ballast-shear", input);
-                                    let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
-                                        stiffness: shear.stiffness.max(f64::MIN_POSITIVE),
-                                        damping: shear.damping,
-                                    });
-                                    let sh = law(&kv, input);
                                     input.connections.push(ConnectionSpec {
                                         upper: Attach::Mass(prev),
                                         lower: Attach::Mass(mi),
