@@ -84,11 +84,13 @@ type CliResult = Result<(), Vec<Report>>;
 fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>> {
     let mut s = diagnostics::load(file).map_err(scenario_reports)?;
     for o in overrides {
-        let (name, path) = o
-            .split_once('=')
-            .ok_or_else(|| vec![Report::msg(format!("--set {o}: expected NAME=FILE, e.g. gamma=pads.csv"))])?;
+        let (name, path) = o.split_once('=').ok_or_else(|| {
+            vec![Report::msg(format!("--set {o}: expected NAME=FILE, e.g. gamma=pads.csv"))]
+        })?;
         let slot = s.controls.by_name(name).ok_or_else(|| {
-            vec![Report::msg(format!("--set {o}: unknown controlling function `{name}`; known: gamma, delta, alpha"))]
+            vec![Report::msg(format!(
+                "--set {o}: unknown controlling function `{name}`; known: gamma, delta, alpha"
+            ))]
         })?;
         let text = std::fs::read_to_string(path)
             .map_err(|e| vec![Report::msg(format!("--set {o}: cannot read `{path}`: {e}"))])?;

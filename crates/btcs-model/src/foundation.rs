@@ -202,7 +202,8 @@ impl FoundationLaw for DirectionDependent {
             contact(gamma * self.stiffness, self.damping, d, rate)
         } else if rate < 0.0 {
             let t = (rate / self.regularisation_velocity).tanh();
-            let (m, dm) = if -d < CONTACT_RAMP { (-d / CONTACT_RAMP, -1.0 / CONTACT_RAMP) } else { (1.0, 0.0) };
+            let (m, dm) =
+                if -d < CONTACT_RAMP { (-d / CONTACT_RAMP, -1.0 / CONTACT_RAMP) } else { (1.0, 0.0) };
             Reaction {
                 force: self.friction * t * m,
                 stiffness: self.friction * t * dm,

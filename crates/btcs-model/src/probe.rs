@@ -134,7 +134,12 @@ pub struct CompiledProbe {
 
 impl CompiledProbe {
     /// Compiles `spec` for loads moving at `speed` (m/s); `path` points at its table.
-    pub fn compile(spec: &ProbeSpec, model: &StructuralModel, speed: f64, path: &KeyPath) -> Result<Self, Issue> {
+    pub fn compile(
+        spec: &ProbeSpec,
+        model: &StructuralModel,
+        speed: f64,
+        path: &KeyPath,
+    ) -> Result<Self, Issue> {
         let make = |kind| Self { name: spec.name.clone(), quantity: spec.quantity, kind };
         let cs = &model.connections;
         match spec.quantity {
@@ -155,8 +160,10 @@ impl CompiledProbe {
                     return Ok(make(ProbeKind::BedEnergy { layer }));
                 }
                 if spec.follow {
-                    let mut supports: Vec<(f64, usize)> =
-                        (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
+                    let mut supports: Vec<(f64, usize)> = (0..cs.len())
+                        .filter(|&c| cs.items[c].layer == layer)
+                        .map(|c| (cs.items[c].x, c))
+                        .collect();
                     supports.sort_by(|a, b| a.0.total_cmp(&b.0));
                     return Ok(make(ProbeKind::MovingBedForce { x0: spec.x, speed, supports }));
                 }
@@ -209,8 +216,12 @@ impl CompiledProbe {
         };
         let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
         if spec.follow {
-            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) {
-                return Err(Issue::new(path.key("follow"), "a moving probe records displacement, velocity, acceleration or bed-force"));
+            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration)
+            {
+                return Err(Issue::new(
+                    path.key("follow"),
+                    "a moving probe records displacement, velocity, acceleration or bed-force",
+                ));
             }
             return Ok(make(ProbeKind::MovingBeam { beam, x0: spec.x, speed }));
         }

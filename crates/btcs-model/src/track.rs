@@ -393,8 +393,10 @@ impl TrackSpec {
                     chain.iter().map(|(n, l, _)| (layer(n, input), law(l, input))).collect();
                 let mut previous_blocks: Option<usize> = None;
                 let shear_ids = self.ballast_shear.as_ref().map(|sh| {
-                    let kv: Box<dyn FoundationLaw> =
-                        Box::new(KelvinVoigt { stiffness: sh.stiffness.max(f64::MIN_POSITIVE), damping: sh.damping });
+                    let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
+                        stiffness: sh.stiffness.max(f64::MIN_POSITIVE),
+                        damping: sh.damping,
+                    });
                     (layer("ballast-shear", input), law(&kv, input))
                 });
                 for &x in &sleepers {
