@@ -7,7 +7,7 @@
 
 use std::hint::black_box;
 
-use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions, Stepper};
+use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions};
 use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 

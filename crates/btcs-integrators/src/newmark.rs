@@ -227,7 +227,10 @@ register_plugin! {
     example: r#"{ type = "hht-alpha", alpha = -0.1 }"#,
 }
 
-/// The generalised Newmark/HHT stepper for linear systems (see the module docs).
+/// A refreshed iteration matrix `S + ΔS` (factorised) and the triplets of `ΔS`.
+type Refreshed = (Box<dyn LinearSolver>, Vec<(usize, usize, f64)>);
+
+/// The generalised Newmark/HHT stepper (see the module docs).
 pub struct NewmarkStepper<'s> {
     system: &'s dyn SecondOrderSystem,
     solver: Box<dyn LinearSolver>,
@@ -235,7 +238,7 @@ pub struct NewmarkStepper<'s> {
     /// The effective matrix S (reference tangent), kept for refreshes.
     effective: SparseMatrix,
     /// A refreshed iteration matrix `S + ΔS(tangent)` and its correction triplets, if any.
-    refreshed: Option<(Box<dyn LinearSolver>, Vec<(usize, usize, f64)>)>,
+    refreshed: Option<Refreshed>,
     nonlinear: bool,
     iterations: usize,
     refactorisations: usize,

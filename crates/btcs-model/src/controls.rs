@@ -117,7 +117,9 @@ impl Control {
                 ),
             ));
         }
-        if self.knots.windows(2).any(|w| !(w[1] > w[0])) || self.knots.iter().any(|k| !k.is_finite()) {
+        if self.knots.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            || self.knots.iter().any(|k| !k.is_finite())
+        {
             v.push(Issue::new(path.key("knots"), "knots must be finite and strictly increasing (m)"));
         }
         for (i, &x) in self.values.iter().enumerate() {

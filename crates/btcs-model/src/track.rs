@@ -374,8 +374,8 @@ impl TrackSpec {
                 input.layers.len() - 1
             }
         };
-        let law = |l: &Box<dyn FoundationLaw>, input: &mut StructureInput| {
-            input.laws.push(l.clone());
+        let law = |l: &(dyn FoundationLaw + 'static), input: &mut StructureInput| {
+            input.laws.push(dyn_clone::clone_box(l));
             input.laws.len() - 1
         };
 
@@ -390,14 +390,14 @@ impl TrackSpec {
                 .filter_map(|(n, l, m)| l.map(|l| (n, l, m)))
                 .collect();
                 let ids: Vec<(usize, usize)> =
-                    chain.iter().map(|(n, l, _)| (layer(n, input), law(l, input))).collect();
+                    chain.iter().map(|(n, l, _)| (layer(n, input), law(l.as_ref(), input))).collect();
                 let mut previous_blocks: Option<usize> = None;
                 let shear_ids = self.ballast_shear.as_ref().map(|sh| {
                     let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
                         stiffness: sh.stiffness.max(f64::MIN_POSITIVE),
                         damping: sh.damping,
                     });
-                    (layer("ballast-shear", input), law(&kv, input))
+                    (layer("ballast-shear", input), law(kv.as_ref(), input))
                 });
                 for &x in &sleepers {
                     let mut upper = Attach::Beam { beam: rail, x };
@@ -448,7 +448,7 @@ impl TrackSpec {
             }
             BedFormulation::Continuous => {
                 let Some(bed) = &self.bed else { return };
-                let (layer_id, law_id) = (layer("bed", input), law(bed, input));
+                let (layer_id, law_id) = (layer("bed", input), law(bed.as_ref(), input));
                 // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
                 // products of a linear bed on Hermite elements.
                 const G: [(f64, f64); 4] = [
