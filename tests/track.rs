@@ -104,7 +104,7 @@ fn discrete_supports_versus_the_smeared_bed() {
     let (ks, p) = (3.0e7, 1.0e5);
     let cont =
         format!("formulation = \"continuous\"\nbed = {{ type = \"kelvin-voigt\", stiffness = {ks:e} }}");
-    let disc = format!("sleeper_mass = 150.0\npad = {{ type = \"kelvin-voigt\", stiffness = {ks:e} }}");
+    let disc = format!("pad = {{ type = \"kelvin-voigt\", stiffness = {ks:e} }}");
     let (mc, uc) = static_model(&track(60.0, 0.1, EB_RAIL, &cont, p, 30.3, ""));
     let wc = -rail_w(&mc, &uc, 30.3);
     // Sleepers at 0.3, 0.9, …: 30.3 is on a sleeper, 30.0 midway between two.

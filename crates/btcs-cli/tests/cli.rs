@@ -38,7 +38,7 @@ fn plugins_lists_every_kind_and_the_external_plugin() {
     ] {
         assert!(s.contains(name), "{name} missing:\n{s}");
     }
-    for kind in ["beam-element:", "load:", "integrator:", "criterion:"] {
+    for kind in ["beam-element:", "load:", "integrator:", "criterion:", "foundation-law:"] {
         assert!(s.contains(kind));
     }
     assert!(s.contains("youngs_modulus: Young's modulus E, Pa."));
@@ -114,6 +114,24 @@ fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
         .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(base);
+}
+
+#[test]
+fn set_overrides_a_controlling_function_and_checks_its_bounds() {
+    let base = scratch("set");
+    let good = base.join("gamma.csv");
+    std::fs::write(&good, "x,gamma\n200,1.0\n250,0.6\n346,0.6\n396,1.0\n").unwrap();
+    let o =
+        btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("gamma={}", good.display())]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let bad = base.join("bad.csv");
+    std::fs::write(&bad, "200,1.0\n250,5.0\n").unwrap();
+    let o = btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("gamma={}", bad.display())]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("controls.gamma.values[1]"), "{}", text(&o.stderr));
+    let o = btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("beta={}", good.display())]);
+    assert!(!o.status.success() && text(&o.stderr).contains("known: gamma, delta, alpha"));
     let _ = std::fs::remove_dir_all(base);
 }
 

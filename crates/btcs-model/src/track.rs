@@ -215,8 +215,19 @@ impl TrackSpec {
                 if self.pad.is_none() {
                     v.push(Issue::new(t.clone(), "a discrete bed needs `pad` (the rail seat law)"));
                 }
-                if self.sleeper_mass <= 0.0 {
-                    v.push(Issue::new(t.key("sleeper_mass"), "a discrete bed needs a sleeper mass > 0 kg"));
+                let below_sleeper = self.ballast.is_some() || self.subgrade.is_some();
+                if below_sleeper && self.sleeper_mass <= 0.0 {
+                    v.push(Issue::new(
+                        t.key("sleeper_mass"),
+                        "a sleeper over ballast or subgrade needs a mass > 0 kg",
+                    ));
+                }
+                if !below_sleeper && self.sleeper_mass > 0.0 {
+                    v.push(Issue::new(
+                        t.key("sleeper_mass"),
+                        "with a pad alone the rail rests on discrete springs to the base, and there is no \
+                         sleeper to carry this mass: add `ballast` or `subgrade` under it, or drop the mass",
+                    ));
                 }
                 if self.ballast.is_some() && self.ballast_mass <= 0.0 && self.subgrade.is_some() {
                     v.push(Issue::new(

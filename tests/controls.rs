@@ -1,0 +1,111 @@
+//! Controlling functions act where they should: α(x) scales the deck sections (EI α⁴, m α²),
+//! γ(x) the pad stiffness, δ(x) the sleeper positions.
+
+mod common;
+
+use btcs::integrators::static_equilibrium;
+use btcs::model::linalg::SolverChoice;
+use btcs::model::{BeamSpec, Control, StructuralModel};
+use common::parse;
+
+#[test]
+fn alpha_scales_frequencies_linearly() {
+    // f ∝ √(EI/m) ∝ √(α⁴/α²) = α.
+    let s = parse(
+        r#"speed = 1.0
+        [analysis]
+        time_step = 1e-3
+        [[structure.beams]]
+        name = "deck"
+        spans = [32.0, 32.0]
+        continuous = false
+        element_length = 0.5
+        element = { type = "euler-bernoulli", youngs_modulus = 3.45e10, second_moment = 5.4735, mass_per_length = 17000.0 }"#,
+    );
+    let mut spec: BeamSpec = s.structure.beams[0].clone();
+    let f1 = StructuralModel::assemble(std::slice::from_ref(&spec)).unwrap().natural_frequencies(2).unwrap();
+    spec.section_scale = Some(Control::constant(1.2));
+    let f2 = StructuralModel::assemble(&[spec.clone()]).unwrap().natural_frequencies(2).unwrap();
+    for (a, b) in f1.iter().zip(&f2) {
+        assert!((b / a - 1.2).abs() < 1e-9, "{b} / {a}");
+    }
+    // α on the second span only: the first span keeps its frequency, the second scales.
+    spec.section_scale = Some(Control {
+        knots: vec![0.0, 32.0],
+        values: vec![1.0, 1.2],
+        interpolation: btcs::model::controls::Interpolation::Constant,
+        ..Control::constant(1.0)
+    });
+    let f3 = StructuralModel::assemble(&[spec]).unwrap().natural_frequencies(2).unwrap();
+    assert!((f3[0] / f1[0] - 1.0).abs() < 1e-9 && (f3[1] / f1[0] - 1.2).abs() < 1e-9, "{f3:?}");
+}
+
+fn rail_deflection(extra: &str, pad_k: f64) -> f64 {
+    let s = parse(&format!(
+        r#"speed = 1.0
+        [track]
+        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+        pad = {{ type = "kelvin-voigt", stiffness = {pad_k:e} }}
+        {extra}
+        [[zones]]
+        name = "e"
+        length = 60.0
+        [[loads]]
+        type = "moving-force"
+        load = 1.0e5
+        start = 30.3
+        [analysis]
+        time_step = 1e-4
+        duration = 1e-4"#
+    ));
+    let model = btcs::prepare(&s).unwrap().model;
+    let u = static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
+    -model.structure.beam_point_terms(0, 30.3).unwrap().iter().map(|&(d, w)| w * u[d]).sum::<f64>()
+}
+
+#[test]
+fn gamma_multiplies_the_pad_stiffness() {
+    let doubled = rail_deflection("", 6.0e7);
+    let gamma = rail_deflection("[controls.gamma]\nknots = [0.0]\nvalues = [2.0]", 3.0e7);
+    assert!((doubled - gamma).abs() < 1e-12 * doubled, "{doubled} vs {gamma}");
+    // A softer zone under the load deflects more.
+    let soft = rail_deflection(
+        "[controls.gamma]\nknots = [25.0, 28.0, 33.0, 36.0]\nvalues = [1.0, 0.5, 0.5, 1.0]",
+        6.0e7,
+    );
+    assert!(soft > 1.2 * doubled);
+}
+
+#[test]
+fn delta_places_the_sleepers() {
+    let s = parse(
+        r#"speed = 1.0
+        [track]
+        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+        sleeper_mass = 125.0
+        pad = { type = "kelvin-voigt", stiffness = 6.5e7 }
+        subgrade = { type = "kelvin-voigt", stiffness = 1.0e8 }
+        [controls.delta]
+        knots = [0.0, 60.0]
+        values = [0.6, 0.5]
+        [[zones]]
+        name = "e"
+        length = 60.0
+        [analysis]
+        time_step = 1e-4
+        duration = 1e-4"#,
+    );
+    let model = btcs::prepare(&s).unwrap().model;
+    let xs: Vec<f64> = model.structure.masses.iter().filter(|m| m.group == "sleeper").map(|m| m.x).collect();
+    assert!((xs[0] - 0.3).abs() < 1e-12);
+    let delta = s.controls.delta.as_ref().unwrap();
+    for w in xs.windows(2) {
+        assert!((w[1] - w[0] - delta.at(w[0])).abs() < 1e-12);
+    }
+    // Spacing falls from 0.6 to 0.5 m: about 60 / 0.55 sleepers.
+    assert!((xs.len() as f64 - 60.0 / 0.55).abs() < 2.0, "{}", xs.len());
+    // Every sleeper sits on a rail node.
+    let rail = &model.structure.beams[0];
+    let nodes = rail.node_positions();
+    assert!(xs.iter().all(|x| nodes.iter().any(|n| (n - x).abs() < 1e-9)));
+}
