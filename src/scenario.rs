@@ -28,6 +28,11 @@ pub struct Scenario {
     #[serde(default)]
     #[schemars(extend("minimum" = 0))]
     pub gravity: f64,
+    /// Apply the structure's own weight (with `gravity > 0`; default `true`). `false` loads
+    /// only the vehicles, as in the classical moving-vehicle problems or for a pre-cambered
+    /// deck whose self-weight deflection is built out of the rail profile.
+    #[serde(default = "yes")]
+    pub structure_weight: bool,
     /// Explicitly described beams with their supports, springs and damping.
     #[serde(default)]
     pub structure: StructureSpec,
@@ -43,6 +48,13 @@ pub struct Scenario {
     /// Moving loads.
     #[serde(default)]
     pub loads: Vec<Box<dyn Load>>,
+    /// Vehicles with their own degrees of freedom, coupled through wheel–rail contact; they
+    /// move at `speed` and need `gravity`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vehicles: Vec<btcs_model::vehicle::VehicleSpec>,
+    /// Wheel–rail contact law and rail irregularity (used with vehicles).
+    #[serde(default)]
+    pub contact: btcs_model::vehicle::ContactSpec,
     /// Time integration settings.
     pub analysis: AnalysisSpec,
     /// Probes: the columns of `histories.csv`.
@@ -157,6 +169,9 @@ impl Scenario {
             zones: &self.zones,
             controls: &self.controls,
             gravity: self.gravity,
+            structure_weight: self.structure_weight,
+            vehicles: &self.vehicles,
+            contact: &self.contact,
         }
     }
 

@@ -21,6 +21,9 @@ fn deserialise(kind: &str, example: &str) -> Result<String, String> {
         kind::INTEGRATOR => read::<Box<dyn Integrator>>(&text),
         kind::CRITERION => read::<Box<dyn Criterion>>(&text),
         kind::FOUNDATION_LAW => read::<Box<dyn FoundationLaw>>(&text),
+        btcs::model::vehicle::kinds::VEHICLE => read::<Box<dyn btcs::model::Vehicle>>(&text),
+        btcs::model::vehicle::kinds::CONTACT_LAW => read::<Box<dyn btcs::model::ContactLaw>>(&text),
+        btcs::model::vehicle::kinds::IRREGULARITY => read::<Box<dyn btcs::model::Irregularity>>(&text),
         other => Err(format!("no test deserialiser for plugin kind `{other}`: add it here")),
     }
 }

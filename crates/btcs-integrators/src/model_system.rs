@@ -31,11 +31,17 @@ impl SecondOrderSystem for Model {
     fn has_nonlinear_forces(&self) -> bool {
         self.nonlinear
     }
-    fn add_nonlinear_forces(&self, _t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
+    fn add_nonlinear_forces(&self, t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
         self.structure.connections.add_pseudo_forces(u, v, out);
+        self.structure.add_contact_forces(t, u, out);
     }
-    fn nonlinear_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+    fn nonlinear_tangent(&self, t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
         self.structure.connections.tangent_corrections(u, v, out);
+        self.structure.contact_tangent(t, u, false, out);
+    }
+    fn static_start_tangent(&self, t: f64, out: &mut Vec<(usize, usize, f64, f64)>) {
+        let zero = vec![0.0; self.structure.dim()];
+        self.structure.contact_tangent(t, &zero, true, out);
     }
 }
 

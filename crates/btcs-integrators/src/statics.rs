@@ -35,6 +35,8 @@ pub fn static_equilibrium(
         tangent.clear();
         if iteration > 0 {
             system.nonlinear_tangent(t0, &u, &zero, &mut tangent);
+        } else {
+            system.static_start_tangent(t0, &mut tangent);
         }
         let mut kt = k_entries.clone();
         kt.extend(tangent.iter().map(|&(i, j, dk, _)| (i, j, dk)));

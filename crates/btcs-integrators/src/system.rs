@@ -37,6 +37,10 @@ pub trait SecondOrderSystem {
     /// the iteration matrix when the plain pseudo-force iteration converges slowly (rare, so
     /// it may allocate).
     fn nonlinear_tangent(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut Vec<(usize, usize, f64, f64)>) {}
+    /// Tangent triplets to use in the first iteration of the static start, when the state is
+    /// still at rest: e.g. wheel–rail contact at the nominal wheel load (at zero penetration a
+    /// Hertz contact has no stiffness and the vehicle would float). Default: none.
+    fn static_start_tangent(&self, _t: f64, _out: &mut Vec<(usize, usize, f64, f64)>) {}
 }
 
 /// Displacements, velocities and accelerations at one instant.

@@ -24,6 +24,8 @@ pub enum Owner {
     Beam(usize),
     /// A point mass, by index in [`StructuralModel::masses`].
     Mass(usize),
+    /// A vehicle DOF: `(vehicle, local DOF)`.
+    Vehicle(usize, usize),
 }
 
 /// What a global degree of freedom is, for error reports.
@@ -101,6 +103,57 @@ pub struct StructureInput {
     /// Extra inertia `m` at an attachment (`M += m t tᵀ`): distributed track mass integrated
     /// at Gauss points of the rail.
     pub inertias: Vec<(Attach, f64)>,
+    /// Vehicles on the structure.
+    pub vehicles: Vec<VehicleInput>,
+    /// Wheel–rail contact (required with vehicles).
+    pub contact: Option<Contact>,
+}
+
+/// A vehicle to mount: its matrices and where it runs.
+#[derive(Debug, Clone)]
+pub struct VehicleInput {
+    /// Name (`vehicle1`, …), used in probe columns and messages.
+    pub name: String,
+    /// Its matrices and wheels.
+    pub matrices: crate::vehicle::VehicleMatrices,
+    /// x of the leading wheel at t = 0, m.
+    pub start: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Beam its wheels run on.
+    pub beam: usize,
+    /// Gravitational acceleration (for the nominal wheel load of the static start), m/s².
+    pub gravity: f64,
+}
+
+/// The wheel–rail contact law and the rail irregularity.
+#[derive(Debug, Clone)]
+pub struct Contact {
+    /// Contact law.
+    pub law: Box<dyn crate::vehicle::ContactLaw>,
+    /// Rail-top irregularity.
+    pub irregularity: Box<dyn crate::vehicle::Irregularity>,
+}
+
+/// A vehicle mounted on the structure.
+#[derive(Debug, Clone)]
+pub struct MountedVehicle {
+    /// Name.
+    pub name: String,
+    /// Global DOF of each local DOF.
+    pub dofs: Vec<usize>,
+    /// Local DOF names.
+    pub names: Vec<String>,
+    /// Wheels: `(global DOF, offset behind the leading wheel)`.
+    pub wheels: Vec<(usize, f64)>,
+    /// x of the leading wheel at t = 0, m.
+    pub start: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Beam its wheels run on.
+    pub beam: usize,
+    /// Nominal static load per wheel, N (weight / wheels).
+    pub nominal_load: f64,
 }
 
 /// One element of a meshed beam.
@@ -174,6 +227,10 @@ pub struct StructuralModel {
     pub masses: Vec<PointMass>,
     /// Connections (their reference stiffness and damping are in K and C).
     pub connections: ConnectionSet,
+    /// Vehicles (their bodies and suspensions are in M, C, K; contact is a pseudo-force).
+    pub vehicles: Vec<MountedVehicle>,
+    /// Wheel–rail contact.
+    pub contact: Option<Contact>,
 }
 
 /// Per-beam result of meshing and DOF numbering.
@@ -322,8 +379,36 @@ impl StructuralModel {
             labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: "w" });
             masses.push(PointMass { group: group.clone(), x: *x, mass: *m, dof: labels.len() - 1 });
         }
+        // Vehicle DOFs last (x = ∞ in the ordering): they couple only among themselves in M, C,
+        // K, so they never widen the band.
+        let mut vehicle_dofs = Vec::new();
+        for (vi, v) in input.vehicles.iter().enumerate() {
+            let first = labels.len();
+            for j in 0..v.matrices.n {
+                let component = if v.matrices.vertical[j] { "w" } else { "θ" };
+                labels.push(DofLabel { owner: Owner::Vehicle(vi, j), x: f64::INFINITY, component });
+            }
+            vehicle_dofs.push(first);
+        }
         let n = labels.len();
         let (mut me, mut ke, mut ce) = (Vec::new(), Vec::new(), Vec::new());
+        for (v, &first) in input.vehicles.iter().zip(&vehicle_dofs) {
+            let m = &v.matrices;
+            for i in 0..m.n {
+                for j in 0..m.n {
+                    let (a, b) = (first + i, first + j);
+                    for (e, val) in [
+                        (&mut me, m.mass[i * m.n + j]),
+                        (&mut ke, m.stiffness[i * m.n + j]),
+                        (&mut ce, m.damping[i * m.n + j]),
+                    ] {
+                        if val != 0.0 {
+                            e.push((a, b, val));
+                        }
+                    }
+                }
+            }
+        }
         let mut beams = Vec::new();
         for (bi, (spec, mesh)) in specs.iter().zip(meshes).enumerate() {
             let alpha = element_alpha(spec, &mesh.elements);
@@ -398,6 +483,26 @@ impl StructuralModel {
         masses.iter_mut().for_each(|p| p.dof = new_index[p.dof]);
         connections.terms.iter_mut().for_each(|t| t.0 = new_index[t.0]);
         let dofs = order.iter().map(|&old| labels[old].clone()).collect();
+        let vehicles = input
+            .vehicles
+            .iter()
+            .zip(&vehicle_dofs)
+            .map(|(v, &first)| {
+                let g = |j: usize| new_index[first + j];
+                let wheels = v.matrices.wheels.iter().map(|&(j, off)| (g(j), off)).collect::<Vec<_>>();
+                let nominal_load = v.matrices.weight(v.gravity) / wheels.len().max(1) as f64;
+                MountedVehicle {
+                    name: v.name.clone(),
+                    dofs: (0..v.matrices.n).map(g).collect(),
+                    names: v.matrices.names.clone(),
+                    wheels,
+                    start: v.start,
+                    speed: v.speed,
+                    beam: v.beam,
+                    nominal_load,
+                }
+            })
+            .collect();
 
         Ok(Self {
             beams,
@@ -407,6 +512,8 @@ impl StructuralModel {
             dofs,
             masses,
             connections,
+            vehicles,
+            contact: input.contact.clone(),
         })
     }
 
@@ -447,6 +554,10 @@ impl StructuralModel {
             Some(DofLabel { owner: Owner::Mass(m), x, .. }) => {
                 format!("{} mass at x = {x:.3} m", self.masses[*m].group)
             }
+            Some(DofLabel { owner: Owner::Vehicle(v, j), .. }) => match self.vehicles.get(*v) {
+                Some(veh) => format!("vehicle `{}`, {}", veh.name, veh.names[*j]),
+                None => format!("vehicle {v}, DOF {j}"),
+            },
             None => format!("dof {dof}"),
         }
     }

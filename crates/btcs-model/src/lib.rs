@@ -32,6 +32,7 @@
 pub mod assembly;
 pub mod beam;
 pub mod connection;
+pub mod contact;
 pub mod controls;
 pub mod element;
 pub mod error;
@@ -45,6 +46,7 @@ pub mod registry;
 pub mod response;
 pub mod timoshenko;
 pub mod track;
+pub mod vehicle;
 
 pub use assembly::{MeshedBeam, StructuralModel, StructureInput};
 pub use beam::{BeamSpec, Damping, EndCondition, PointSpring};
@@ -58,6 +60,7 @@ pub use probe::{ProbeSpec, Quantity};
 pub use response::{Channel, ProbeRecorder, Response};
 pub use timoshenko::Timoshenko;
 pub use track::{BridgeSpec, TrackSpec, ZoneSpec};
+pub use vehicle::{ContactLaw, Irregularity, Vehicle};
 
 /// Re-exported so downstream plugin crates use the same versions as the registry.
 pub use {inventory, schemars, typetag};

@@ -38,6 +38,13 @@ pub struct ModelSpec<'a> {
     pub controls: &'a ControlsSpec,
     /// Gravitational acceleration, m/s² (0: no self-weight).
     pub gravity: f64,
+    /// Whether the structure's own weight is applied (with `gravity > 0`); vehicles always
+    /// carry theirs.
+    pub structure_weight: bool,
+    /// Vehicles with their own DOFs.
+    pub vehicles: &'a [crate::vehicle::VehicleSpec],
+    /// Wheel–rail contact.
+    pub contact: &'a crate::vehicle::ContactSpec,
 }
 
 /// A load bound to the beam it runs on.
@@ -96,6 +103,31 @@ impl ModelSpec<'_> {
                     format!("duplicate beam name `{n}`"),
                 ));
             }
+        }
+        for (i, veh) in self.vehicles.iter().enumerate() {
+            let p = root.key("vehicles").index(i);
+            v.extend(veh.vehicle.validate(&p.key("vehicle")));
+            if !veh.start.is_finite() {
+                v.push(Issue::new(p.key("start"), "start must be finite (m)"));
+            }
+            if let Some(b) = &veh.beam {
+                if !names.contains(&b.as_str()) {
+                    v.push(Issue::new(
+                        p.key("beam"),
+                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                    ));
+                }
+            }
+            if self.gravity <= 0.0 {
+                v.push(Issue::new(
+                    p,
+                    "vehicles need `gravity` (9.81 m/s²): without weight the wheels carry nothing",
+                ));
+            }
+        }
+        if !self.vehicles.is_empty() {
+            v.extend(self.contact.law.validate(&root.key("contact").key("law")));
+            v.extend(self.contact.irregularity.validate(&root.key("contact").key("irregularity")));
         }
         for (i, l) in self.loads.iter().enumerate() {
             let p = root.key("loads").index(i);
@@ -168,6 +200,25 @@ impl ModelSpec<'_> {
             t.generate(self.zones, self.controls, &mut input);
         }
         input.beams.extend(self.structure.beams.iter().cloned());
+        let beam_of = |b: &Option<String>| {
+            b.as_ref().and_then(|name| input.beams.iter().position(|x| &x.name == name)).unwrap_or(0)
+        };
+        for (i, veh) in self.vehicles.iter().enumerate() {
+            input.vehicles.push(crate::assembly::VehicleInput {
+                name: veh.name.clone().unwrap_or_else(|| format!("vehicle{}", i + 1)),
+                matrices: veh.vehicle.matrices(),
+                start: veh.start,
+                speed: self.speed,
+                beam: beam_of(&veh.beam),
+                gravity: self.gravity,
+            });
+        }
+        if !self.vehicles.is_empty() {
+            input.contact = Some(crate::assembly::Contact {
+                law: self.contact.law.clone(),
+                irregularity: self.contact.irregularity.clone(),
+            });
+        }
         let structure = StructuralModel::assemble_input(&input)?;
         let loads = self
             .loads
@@ -184,11 +235,43 @@ impl ModelSpec<'_> {
                 Err(e) => issues.push(e),
             }
         }
+        // Every wheel's contact force and every car body's bounce acceleration are recorded.
+        for (vi, veh) in structure.vehicles.iter().enumerate() {
+            for j in 0..veh.wheels.len() {
+                probes.push(CompiledProbe {
+                    name: format!("{}.wheel{}.contact", veh.name, j + 1),
+                    quantity: crate::probe::Quantity::ContactForce,
+                    kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
+                });
+            }
+            for (k, dof_name) in veh.names.iter().enumerate() {
+                if dof_name == "body.bounce" {
+                    probes.push(CompiledProbe {
+                        name: format!("{}.body.acceleration", veh.name),
+                        quantity: crate::probe::Quantity::Acceleration,
+                        kind: crate::probe::ProbeKind::Linear {
+                            field: crate::probe::StateField::Acceleration,
+                            terms: vec![(veh.dofs[k], 1.0)],
+                        },
+                    });
+                }
+            }
+        }
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
-        let self_weight = (self.gravity > 0.0).then(|| structure.gravity_load(self.gravity));
-        let nonlinear = structure.connections.any_nonlinear();
+        let self_weight = (self.gravity > 0.0).then(|| {
+            let mut w = structure.gravity_load(self.gravity);
+            if !self.structure_weight {
+                for (wi, label) in w.iter_mut().zip(&structure.dofs) {
+                    if !matches!(label.owner, crate::assembly::Owner::Vehicle(..)) {
+                        *wi = 0.0;
+                    }
+                }
+            }
+            w
+        });
+        let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
         Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear })
     }
 

@@ -29,6 +29,8 @@ pub enum Quantity {
     BedForce,
     /// Energy dissipated in a layer (`layer`) over the whole structure since t = 0, J.
     BedEnergy,
+    /// Wheel–rail contact force, N (recorded automatically for every wheel).
+    ContactForce,
 }
 
 impl Quantity {
@@ -42,6 +44,7 @@ impl Quantity {
             Quantity::BendingMoment => "N m",
             Quantity::BedForce => "N",
             Quantity::BedEnergy => "J",
+            Quantity::ContactForce => "N",
         }
     }
 }
@@ -110,6 +113,13 @@ pub enum ProbeKind {
         /// Speed, m/s.
         speed: f64,
     },
+    /// Contact force of one wheel, N.
+    Contact {
+        /// Vehicle index.
+        vehicle: usize,
+        /// Wheel index.
+        wheel: usize,
+    },
     /// The reaction of the support of a layer nearest to a point moving with the loads.
     MovingBedForce {
         /// Position at t = 0, m.
@@ -143,6 +153,12 @@ impl CompiledProbe {
         let make = |kind| Self { name: spec.name.clone(), quantity: spec.quantity, kind };
         let cs = &model.connections;
         match spec.quantity {
+            Quantity::ContactForce => {
+                return Err(Issue::new(
+                    path.key("quantity"),
+                    "contact forces are recorded for every wheel automatically (`<vehicle>.wheel<j>.contact`)",
+                ));
+            }
             Quantity::BedForce | Quantity::BedEnergy => {
                 let layer_name = spec.layer.clone().unwrap_or_else(|| {
                     if cs.layer_index("pad").is_some() { "pad".into() } else { "bed".into() }
@@ -292,6 +308,7 @@ impl CompiledProbe {
                 nearest.map_or(0.0, |(_, c)| connections.reaction(c, u, v).force)
             }
             ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
+            ProbeKind::Contact { vehicle, wheel } => structure.contact_force(*vehicle, *wheel, t, u),
             ProbeKind::BedEnergy { layer } => (0..connections.len())
                 .filter(|&c| connections.items[c].layer == *layer)
                 .map(|c| {

@@ -1,0 +1,104 @@
+//! Wheel–rail contact forces of the mounted vehicles.
+//!
+//! Wheel j of a vehicle is at `x = start + v t − offset_j`. The rail displacement under it is
+//! read with the rail element's shape functions `N(ξ)`; the penetration is
+//! `δ = N·u_rail + r(x) − u_wheel` and the contact law gives `P(δ) ≥ 0`. On the left-hand side
+//! of `M ü + C u̇ + K u + g = f` the contact adds `g_wheel = −P` (it pushes the wheel up) and
+//! `g_rail = +P N` (it pushes the rail down). Outside the beam the rail is taken as rigid
+//! (`N·u_rail = 0`), so a vehicle may start on or run off onto firm ground.
+
+use crate::assembly::StructuralModel;
+
+/// Where a wheel meets the rail at one instant.
+struct WheelPoint {
+    /// Penetration δ, m.
+    penetration: f64,
+    /// Rail DOFs and their weights (empty off the beam).
+    rail: [(usize, f64); 4],
+    /// Number of valid entries in `rail`.
+    len: usize,
+}
+
+impl StructuralModel {
+    fn wheel_point(&self, v: usize, j: usize, t: f64, u: &[f64]) -> Option<WheelPoint> {
+        let contact = self.contact.as_ref()?;
+        let veh = &self.vehicles[v];
+        let (dof, offset) = veh.wheels[j];
+        let x = veh.start + veh.speed * t - offset;
+        let mut p = WheelPoint { penetration: 0.0, rail: [(0, 0.0); 4], len: 0 };
+        let mut w_rail = 0.0;
+        let b = &self.beams[veh.beam];
+        if let Some((ei, xi)) = b.locate(x) {
+            let e = &b.elements[ei];
+            let n = b.element.displacement_weights(xi, e.length);
+            for (d, w) in e.dofs.iter().zip(n) {
+                if let Some(d) = d {
+                    p.rail[p.len] = (*d, w);
+                    p.len += 1;
+                    w_rail += w * u[*d];
+                }
+            }
+        }
+        p.penetration = w_rail + contact.irregularity.elevation(x) - u[dof];
+        Some(p)
+    }
+
+    /// `true` when vehicles are mounted.
+    pub fn has_vehicles(&self) -> bool {
+        !self.vehicles.is_empty() && self.contact.is_some()
+    }
+
+    /// Contact force of wheel `j` of vehicle `v` at time `t`, N (≥ 0 for unilateral laws).
+    pub fn contact_force(&self, v: usize, j: usize, t: f64, u: &[f64]) -> f64 {
+        match (self.wheel_point(v, j, t, u), &self.contact) {
+            (Some(p), Some(c)) => c.law.force(p.penetration).0,
+            _ => 0.0,
+        }
+    }
+
+    /// Adds every wheel's contact force to the left-hand-side vector `out`. Allocation-free.
+    pub fn add_contact_forces(&self, t: f64, u: &[f64], out: &mut [f64]) {
+        let Some(contact) = &self.contact else { return };
+        for (v, veh) in self.vehicles.iter().enumerate() {
+            for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
+                let Some(p) = self.wheel_point(v, j, t, u) else { continue };
+                let (force, _) = contact.law.force(p.penetration);
+                if force != 0.0 {
+                    out[dof] -= force;
+                    for &(d, w) in &p.rail[..p.len] {
+                        out[d] += force * w;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Pushes the contact tangent `(i, j, ∂gᵢ/∂uⱼ, 0)`; with `nominal`, the law's stiffness at
+    /// the nominal wheel load instead of the current one (the static start, where the wheels
+    /// have not yet pressed into the rail).
+    pub fn contact_tangent(&self, t: f64, u: &[f64], nominal: bool, out: &mut Vec<(usize, usize, f64, f64)>) {
+        let Some(contact) = &self.contact else { return };
+        for (v, veh) in self.vehicles.iter().enumerate() {
+            for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
+                let Some(p) = self.wheel_point(v, j, t, u) else { continue };
+                let k = if nominal {
+                    contact.law.nominal_stiffness(veh.nominal_load)
+                } else {
+                    contact.law.force(p.penetration).1
+                };
+                if k == 0.0 {
+                    continue;
+                }
+                // δ = N·u_rail − u_wheel; g_wheel = −P, g_rail = P N.
+                let mut terms = [(dof, -1.0); 5];
+                terms[1..=p.len].copy_from_slice(&p.rail[..p.len]);
+                let terms = &terms[..=p.len];
+                for &(a, wa) in terms {
+                    for &(b, wb) in terms {
+                        out.push((a, b, k * wa * wb, 0.0));
+                    }
+                }
+            }
+        }
+    }
+}

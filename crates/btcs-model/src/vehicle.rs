@@ -1,0 +1,586 @@
+//! Vehicles with their own degrees of freedom, wheel–rail contact laws and track
+//! irregularities.
+//!
+//! A vehicle contributes a small dense block of mass, damping and stiffness (its bodies and
+//! suspensions, constant) and a list of wheels. Each wheel's DOF meets the rail at
+//! `x_w(t) = start + v t − offset` through a contact law `P(δ)` of the penetration
+//! `δ = w_rail(x_w) + r(x_w) − w_wheel` (m, r the irregularity, positive up), acting as a
+//! pseudo-force in the time step (the contact point moves, so it stays out of the factorised
+//! matrix). Equations and parameter sources: `docs/vehicles.md`.
+
+use std::fmt::Debug;
+
+use dyn_clone::DynClone;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Issue, KeyPath, require_non_negative, require_positive};
+use crate::register_plugin;
+
+/// Registry kinds of this module.
+pub mod kinds {
+    /// Vehicles ([`super::Vehicle`]).
+    pub const VEHICLE: &str = "vehicle";
+    /// Wheel–rail contact laws ([`super::ContactLaw`]).
+    pub const CONTACT_LAW: &str = "contact-law";
+    /// Track irregularities ([`super::Irregularity`]).
+    pub const IRREGULARITY: &str = "irregularity";
+}
+
+/// A vehicle's assembled description, in its local DOF order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleMatrices {
+    /// Number of DOFs.
+    pub n: usize,
+    /// Mass matrix, row-major n × n (kg, kg m²).
+    pub mass: Vec<f64>,
+    /// Damping matrix, row-major.
+    pub damping: Vec<f64>,
+    /// Stiffness matrix, row-major.
+    pub stiffness: Vec<f64>,
+    /// `true` for vertical translations (they carry weight), `false` for rotations.
+    pub vertical: Vec<bool>,
+    /// DOF names (`body.bounce`, `wheel1`, …).
+    pub names: Vec<String>,
+    /// Wheels: `(local DOF, distance behind the leading wheel, m)`.
+    pub wheels: Vec<(usize, f64)>,
+}
+
+impl VehicleMatrices {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            mass: vec![0.0; n * n],
+            damping: vec![0.0; n * n],
+            stiffness: vec![0.0; n * n],
+            vertical: vec![true; n],
+            names: vec![String::new(); n],
+            wheels: vec![],
+        }
+    }
+
+    /// Adds a spring–dashpot whose elongation is `Σ bᵢ qᵢ`.
+    fn add_link(&mut self, b: &[(usize, f64)], k: f64, c: f64) {
+        for &(i, bi) in b {
+            for &(j, bj) in b {
+                self.stiffness[i * self.n + j] += k * bi * bj;
+                self.damping[i * self.n + j] += c * bi * bj;
+            }
+        }
+    }
+
+    /// Total weight carried by the wheels, N, for gravity `g`.
+    pub fn weight(&self, g: f64) -> f64 {
+        (0..self.n).filter(|&i| self.vertical[i]).map(|i| g * self.mass[i * self.n + i]).sum()
+    }
+}
+
+/// A vehicle (an extension point).
+#[typetag::serde(tag = "type")]
+pub trait Vehicle: Debug + DynClone + Send + Sync {
+    /// Its matrices and wheels.
+    fn matrices(&self) -> VehicleMatrices;
+    /// Semantic checks; `path` points at the vehicle's table.
+    fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+}
+
+dyn_clone::clone_trait_object!(Vehicle);
+crate::plugin_slot_schema!(crate::vehicle::Vehicle, kinds::VEHICLE, "Vehicle");
+
+/// A single mass rolling on the rail (one wheel, no suspension).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MovingMass {
+    /// Mass, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub mass: f64,
+}
+
+#[typetag::serde(name = "moving-mass")]
+impl Vehicle for MovingMass {
+    fn matrices(&self) -> VehicleMatrices {
+        let mut v = VehicleMatrices::new(1);
+        v.mass[0] = self.mass;
+        v.names[0] = "wheel1".into();
+        v.wheels = vec![(0, 0.0)];
+        v
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("mass"), self.mass, "mass (kg)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::VEHICLE,
+    name: "moving-mass",
+    ty: MovingMass,
+    summary: "a mass rolling on the rail through the contact law (one wheel)",
+    example: r#"{ type = "moving-mass", mass = 1800.0 }"#,
+}
+
+/// Quarter car: a wheel mass and a body mass joined by a spring and a dashpot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SprungMass {
+    /// Body (sprung) mass, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub body_mass: f64,
+    /// Wheel (unsprung) mass, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub wheel_mass: f64,
+    /// Suspension stiffness, N/m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub stiffness: f64,
+    /// Suspension damping, N s/m.
+    #[serde(default)]
+    #[schemars(extend("minimum" = 0))]
+    pub damping: f64,
+}
+
+#[typetag::serde(name = "sprung-mass")]
+impl Vehicle for SprungMass {
+    fn matrices(&self) -> VehicleMatrices {
+        let mut v = VehicleMatrices::new(2);
+        v.mass[0] = self.body_mass;
+        v.mass[3] = self.wheel_mass;
+        v.names = vec!["body.bounce".into(), "wheel1".into()];
+        v.add_link(&[(0, 1.0), (1, -1.0)], self.stiffness, self.damping);
+        v.wheels = vec![(1, 0.0)];
+        v
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("body_mass"), self.body_mass, "body mass (kg)");
+        require_positive(&mut v, path.key("wheel_mass"), self.wheel_mass, "wheel mass (kg)");
+        require_positive(&mut v, path.key("stiffness"), self.stiffness, "stiffness (N/m)");
+        require_non_negative(&mut v, path.key("damping"), self.damping, "damping (N s/m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::VEHICLE,
+    name: "sprung-mass",
+    ty: SprungMass,
+    summary: "quarter car: body and wheel masses, suspension spring and dashpot",
+    example: r#"{ type = "sprung-mass", body_mass = 5750.0, wheel_mass = 1.0, stiffness = 1.595e6 }"#,
+}
+
+/// The 10-DOF car: body bounce and pitch, two bogies (bounce, pitch), four wheelsets, primary
+/// suspension per axle, secondary per bogie. Parameters are **whole-car** values; the model
+/// runs on one rail, so half of every mass, inertia, stiffness and damping is applied (the
+/// frequencies are those of the whole car, the wheel loads half the axle loads).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Car {
+    /// Car-body mass, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub body_mass: f64,
+    /// Car-body pitch inertia, kg m².
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub body_pitch_inertia: f64,
+    /// Mass of one bogie frame, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub bogie_mass: f64,
+    /// Pitch inertia of one bogie, kg m².
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub bogie_pitch_inertia: f64,
+    /// Mass of one wheelset, kg.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub wheelset_mass: f64,
+    /// Primary suspension stiffness per axle, N/m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub primary_stiffness: f64,
+    /// Primary suspension damping per axle, N s/m.
+    #[serde(default)]
+    #[schemars(extend("minimum" = 0))]
+    pub primary_damping: f64,
+    /// Secondary suspension stiffness per bogie, N/m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub secondary_stiffness: f64,
+    /// Secondary suspension damping per bogie, N s/m.
+    #[serde(default)]
+    #[schemars(extend("minimum" = 0))]
+    pub secondary_damping: f64,
+    /// Distance between the bogie centres, m (2 l_c).
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub bogie_distance: f64,
+    /// Axle base of a bogie, m (2 l_t).
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub axle_base: f64,
+}
+
+#[typetag::serde(name = "car")]
+impl Vehicle for Car {
+    fn matrices(&self) -> VehicleMatrices {
+        // DOFs: 0 body z, 1 body φ, 2/3 bogie 1 z/φ, 4/5 bogie 2 z/φ, 6–9 wheelsets.
+        // z(a) = z + a φ at a distance a ahead of a body's centre.
+        let h = 0.5; // one rail of two
+        let mut v = VehicleMatrices::new(10);
+        let diag = [
+            self.body_mass,
+            self.body_pitch_inertia,
+            self.bogie_mass,
+            self.bogie_pitch_inertia,
+            self.bogie_mass,
+            self.bogie_pitch_inertia,
+            self.wheelset_mass,
+            self.wheelset_mass,
+            self.wheelset_mass,
+            self.wheelset_mass,
+        ];
+        for (i, m) in diag.iter().enumerate() {
+            v.mass[i * 10 + i] = h * m;
+        }
+        v.vertical = vec![true, false, true, false, true, false, true, true, true, true];
+        v.names =
+            ["body.bounce", "body.pitch", "bogie1.bounce", "bogie1.pitch", "bogie2.bounce", "bogie2.pitch"]
+                .iter()
+                .map(|s| s.to_string())
+                .chain((1..=4).map(|j| format!("wheel{j}")))
+                .collect();
+        let (lc, lt) = (0.5 * self.bogie_distance, 0.5 * self.axle_base);
+        for (b, a) in [(2usize, lc), (4usize, -lc)] {
+            v.add_link(
+                &[(0, 1.0), (1, a), (b, -1.0)],
+                h * self.secondary_stiffness,
+                h * self.secondary_damping,
+            );
+        }
+        let wheels = [(2usize, lt, 6usize), (2, -lt, 7), (4, lt, 8), (4, -lt, 9)];
+        for &(b, a, w) in &wheels {
+            v.add_link(
+                &[(b, 1.0), (b + 1, a), (w, -1.0)],
+                h * self.primary_stiffness,
+                h * self.primary_damping,
+            );
+        }
+        // Offsets behind the leading wheel (front bogie's front axle at lc + lt).
+        v.wheels = vec![(6, 0.0), (7, 2.0 * lt), (8, 2.0 * lc), (9, 2.0 * (lc + lt))];
+        v
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        for (k, x) in [
+            ("body_mass", self.body_mass),
+            ("body_pitch_inertia", self.body_pitch_inertia),
+            ("bogie_mass", self.bogie_mass),
+            ("bogie_pitch_inertia", self.bogie_pitch_inertia),
+            ("wheelset_mass", self.wheelset_mass),
+            ("primary_stiffness", self.primary_stiffness),
+            ("secondary_stiffness", self.secondary_stiffness),
+            ("bogie_distance", self.bogie_distance),
+            ("axle_base", self.axle_base),
+        ] {
+            require_positive(&mut v, path.key(k), x, k);
+        }
+        require_non_negative(&mut v, path.key("primary_damping"), self.primary_damping, "primary damping");
+        require_non_negative(
+            &mut v,
+            path.key("secondary_damping"),
+            self.secondary_damping,
+            "secondary damping",
+        );
+        if self.axle_base >= self.bogie_distance {
+            v.push(Issue::new(
+                path.key("axle_base"),
+                "the axle base must be shorter than the bogie distance",
+            ));
+        }
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::VEHICLE,
+    name: "car",
+    ty: Car,
+    summary: "10-DOF car: body and two bogies (bounce, pitch), four wheelsets, primary and secondary suspension",
+    example: r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#,
+}
+
+/// A wheel–rail contact law (an extension point): force `P ≥ 0` (N, compression) from the
+/// penetration `δ` (m, positive when the wheel presses into the rail).
+#[typetag::serde(tag = "type")]
+pub trait ContactLaw: Debug + DynClone + Send + Sync {
+    /// `(P, dP/dδ)` at penetration `δ`.
+    fn force(&self, penetration: f64) -> (f64, f64);
+    /// A stiffness for the static start at the nominal wheel load `load` (N).
+    fn nominal_stiffness(&self, load: f64) -> f64;
+    /// Semantic checks.
+    fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+}
+
+dyn_clone::clone_trait_object!(ContactLaw);
+crate::plugin_slot_schema!(crate::vehicle::ContactLaw, kinds::CONTACT_LAW, "ContactLaw");
+
+/// Hertz's unilateral contact, `P = (δ/G)^{3/2}` for δ > 0, exactly 0 otherwise (lift-off).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Hertz {
+    /// Contact constant G, m/N^(2/3); default from the wheel radius, 4.57e-8 R^−0.149 (conical
+    /// tread).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constant: Option<f64>,
+    /// Wheel radius R, m (default 0.43).
+    #[serde(default = "default_radius")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub wheel_radius: f64,
+}
+
+fn default_radius() -> f64 {
+    0.43
+}
+
+impl Hertz {
+    /// G, m/N^(2/3).
+    pub fn g(&self) -> f64 {
+        self.constant.unwrap_or(4.57e-8 * self.wheel_radius.powf(-0.149))
+    }
+}
+
+#[typetag::serde(name = "hertz")]
+impl ContactLaw for Hertz {
+    fn force(&self, d: f64) -> (f64, f64) {
+        if d > 0.0 {
+            let s = (d / self.g()).sqrt();
+            (s * s * s, 1.5 * s / self.g())
+        } else {
+            (0.0, 0.0)
+        }
+    }
+    fn nominal_stiffness(&self, load: f64) -> f64 {
+        1.5 * load.max(1.0).powf(1.0 / 3.0) / self.g()
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if let Some(g) = self.constant {
+            require_positive(&mut v, path.key("constant"), g, "Hertz constant G");
+        }
+        require_positive(&mut v, path.key("wheel_radius"), self.wheel_radius, "wheel radius (m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::CONTACT_LAW,
+    name: "hertz",
+    ty: Hertz,
+    summary: "unilateral Hertz contact P = (δ/G)^1.5, zero when the wheel lifts off",
+    example: r#"{ type = "hertz", wheel_radius = 0.43 }"#,
+}
+
+/// Linearised Hertz: a unilateral linear spring (P = kδ for δ > 0, else 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinearisedHertz {
+    /// Contact stiffness k, N/m (1.19e9 is Hertz at 70 kN for R = 0.43 m).
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub stiffness: f64,
+}
+
+#[typetag::serde(name = "linearised-hertz")]
+impl ContactLaw for LinearisedHertz {
+    fn force(&self, d: f64) -> (f64, f64) {
+        if d > 0.0 { (self.stiffness * d, self.stiffness) } else { (0.0, 0.0) }
+    }
+    fn nominal_stiffness(&self, _load: f64) -> f64 {
+        self.stiffness
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("stiffness"), self.stiffness, "contact stiffness (N/m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::CONTACT_LAW,
+    name: "linearised-hertz",
+    ty: LinearisedHertz,
+    summary: "unilateral linear contact spring P = kδ for δ > 0 (lift-off kept)",
+    example: r#"{ type = "linearised-hertz", stiffness = 1.19e9 }"#,
+}
+
+/// Bilateral linear spring: the wheel never leaves the rail (verification cases).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BilateralSpring {
+    /// Stiffness k, N/m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub stiffness: f64,
+}
+
+#[typetag::serde(name = "bilateral")]
+impl ContactLaw for BilateralSpring {
+    fn force(&self, d: f64) -> (f64, f64) {
+        (self.stiffness * d, self.stiffness)
+    }
+    fn nominal_stiffness(&self, _load: f64) -> f64 {
+        self.stiffness
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("stiffness"), self.stiffness, "contact stiffness (N/m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::CONTACT_LAW,
+    name: "bilateral",
+    ty: BilateralSpring,
+    summary: "bilateral linear spring P = kδ (the wheel never lifts off; verification)",
+    example: r#"{ type = "bilateral", stiffness = 1.0e10 }"#,
+}
+
+/// A vertical rail-top irregularity r(x) (an extension point), m, positive up.
+#[typetag::serde(tag = "type")]
+pub trait Irregularity: Debug + DynClone + Send + Sync {
+    /// Elevation of the rail top at x, m.
+    fn elevation(&self, x: f64) -> f64;
+    /// Semantic checks.
+    fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
+        Vec::new()
+    }
+}
+
+dyn_clone::clone_trait_object!(Irregularity);
+crate::plugin_slot_schema!(crate::vehicle::Irregularity, kinds::IRREGULARITY, "Irregularity");
+
+/// A perfectly smooth rail.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Smooth {}
+
+#[typetag::serde(name = "none")]
+impl Irregularity for Smooth {
+    fn elevation(&self, _x: f64) -> f64 {
+        0.0
+    }
+}
+
+register_plugin! {
+    kind: kinds::IRREGULARITY,
+    name: "none",
+    ty: Smooth,
+    summary: "a perfectly smooth rail",
+    example: r#"{ type = "none" }"#,
+}
+
+/// `r(x) = amplitude · sin(2π x / wavelength + phase)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Harmonic {
+    /// Amplitude, m.
+    pub amplitude: f64,
+    /// Wavelength, m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub wavelength: f64,
+    /// Phase, rad.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+#[typetag::serde(name = "harmonic")]
+impl Irregularity for Harmonic {
+    fn elevation(&self, x: f64) -> f64 {
+        self.amplitude * (2.0 * std::f64::consts::PI * x / self.wavelength + self.phase).sin()
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("wavelength"), self.wavelength, "wavelength (m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::IRREGULARITY,
+    name: "harmonic",
+    ty: Harmonic,
+    summary: "sinusoidal rail profile of given amplitude and wavelength",
+    example: r#"{ type = "harmonic", amplitude = 1.0e-3, wavelength = 10.0 }"#,
+}
+
+/// A local cosine dip (a joint, a settled spot): `r = −depth/2 · (1 − cos(2π(x − start)/length))`
+/// on `[start, start + length]`, 0 elsewhere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Dip {
+    /// Depth, m (positive: the rail top is lower).
+    pub depth: f64,
+    /// Length, m.
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub length: f64,
+    /// Where the dip begins, m.
+    pub start: f64,
+}
+
+#[typetag::serde(name = "dip")]
+impl Irregularity for Dip {
+    fn elevation(&self, x: f64) -> f64 {
+        let s = x - self.start;
+        if (0.0..=self.length).contains(&s) {
+            -0.5 * self.depth * (1.0 - (2.0 * std::f64::consts::PI * s / self.length).cos())
+        } else {
+            0.0
+        }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        require_positive(&mut v, path.key("length"), self.length, "dip length (m)");
+        v
+    }
+}
+
+register_plugin! {
+    kind: kinds::IRREGULARITY,
+    name: "dip",
+    ty: Dip,
+    summary: "local cosine dip of given depth and length (joint, settlement)",
+    example: r#"{ type = "dip", depth = 2.0e-3, length = 1.0, start = 100.0 }"#,
+}
+
+/// A vehicle in a scenario: which one, where its leading wheel starts, which beam it runs on.
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Name for output columns (`<name>.wheel1.contact`); default `vehicle<i>` (1-based).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The vehicle model.
+    pub vehicle: Box<dyn Vehicle>,
+    /// x of the leading wheel at t = 0, m; it moves at the scenario speed.
+    #[serde(default)]
+    pub start: f64,
+    /// Beam the wheels run on; default the first beam (`rail` with a track).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beam: Option<String>,
+}
+
+/// Wheel–rail contact settings.
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Contact law; default Hertz with R = 0.43 m.
+    #[serde(default = "default_law")]
+    pub law: Box<dyn ContactLaw>,
+    /// Rail-top irregularity; default none.
+    #[serde(default = "default_irregularity")]
+    pub irregularity: Box<dyn Irregularity>,
+}
+
+fn default_law() -> Box<dyn ContactLaw> {
+    Box::new(Hertz { constant: None, wheel_radius: default_radius() })
+}
+
+fn default_irregularity() -> Box<dyn Irregularity> {
+    Box::new(Smooth {})
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        Self { law: default_law(), irregularity: default_irregularity() }
+    }
+}

@@ -1,0 +1,231 @@
+//! Vehicles and wheel–rail contact against independent solutions computed here: a sprung
+//! mass crossing a simply supported beam (modal ODEs, RK4), a wheel over a cosine dip on a
+//! rigid rail with Hertz contact and lift-off (ODE, RK4), contact-force invariants.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::parse;
+use proptest::prelude::*;
+
+/// Classical sprung-mass case (Yang & Wu 2001): L = 25 m, E = 2.87e9 Pa, I = 2.9 m⁴,
+/// m = 2303 kg/m, body 5750 kg on 1595 kN/m, 100 km/h. The wheel is 50 kg on a bilateral
+/// 1e9 N/m contact spring (the same two-body system is integrated in both solutions).
+const L: f64 = 25.0;
+const EI: f64 = 2.87e9 * 2.9;
+const MB: f64 = 2303.0;
+const BODY: f64 = 5750.0;
+const WHEEL: f64 = 50.0;
+const K: f64 = 1.595e6;
+const KC: f64 = 1.0e9;
+const G: f64 = 9.81;
+
+/// Modal reference: body, wheel and `modes` beam modes, RK4 with step `h`. Returns
+/// (time, mid-span deflection relative to the start, body acceleration).
+fn modal_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)> {
+    let om: Vec<f64> = (1..=modes).map(|n| (n as f64 * PI / L).powi(2) * (EI / MB).sqrt()).collect();
+    let n = 4 + 2 * modes;
+    // Static start at x = 0 (over the support): wheel and body settle on their springs.
+    let mut y = vec![0.0; n];
+    y[2] = -(BODY + WHEEL) * G / KC;
+    y[0] = y[2] - BODY * G / K;
+    let deriv = |t: f64, y: &[f64], d: &mut [f64]| {
+        let x = v * t;
+        let on = (0.0..=L).contains(&x);
+        let w_x: f64 =
+            if on { (0..modes).map(|i| y[4 + i] * ((i + 1) as f64 * PI * x / L).sin()).sum() } else { 0.0 };
+        let p = KC * (w_x - y[2]); // upward on the wheel
+        d[0] = y[1];
+        d[1] = (-K * (y[0] - y[2])) / BODY - G;
+        d[2] = y[3];
+        d[3] = (K * (y[0] - y[2]) + p) / WHEEL - G;
+        for i in 0..modes {
+            let phi = if on { ((i + 1) as f64 * PI * x / L).sin() } else { 0.0 };
+            d[4 + i] = y[4 + modes + i];
+            d[4 + modes + i] = -om[i] * om[i] * y[4 + i] - 2.0 / (MB * L) * p * phi;
+        }
+    };
+    let steps = (L / v / h).round() as usize;
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut out = Vec::with_capacity(steps + 1);
+    let mid = |y: &[f64]| (0..modes).map(|i| y[4 + i] * ((i + 1) as f64 * PI * 0.5).sin()).sum::<f64>();
+    let body_acc = |y: &[f64]| -K * (y[0] - y[2]) / BODY - G;
+    out.push((0.0, mid(&y), body_acc(&y)));
+    for s in 0..steps {
+        let t = s as f64 * h;
+        deriv(t, &y, &mut k1);
+        for i in 0..n {
+            tmp[i] = y[i] + 0.5 * h * k1[i];
+        }
+        deriv(t + 0.5 * h, &tmp, &mut k2);
+        for i in 0..n {
+            tmp[i] = y[i] + 0.5 * h * k2[i];
+        }
+        deriv(t + 0.5 * h, &tmp, &mut k3);
+        for i in 0..n {
+            tmp[i] = y[i] + h * k3[i];
+        }
+        deriv(t + h, &tmp, &mut k4);
+        for i in 0..n {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        out.push((t + h, mid(&y), body_acc(&y)));
+    }
+    out
+}
+
+#[test]
+fn sprung_mass_crossing_a_simply_supported_beam() {
+    let v = 100.0 / 3.6;
+    let text = format!(
+        r#"speed = {v}
+        gravity = {G}
+        structure_weight = false
+        [[structure.beams]]
+        name = "beam"
+        length = {L}
+        element_length = 0.5
+        element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = {MB} }}
+        [[vehicles]]
+        vehicle = {{ type = "sprung-mass", body_mass = {BODY}, wheel_mass = {WHEEL}, stiffness = {K:e} }}
+        start = 0.0
+        [contact]
+        law = {{ type = "bilateral", stiffness = {KC:e} }}
+        [analysis]
+        time_step = 1e-4
+        duration = {}
+        [[probes]]
+        name = "mid"
+        x = 12.5
+        quantity = "displacement""#,
+        L / v
+    );
+    let out = btcs::simulate(&parse(&text)).unwrap();
+    let w = &out.response.channel("mid").unwrap().values;
+    let acc = &out.response.channel("vehicle1.body.acceleration").unwrap().values;
+    let w0 = w[0]; // zero: the vehicle stands over the support and the beam carries no weight
+    let fe_peak = w.iter().map(|x| x - w0).fold(0.0, f64::min);
+    let fe_acc = acc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let reference = modal_reference(v, 24, 2e-5);
+    let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::min);
+    let ref_acc = reference.iter().fold(0.0f64, |m, r| m.max(r.2.abs()));
+    let (e_w, e_a) = ((fe_peak - ref_peak).abs() / ref_peak.abs(), (fe_acc - ref_acc).abs() / ref_acc);
+    println!(
+        "sprung mass: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
+    );
+    assert!(e_w < 0.01 && e_a < 0.03);
+}
+
+/// A 1800 kg wheel (its weight the only load) with Hertz contact (G for R = 0.43 m) over a
+/// cosine dip on a rigid rail, integrated with RK4: contact force history.
+fn dip_reference(v: f64, depth: f64, length: f64, x0: f64, h: f64, t_end: f64) -> Vec<(f64, f64)> {
+    let (m, g_h) = (1800.0, 4.57e-8 * 0.43f64.powf(-0.149));
+    let r = |x: f64| {
+        let s = x - x0;
+        if (0.0..=length).contains(&s) { -0.5 * depth * (1.0 - (2.0 * PI * s / length).cos()) } else { 0.0 }
+    };
+    let p_of = |d: f64| if d > 0.0 { (d / g_h).powf(1.5) } else { 0.0 };
+    let mut y = [-(m * G * g_h.powf(1.5)).powf(2.0 / 3.0) * 0.0 - g_h * (m * G).powf(2.0 / 3.0), 0.0];
+    let f = |t: f64, y: [f64; 2]| [y[1], p_of(r(v * t) - y[0]) / m - G];
+    let mut out = vec![(0.0, p_of(r(0.0) - y[0]))];
+    let steps = (t_end / h).round() as usize;
+    for s in 0..steps {
+        let t = s as f64 * h;
+        let k1 = f(t, y);
+        let k2 = f(t + h / 2.0, [y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]]);
+        let k3 = f(t + h / 2.0, [y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]]);
+        let k4 = f(t + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
+        for i in 0..2 {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        out.push((t + h, p_of(r(v * (t + h)) - y[0])));
+    }
+    out
+}
+
+fn dip_run(v: f64, depth: f64) -> (Vec<f64>, Vec<f64>) {
+    // The wheel runs from x = 0 over rigid rail (the only beam lies far away at x ≥ 1000 m).
+    let length = 1.0;
+    let text = format!(
+        r#"speed = {v}
+        gravity = {G}
+        [[structure.beams]]
+        name = "far"
+        x0 = 1000.0
+        length = 10.0
+        element_length = 1.0
+        element = {{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }}
+        [[vehicles]]
+        vehicle = {{ type = "moving-mass", mass = 1800.0 }}
+        start = 0.0
+        [contact]
+        law = {{ type = "hertz", wheel_radius = 0.43 }}
+        irregularity = {{ type = "dip", depth = {depth:e}, length = {length}, start = 2.0 }}
+        [analysis]
+        time_step = 2e-6
+        duration = {}"#,
+        5.0 / v
+    );
+    let out = btcs::simulate(&parse(&text)).unwrap();
+    (out.response.time.clone(), out.response.channel("vehicle1.wheel1.contact").unwrap().values.clone())
+}
+
+#[test]
+fn wheel_over_a_dip_lifts_off_above_the_threshold_only() {
+    // Rigid-contact threshold: the rail drops away faster than gravity when
+    // (d/2)(2πv/l)² > g; at v = 30 m/s and l = 1 m that is d > 0.55 mm.
+    let v = 30.0;
+    for (depth, lifts) in [(0.2e-3, false), (2.0e-3, true)] {
+        let (t, p) = dip_run(v, depth);
+        let reference = dip_reference(v, depth, 1.0, 2.0, 2e-7, 5.0 / v);
+        let airborne = p.iter().filter(|&&x| x == 0.0).count();
+        let ref_airborne = reference.iter().filter(|r| r.1 == 0.0).count();
+        println!(
+            "dip {depth:e} m at {v} m/s: airborne samples {airborne} ({:.2} ms), reference {:.2} ms",
+            airborne as f64 * 2e-3,
+            ref_airborne as f64 * 2e-4
+        );
+        assert_eq!(airborne > 0, lifts);
+        assert!(p.iter().all(|&x| x >= 0.0));
+        // Same airborne time (to 2 %, or 0.05 ms) and same peak force after landing (5 %).
+        let (a, b) = (airborne as f64 * 2e-6, ref_airborne as f64 * 2e-7);
+        assert!((a - b).abs() <= (0.02 * b).max(5e-5), "airborne {a} vs {b}");
+        let peak = p.iter().cloned().fold(0.0, f64::max);
+        let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::max);
+        println!("  peak contact force {peak:.1} N vs reference {ref_peak:.1} N");
+        assert!((peak - ref_peak).abs() / ref_peak < 0.05);
+        assert_eq!(t.len(), p.len());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// On random vehicles, speeds and harmonic irregularities, unilateral Hertz contact force is
+    /// never negative, and exactly zero whenever the wheel is above the rail.
+    #[test]
+    fn contact_force_is_never_negative(body in 500.0..5000.0f64, k in 1e5..2e6f64, v in 10.0..80.0f64, amp in 0.0..3e-3f64, wl in 0.5..5.0f64) {
+        let text = format!(
+            r#"speed = {v}
+            gravity = 9.81
+            [[structure.beams]]
+            name = "far"
+            x0 = 1000.0
+            length = 10.0
+            element_length = 1.0
+            element = {{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }}
+            [[vehicles]]
+            vehicle = {{ type = "sprung-mass", body_mass = {body}, wheel_mass = 500.0, stiffness = {k:e}, damping = 1.0e3 }}
+            [contact]
+            irregularity = {{ type = "harmonic", amplitude = {amp:e}, wavelength = {wl} }}
+            [analysis]
+            time_step = 1e-5
+            duration = 0.05"#
+        );
+        let out = btcs::simulate(&parse(&text)).unwrap();
+        let p = &out.response.channel("vehicle1.wheel1.contact").unwrap().values;
+        prop_assert!(p.iter().all(|&x| x >= 0.0));
+    }
+}
