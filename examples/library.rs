@@ -43,6 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         controls: Default::default(),
         loads: vec![Box::new(bogie)],
         vehicles: vec![],
+        train: None,
         contact: Default::default(),
         analysis: AnalysisSpec {
             free_vibration: 0.5,

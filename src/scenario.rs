@@ -52,6 +52,9 @@ pub struct Scenario {
     /// move at `speed` and need `gravity`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vehicles: Vec<btcs_model::vehicle::VehicleSpec>,
+    /// A train from the library (`btcs trains`): multi-body cars, or an HSLM-A force train.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train: Option<btcs_model::trains::TrainSpec>,
     /// Wheel–rail contact law and rail irregularity (used with vehicles).
     #[serde(default)]
     pub contact: btcs_model::vehicle::ContactSpec,
@@ -171,6 +174,7 @@ impl Scenario {
             gravity: self.gravity,
             structure_weight: self.structure_weight,
             vehicles: &self.vehicles,
+            train: self.train.as_ref(),
             contact: &self.contact,
         }
     }

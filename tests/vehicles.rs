@@ -229,3 +229,107 @@ proptest! {
         prop_assert!(p.iter().all(|&x| x >= 0.0));
     }
 }
+
+/// ∫ S(Ω) dΩ over the band by composite Simpson on a fine grid (independent of the
+/// generator's own sum).
+fn band_variance(s: btcs::model::vehicle::Spectrum, lmin: f64, lmax: f64) -> f64 {
+    let (a, b) = (2.0 * PI / lmax, 2.0 * PI / lmin);
+    let n = 200_000;
+    let h = (b - a) / n as f64;
+    let mut sum = s.density(a) + s.density(b);
+    for i in 1..n {
+        sum += s.density(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0
+}
+
+#[test]
+fn random_profiles_have_the_variance_of_their_spectrum() {
+    use btcs::model::Irregularity;
+    use btcs::model::vehicle::{RandomProfile, Spectrum};
+    for (spectrum, seed) in
+        [(Spectrum::GermanLow, 1), (Spectrum::GermanHigh, 7), (Spectrum::Fra5, 3), (Spectrum::Chinese, 11)]
+    {
+        let p = RandomProfile::new(spectrum, seed);
+        // The default table covers [−100, 2000] m: sample 0 … 2000 m.
+        let xs: Vec<f64> = (0..40_000).map(|i| i as f64 * 0.05).collect();
+        let r: Vec<f64> = xs.iter().map(|&x| p.elevation(x)).collect();
+        let mean = r.iter().sum::<f64>() / r.len() as f64;
+        let sigma = (r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / r.len() as f64).sqrt();
+        let expected = band_variance(spectrum, 1.0, 80.0).sqrt();
+        let err = (sigma - expected).abs() / expected;
+        println!(
+            "{spectrum:?} seed {seed}: σ = {sigma:.4e} m over 2000 m, √∫S = {expected:.4e} m ({err:.2e}); generator √Σ = {:.4e}",
+            p.variance().sqrt()
+        );
+        assert!(err < 0.03);
+        // Same seed, same profile; another seed, another profile.
+        assert_eq!(RandomProfile::new(spectrum, seed).elevation(123.4), p.elevation(123.4));
+        assert_ne!(RandomProfile::new(spectrum, seed + 1).elevation(123.4), p.elevation(123.4));
+    }
+}
+
+#[test]
+fn car_frequencies_against_decoupled_estimates_and_the_eigen_solution() {
+    use btcs::model::Vehicle;
+    use btcs::model::vehicle::Car;
+    let car = Car {
+        body_mass: 47_800.0,
+        body_pitch_inertia: 1.958e6,
+        bogie_mass: 3_500.0,
+        bogie_pitch_inertia: 1_715.0,
+        wheelset_mass: 1_800.0,
+        primary_stiffness: 2.4e6,
+        primary_damping: 2.0e4,
+        secondary_stiffness: 0.7e6,
+        secondary_damping: 4.0e4,
+        bogie_distance: 17.375,
+        axle_base: 2.5,
+    };
+    let m = car.matrices();
+    // Wheelsets held on a rigid rail: the first six DOFs.
+    let sub = |a: &[f64]| nalgebra::DMatrix::from_fn(6, 6, |i, j| a[i * 10 + j]);
+    let (mm, kk) = (sub(&m.mass), sub(&m.stiffness));
+    let l = mm.clone().cholesky().unwrap().l();
+    let li = l.try_inverse().unwrap();
+    let eig = nalgebra::SymmetricEigen::new(&li * &kk * li.transpose());
+    let mut f: Vec<f64> = eig.eigenvalues.iter().map(|w2| w2.sqrt() / (2.0 * PI)).collect();
+    f.sort_by(f64::total_cmp);
+    // The engine's own modal solver on the same matrices.
+    let trip = |a: &nalgebra::DMatrix<f64>| {
+        let mut e = vec![];
+        for i in 0..6 {
+            for j in 0..6 {
+                if a[(i, j)] != 0.0 {
+                    e.push((i, j, a[(i, j)]));
+                }
+            }
+        }
+        btcs::model::linalg::sparse_from_triplets(6, &e).unwrap()
+    };
+    let modes = btcs::model::modes::lowest_modes(&trip(&kk), &trip(&mm), 6).unwrap();
+    for (a, w2) in f.iter().zip(&modes.omega_squared) {
+        assert!((a - w2.sqrt() / (2.0 * PI)).abs() < 1e-6 * a);
+    }
+    let (ks, kp, lc, lt) = (0.7e6, 2.4e6, 17.375 / 2.0, 1.25);
+    let kb = 1.0 / (1.0 / ks + 1.0 / (2.0 * kp));
+    let est = |k: f64, m: f64| (k / m).sqrt() / (2.0 * PI);
+    let body_bounce = est(2.0 * kb, 47_800.0);
+    let body_pitch = est(2.0 * kb * lc * lc, 1.958e6);
+    let bogie_bounce = est(ks + 2.0 * kp, 3_500.0);
+    let bogie_pitch = est(2.0 * kp * lt * lt, 1_715.0);
+    println!(
+        "car eigen frequencies {f:?} Hz; decoupled: body bounce {body_bounce:.3}, pitch {body_pitch:.3}, bogie bounce {bogie_bounce:.3}, pitch {bogie_pitch:.3} Hz"
+    );
+    let near = |x: f64| f.iter().map(|y| (y - x).abs() / x).fold(f64::INFINITY, f64::min);
+    for (name, x) in [
+        ("body bounce", body_bounce),
+        ("body pitch", body_pitch),
+        ("bogie bounce", bogie_bounce),
+        ("bogie pitch", bogie_pitch),
+    ] {
+        let e = near(x);
+        println!("  {name}: nearest eigenfrequency within {:.2} %", 100.0 * e);
+        assert!(e < 0.05, "{name}");
+    }
+}

@@ -51,6 +51,8 @@ enum Command {
     Plugins,
     /// Print the JSON Schema of scenario files.
     Schema,
+    /// List the library trains with their key figures.
+    Trains,
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,10 @@ fn main() -> ExitCode {
         Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {
             print_plugins();
+            Ok(())
+        }
+        Command::Trains => {
+            print_trains();
             Ok(())
         }
         Command::Schema => {
@@ -204,6 +210,36 @@ impl Observer for Progress {
         }
         ControlFlow::Continue(())
     }
+}
+
+fn print_trains() {
+    println!(
+        "{:<16} {:>5} {:>6} {:>10} {:>16}  description",
+        "name", "cars", "axles", "length m", "axle loads kN"
+    );
+    for t in btcs::model::trains::library() {
+        let axles = t.axles();
+        let loads = t.axle_loads();
+        let (lo, hi) = loads.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        let load = if (hi - lo).abs() < 1.0 {
+            format!("{:.1}", hi / 1e3)
+        } else {
+            format!("{:.1}–{:.1}", lo / 1e3, hi / 1e3)
+        };
+        let length = axles.last().copied().unwrap_or(0.0);
+        println!(
+            "{:<16} {:>5} {:>6} {:>10.3} {:>16}  {}",
+            t.name,
+            t.cars(),
+            axles.len(),
+            length,
+            load,
+            t.description
+        );
+    }
+    println!(
+        "\nlength: first to last axle. Multi-body trains run as 10-DOF cars (one rail: half of every\nmass, stiffness and axle load); HSLM-A trains as moving axle forces."
+    );
 }
 
 fn print_plugins() {

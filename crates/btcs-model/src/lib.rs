@@ -46,6 +46,7 @@ pub mod registry;
 pub mod response;
 pub mod timoshenko;
 pub mod track;
+pub mod trains;
 pub mod vehicle;
 
 pub use assembly::{MeshedBeam, StructuralModel, StructureInput};

@@ -43,6 +43,8 @@ pub struct ModelSpec<'a> {
     pub structure_weight: bool,
     /// Vehicles with their own DOFs.
     pub vehicles: &'a [crate::vehicle::VehicleSpec],
+    /// A train from the library.
+    pub train: Option<&'a crate::trains::TrainSpec>,
     /// Wheel–rail contact.
     pub contact: &'a crate::vehicle::ContactSpec,
 }
@@ -125,7 +127,37 @@ impl ModelSpec<'_> {
                 ));
             }
         }
-        if !self.vehicles.is_empty() {
+        if let Some(t) = self.train {
+            match crate::trains::find(&t.name) {
+                None => {
+                    let known: Vec<String> = crate::trains::library().into_iter().map(|t| t.name).collect();
+                    v.push(Issue::new(
+                        root.key("train").key("name"),
+                        format!("unknown train `{}`; known: {}", t.name, known.join(", ")),
+                    ));
+                }
+                Some(def) => {
+                    if matches!(def.model, crate::trains::TrainModel::Cars(_)) && self.gravity <= 0.0 {
+                        v.push(Issue::new(
+                            root.key("train"),
+                            "a multi-body train needs `gravity` (9.81 m/s²)",
+                        ));
+                    }
+                }
+            }
+            if t.cars == Some(0) {
+                v.push(Issue::new(root.key("train").key("cars"), "at least one car"));
+            }
+            if let Some(b) = &t.beam {
+                if !names.contains(&b.as_str()) {
+                    v.push(Issue::new(
+                        root.key("train").key("beam"),
+                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                    ));
+                }
+            }
+        }
+        if !self.vehicles.is_empty() || self.train.is_some() {
             v.extend(self.contact.law.validate(&root.key("contact").key("law")));
             v.extend(self.contact.irregularity.validate(&root.key("contact").key("irregularity")));
         }
@@ -213,14 +245,47 @@ impl ModelSpec<'_> {
                 gravity: self.gravity,
             });
         }
-        if !self.vehicles.is_empty() {
+        let mut train_loads: Vec<BoundLoad> = Vec::new();
+        if let Some(t) = self.train {
+            if let Some(def) = crate::trains::find(&t.name) {
+                let beam = beam_of(&t.beam);
+                match def.model {
+                    crate::trains::TrainModel::Cars(cars) => {
+                        for (k, (car, off)) in cars.into_iter().take(t.cars.unwrap_or(usize::MAX)).enumerate()
+                        {
+                            input.vehicles.push(crate::assembly::VehicleInput {
+                                name: format!("car{}", k + 1),
+                                matrices: crate::vehicle::Vehicle::matrices(&car),
+                                start: t.start - off,
+                                speed: self.speed,
+                                beam,
+                                gravity: self.gravity,
+                            });
+                        }
+                    }
+                    crate::trains::TrainModel::Forces { axle_load, axles } => {
+                        // One rail of two: half of each axle load.
+                        train_loads.push(BoundLoad {
+                            load: Box::new(crate::load::MovingForce {
+                                load: 0.5 * axle_load,
+                                offsets: axles,
+                                start: t.start,
+                                beam: None,
+                            }),
+                            beam,
+                        });
+                    }
+                }
+            }
+        }
+        if !input.vehicles.is_empty() {
             input.contact = Some(crate::assembly::Contact {
                 law: self.contact.law.clone(),
                 irregularity: self.contact.irregularity.clone(),
             });
         }
         let structure = StructuralModel::assemble_input(&input)?;
-        let loads = self
+        let mut loads: Vec<BoundLoad> = self
             .loads
             .iter()
             .map(|l| BoundLoad {
@@ -228,6 +293,7 @@ impl ModelSpec<'_> {
                 load: l.clone(),
             })
             .collect();
+        loads.extend(train_loads);
         let mut probes = Vec::new();
         for (i, p) in self.probes.iter().enumerate() {
             match CompiledProbe::compile(p, &structure, self.speed, &KeyPath::root().key("probes").index(i)) {
@@ -324,8 +390,14 @@ impl Model {
         }
     }
 
-    /// Time at which the last axle of every load has left the end of its beam, s.
+    /// Time at which the last axle of every load and the last wheel of every vehicle have left
+    /// the end of their beam, s.
     pub fn exit_time(&self) -> f64 {
+        let vehicles = self.structure.vehicles.iter().map(|v| {
+            let b = &self.structure.beams[v.beam];
+            let last = v.wheels.iter().map(|w| w.1).fold(0.0, f64::max);
+            (b.x0 + b.length - v.start + last) / self.speed
+        });
         self.loads
             .iter()
             .map(|bl| {
@@ -333,6 +405,7 @@ impl Model {
                 let last = bl.load.offsets().iter().copied().fold(0.0, f64::max);
                 (b.x0 + b.length - bl.load.start() + last) / self.speed
             })
+            .chain(vehicles)
             .fold(0.0, f64::max)
     }
 }
