@@ -39,6 +39,9 @@ impl SecondOrderSystem for Model {
         self.structure.connections.tangent_corrections(u, v, out);
         self.structure.contact_tangent(t, u, false, out);
     }
+    fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
+        self.structure.place_vehicles_on_profile(t, u);
+    }
     fn static_start_tangent(&self, t: f64, out: &mut Vec<(usize, usize, f64, f64)>) {
         let zero = vec![0.0; self.structure.dim()];
         self.structure.contact_tangent(t, &zero, true, out);

@@ -22,6 +22,7 @@ pub fn static_equilibrium(
     system.external_force(t0, &mut f);
     let zero = vec![0.0; n];
     let mut u = vec![0.0; n];
+    system.static_initial_guess(t0, &mut u);
     let mut tangent = Vec::new();
     let k_entries: Vec<(usize, usize, f64)> = entries(system.stiffness()).collect();
     for iteration in 0..60 {
@@ -41,13 +42,27 @@ pub fn static_equilibrium(
         let mut kt = k_entries.clone();
         kt.extend(tangent.iter().map(|&(i, j, dk, _)| (i, j, dk)));
         let matrix = sparse_from_triplets(n, &kt)?;
+        // A singular tangent means some body has lost all its supports at this iterate (a
+        // wheel off the rail, a sleeper lifted off both pad and ballast): add the start
+        // tangent (contact at the nominal wheel loads), and failing that use it alone with K.
         let mut s = match factorise(&matrix, solver) {
             Ok(s) => s,
-            Err(_) => factorise(system.stiffness(), solver).map_err(|e| {
-                IntegrationError::Setup(format!(
-                    "static equilibrium: the structure cannot carry its static load (a mechanism): {e}"
-                ))
-            })?,
+            Err(_) => {
+                let mut start = Vec::new();
+                system.static_start_tangent(t0, &mut start);
+                let mut with_start = kt.clone();
+                with_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
+                let mut only_start = k_entries.clone();
+                only_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
+                match factorise(&sparse_from_triplets(n, &with_start)?, solver) {
+                    Ok(s) => s,
+                    Err(_) => factorise(&sparse_from_triplets(n, &only_start)?, solver).map_err(|e| {
+                        IntegrationError::Setup(format!(
+                            "static equilibrium: the structure cannot carry its static load (a mechanism): {e}"
+                        ))
+                    })?,
+                }
+            }
         };
         s.solve_in_place(&mut r);
         let mut du_max = 0.0f64;

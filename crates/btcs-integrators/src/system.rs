@@ -41,6 +41,9 @@ pub trait SecondOrderSystem {
     /// still at rest: e.g. wheel–rail contact at the nominal wheel load (at zero penetration a
     /// Hertz contact has no stiffness and the vehicle would float). Default: none.
     fn static_start_tangent(&self, _t: f64, _out: &mut Vec<(usize, usize, f64, f64)>) {}
+    /// A first guess of the static displacements (e.g. every wheel on its rail-top profile).
+    /// Default: at rest, u = 0.
+    fn static_initial_guess(&self, _t: f64, _u: &mut [f64]) {}
 }
 
 /// Displacements, velocities and accelerations at one instant.

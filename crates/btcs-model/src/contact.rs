@@ -43,6 +43,27 @@ impl StructuralModel {
         Some(p)
     }
 
+    /// Sets every vehicle's vertical DOFs to the mean rail-top elevation `r(x)` under its
+    /// wheels, and each wheel to the elevation under it: the first guess of the static start,
+    /// at zero penetration, so that no wheel starts with a huge (irregularity-sized)
+    /// penetration or none.
+    pub fn place_vehicles_on_profile(&self, t: f64, u: &mut [f64]) {
+        let Some(contact) = &self.contact else { return };
+        for veh in &self.vehicles {
+            let x = |off: f64| veh.start + veh.speed * t - off;
+            let mean = veh.wheels.iter().map(|w| contact.irregularity.elevation(x(w.1))).sum::<f64>()
+                / veh.wheels.len().max(1) as f64;
+            for &d in &veh.dofs {
+                if self.dofs[d].component == "w" {
+                    u[d] = mean;
+                }
+            }
+            for &(d, off) in &veh.wheels {
+                u[d] = contact.irregularity.elevation(x(off));
+            }
+        }
+    }
+
     /// `true` when vehicles are mounted.
     pub fn has_vehicles(&self) -> bool {
         !self.vehicles.is_empty() && self.contact.is_some()
