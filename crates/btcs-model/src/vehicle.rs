@@ -812,10 +812,10 @@ impl Irregularity for RandomProfile {
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         require_positive(&mut v, path.key("wavelength_min"), self.wavelength_min, "shortest wavelength (m)");
-        if !(self.wavelength_max > self.wavelength_min) {
+        if self.wavelength_max.partial_cmp(&self.wavelength_min) != Some(std::cmp::Ordering::Greater) {
             v.push(Issue::new(path.key("wavelength_max"), "must exceed wavelength_min"));
         }
-        if !(self.to > self.from) {
+        if self.to.partial_cmp(&self.from) != Some(std::cmp::Ordering::Greater) {
             v.push(Issue::new(path.key("to"), "must exceed `from`"));
         }
         require_positive(&mut v, path.key("step"), self.step, "table step (m)");
