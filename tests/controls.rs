@@ -109,3 +109,42 @@ fn delta_places_the_sleepers() {
     let nodes = rail.node_positions();
     assert!(xs.iter().all(|x| nodes.iter().any(|n| (n - x).abs() < 1e-9)));
 }
+
+#[test]
+fn controls_by_zone_name() {
+    // γ per zone (constant over each zone) equals the same function given by knots.
+    let zones = "[[zones]]\nname = \"a\"\nlength = 20.0\n[[zones]]\nname = \"b\"\nlength = 20.0\n[[zones]]\nname = \"c\"\nlength = 20.0";
+    let run = |controls: &str| {
+        let s = parse(&format!(
+            r#"speed = 1.0
+            [track]
+            rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+            pad = {{ type = "kelvin-voigt", stiffness = 6.0e7 }}
+            {controls}
+            {zones}
+            [[loads]]
+            type = "moving-force"
+            load = 1.0e5
+            start = 30.3
+            [analysis]
+            time_step = 1e-4
+            duration = 1e-4"#
+        ));
+        let model = btcs::prepare(&s).unwrap().model;
+        let u = static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
+        -model.structure.beam_point_terms(0, 30.3).unwrap().iter().map(|&(d, w)| w * u[d]).sum::<f64>()
+    };
+    let by_zone = run("[controls.gamma]\nzones = [\"a\", \"b\", \"c\"]\nvalues = [1.0, 0.5, 1.0]");
+    let by_knots = run(
+        "[controls.gamma]\nknots = [0.0, 20.0, 40.0]\nvalues = [1.0, 0.5, 1.0]\ninterpolation = \"constant\"",
+    );
+    assert_eq!(by_zone, by_knots);
+    let err = btcs::diagnostics::parse(
+        &format!("speed = 1.0\n[track]\nrail = {{ type = \"euler-bernoulli\", youngs_modulus = 2e11, second_moment = 3e-5, mass_per_length = 60.0 }}\npad = {{ type = \"kelvin-voigt\", stiffness = 6.0e7 }}\n[controls.gamma]\nzones = [\"a\", \"bridge\"]\nvalues = [1.0, 0.5]\n{zones}\n[analysis]\ntime_step = 1e-4"),
+        "z.toml",
+        btcs::diagnostics::Format::Toml,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("controls.gamma.zones[1]") && err.contains("no zone named `bridge`"), "{err}");
+}

@@ -136,12 +136,26 @@ fn set_overrides_a_controlling_function_and_checks_its_bounds() {
 }
 
 #[test]
+fn trains_lists_the_library_with_key_figures() {
+    let o = btcs(&["trains"]);
+    assert!(o.status.success());
+    let s = text(&o.stdout);
+    for name in ["ice3", "crh", "shinkansen-300", "perspective", "hslm-a1", "hslm-a10"] {
+        assert!(s.lines().any(|l| l.starts_with(name)), "{name} missing:\n{s}");
+    }
+    let a1 = s.lines().find(|l| l.starts_with("hslm-a1 ")).unwrap();
+    assert!(a1.contains(" 50 ") && a1.contains("397.525") && a1.contains("170.0"), "{a1}");
+    let p = s.lines().find(|l| l.starts_with("perspective")).unwrap();
+    assert!(p.contains("166.8"), "{p}"); // 17 t axles
+}
+
+#[test]
 fn schema_and_help() {
     let o = btcs(&["schema"]);
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["properties"]["speed"]["description"].as_str().unwrap().contains("m/s"));
-    for sub in ["simulate", "check", "plugins", "schema"] {
+    for sub in ["simulate", "check", "plugins", "schema", "trains"] {
         let h = btcs(&[sub, "--help"]);
         assert!(h.status.success(), "{sub} --help");
         assert!(text(&h.stdout).contains("Usage"));

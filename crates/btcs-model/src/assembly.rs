@@ -154,6 +154,8 @@ pub struct MountedVehicle {
     pub beam: usize,
     /// Nominal static load per wheel, N (weight / wheels).
     pub nominal_load: f64,
+    /// Recorded body points: `(name, [(global DOF, weight)])`.
+    pub body_points: Vec<(String, Vec<(usize, f64)>)>,
 }
 
 /// One element of a meshed beam.
@@ -500,6 +502,12 @@ impl StructuralModel {
                     speed: v.speed,
                     beam: v.beam,
                     nominal_load,
+                    body_points: v
+                        .matrices
+                        .body_points
+                        .iter()
+                        .map(|(name, t)| (name.clone(), t.iter().map(|&(j, w)| (g(j), w)).collect()))
+                        .collect(),
                 }
             })
             .collect();

@@ -25,8 +25,13 @@ pub enum Interpolation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Control {
-    /// Knot positions along the track, m, strictly increasing.
+    /// Knot positions along the track, m, strictly increasing (or give `zones`).
+    #[serde(default)]
     pub knots: Vec<f64>,
+    /// Alternatively, names of track zones: one value per zone, constant over the zone (the
+    /// knots become the zones' start positions).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<String>,
     /// Values at the knots (unit of the function: 1 for γ and α, m for δ).
     pub values: Vec<f64>,
     /// Interpolation between knots; default `linear`.
@@ -48,6 +53,7 @@ impl Control {
     pub fn constant(value: f64) -> Self {
         Self {
             knots: vec![0.0],
+            zones: vec![],
             values: vec![value],
             interpolation: Interpolation::Constant,
             lower: None,
@@ -101,12 +107,37 @@ impl Control {
         }
         self.knots = knots;
         self.values = values;
+        self.zones.clear();
         Ok(())
+    }
+
+    /// Replaces zone names by knots at the zones' starts (`extents`: name, start, end), with
+    /// piecewise-constant interpolation. Unknown names are reported by [`ControlsSpec::validate_zones`].
+    pub fn resolve_zones(&mut self, extents: &[(String, f64, f64)]) {
+        if self.zones.is_empty() {
+            return;
+        }
+        self.knots =
+            self.zones.iter().map(|z| extents.iter().find(|e| &e.0 == z).map_or(f64::NAN, |e| e.1)).collect();
+        self.interpolation = Interpolation::Constant;
+        self.zones.clear();
     }
 
     /// Semantic checks; `path` points at the control's table.
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
+        if !self.zones.is_empty() {
+            if !self.knots.is_empty() {
+                v.push(Issue::new(path.key("zones"), "give either `knots` or `zones`, not both"));
+            }
+            if self.zones.len() != self.values.len() {
+                v.push(Issue::new(
+                    path.key("values"),
+                    format!("one value per zone: {} zones, {} values", self.zones.len(), self.values.len()),
+                ));
+            }
+            return v;
+        }
         if self.knots.is_empty() || self.knots.len() != self.values.len() {
             v.push(Issue::new(
                 path.key("values"),
@@ -160,6 +191,43 @@ pub struct ControlsSpec {
 }
 
 impl ControlsSpec {
+    /// Checks that zone names used by the controls exist, in zone order.
+    pub fn validate_zones(&self, path: &KeyPath, extents: &[(String, f64, f64)]) -> Vec<Issue> {
+        let mut v = Vec::new();
+        for (k, c) in [("gamma", &self.gamma), ("delta", &self.delta), ("alpha", &self.alpha)] {
+            let Some(c) = c else { continue };
+            let mut last = f64::NEG_INFINITY;
+            for (i, z) in c.zones.iter().enumerate() {
+                match extents.iter().find(|e| &e.0 == z) {
+                    None => {
+                        let known: Vec<&str> = extents.iter().map(|e| e.0.as_str()).collect();
+                        v.push(Issue::new(
+                            path.key(k).key("zones").index(i),
+                            format!("no zone named `{z}`; zones: {}", known.join(", ")),
+                        ));
+                    }
+                    Some(e) if e.1 <= last => {
+                        v.push(Issue::new(
+                            path.key(k).key("zones").index(i),
+                            "zones must be listed from left to right",
+                        ));
+                    }
+                    Some(e) => last = e.1,
+                }
+            }
+        }
+        v
+    }
+
+    /// The controls with zone names resolved to knots.
+    pub fn resolved(&self, extents: &[(String, f64, f64)]) -> Self {
+        let mut c = self.clone();
+        for slot in [&mut c.gamma, &mut c.delta, &mut c.alpha].into_iter().flatten() {
+            slot.resolve_zones(extents);
+        }
+        c
+    }
+
     /// Semantic checks.
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();

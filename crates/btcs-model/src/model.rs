@@ -310,17 +310,15 @@ impl ModelSpec<'_> {
                     kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
                 });
             }
-            for (k, dof_name) in veh.names.iter().enumerate() {
-                if dof_name == "body.bounce" {
-                    probes.push(CompiledProbe {
-                        name: format!("{}.body.acceleration", veh.name),
-                        quantity: crate::probe::Quantity::Acceleration,
-                        kind: crate::probe::ProbeKind::Linear {
-                            field: crate::probe::StateField::Acceleration,
-                            terms: vec![(veh.dofs[k], 1.0)],
-                        },
-                    });
-                }
+            for (point, terms) in &veh.body_points {
+                probes.push(CompiledProbe {
+                    name: format!("{}.{point}", veh.name),
+                    quantity: crate::probe::Quantity::Acceleration,
+                    kind: crate::probe::ProbeKind::Linear {
+                        field: crate::probe::StateField::Acceleration,
+                        terms: terms.clone(),
+                    },
+                });
             }
         }
         if !issues.is_empty() {

@@ -300,6 +300,7 @@ impl TrackSpec {
             }
         }
         v.extend(controls.validate(&root.key("controls")));
+        v.extend(controls.validate_zones(&root.key("controls"), &zone_extents(zones)));
         v
     }
 
@@ -319,6 +320,7 @@ impl TrackSpec {
     /// first, then one deck beam per bridge zone).
     pub fn generate(&self, zones: &[ZoneSpec], controls: &ControlsSpec, input: &mut StructureInput) {
         let extents = zone_extents(zones);
+        let controls = &controls.resolved(&extents);
         let length = extents.last().map_or(0.0, |e| e.2);
         let delta = controls.delta.clone().unwrap_or_else(|| Control::constant(self.sleeper_spacing));
         let gamma = controls.gamma.clone().unwrap_or_else(|| Control::constant(1.0));

@@ -43,6 +43,9 @@ pub struct VehicleMatrices {
     pub names: Vec<String>,
     /// Wheels: `(local DOF, distance behind the leading wheel, m)`.
     pub wheels: Vec<(usize, f64)>,
+    /// Recorded body points: `(name, [(local DOF, weight)])`, vertical acceleration
+    /// `Σ weight · q̈` (e.g. the car body at its centre and over each bogie).
+    pub body_points: Vec<(String, Vec<(usize, f64)>)>,
 }
 
 impl VehicleMatrices {
@@ -55,6 +58,7 @@ impl VehicleMatrices {
             vertical: vec![true; n],
             names: vec![String::new(); n],
             wheels: vec![],
+            body_points: vec![],
         }
     }
 
@@ -145,6 +149,7 @@ impl Vehicle for SprungMass {
         v.mass[0] = self.body_mass;
         v.mass[3] = self.wheel_mass;
         v.names = vec!["body.bounce".into(), "wheel1".into()];
+        v.body_points = vec![("body.acceleration".into(), vec![(0, 1.0)])];
         v.add_link(&[(0, 1.0), (1, -1.0)], self.stiffness, self.damping);
         v.wheels = vec![(1, 0.0)];
         v
@@ -256,6 +261,11 @@ impl Vehicle for Car {
                 h * self.primary_damping,
             );
         }
+        v.body_points = vec![
+            ("body.acceleration".into(), vec![(0, 1.0)]),
+            ("body.acceleration.front".into(), vec![(0, 1.0), (1, lc)]),
+            ("body.acceleration.rear".into(), vec![(0, 1.0), (1, -lc)]),
+        ];
         // Offsets behind the leading wheel (front bogie's front axle at lc + lt).
         v.wheels = vec![(6, 0.0), (7, 2.0 * lt), (8, 2.0 * lc), (9, 2.0 * (lc + lt))];
         v
