@@ -104,17 +104,25 @@ impl ConnectionSet {
         }
     }
 
+    /// The nonlinear connections at a state: `(index, weight, (k₀, c₀), (δ, δ̇), reaction)`.
+    /// Allocation-free.
+    fn nonlinear_states<'s>(
+        &'s self,
+        u: &'s [f64],
+        v: &'s [f64],
+    ) -> impl Iterator<Item = (usize, f64, (f64, f64), (f64, f64), Reaction)> + 's {
+        self.items.iter().enumerate().filter(|(_, it)| !self.laws[it.law].is_linear()).map(move |(ci, it)| {
+            let law = &self.laws[it.law];
+            let (d, rate) = self.closure(ci, u, v);
+            (ci, it.weight, law.reference(it.gamma), (d, rate), law.reaction(d, rate, it.gamma))
+        })
+    }
+
     /// Adds the pseudo-forces `Σ weight · (r − k₀δ − c₀δ̇) · w` of the nonlinear connections
     /// to `out`. Allocation-free.
     pub fn add_pseudo_forces(&self, u: &[f64], v: &[f64], out: &mut [f64]) {
-        for (ci, it) in self.items.iter().enumerate() {
-            let law = &self.laws[it.law];
-            if law.is_linear() {
-                continue;
-            }
-            let (d, rate) = self.closure(ci, u, v);
-            let (k0, c0) = law.reference(it.gamma);
-            let dev = it.weight * (law.reaction(d, rate, it.gamma).force - k0 * d - c0 * rate);
+        for (ci, weight, (k0, c0), (d, rate), r) in self.nonlinear_states(u, v) {
+            let dev = weight * (r.force - k0 * d - c0 * rate);
             if dev != 0.0 {
                 for &(i, w) in self.terms_of(ci) {
                     out[i] += dev * w;
@@ -126,15 +134,8 @@ impl ConnectionSet {
     /// Tangent corrections `(i, j, ΔK, ΔC)` of the nonlinear connections away from their
     /// reference: `weight · (k_t − k₀, c_t − c₀) · wᵢ wⱼ`.
     pub fn tangent_corrections(&self, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
-        for (ci, it) in self.items.iter().enumerate() {
-            let law = &self.laws[it.law];
-            if law.is_linear() {
-                continue;
-            }
-            let (d, rate) = self.closure(ci, u, v);
-            let (k0, c0) = law.reference(it.gamma);
-            let r = law.reaction(d, rate, it.gamma);
-            let (dk, dc) = (it.weight * (r.stiffness - k0), it.weight * (r.damping - c0));
+        for (ci, weight, (k0, c0), _, r) in self.nonlinear_states(u, v) {
+            let (dk, dc) = (weight * (r.stiffness - k0), weight * (r.damping - c0));
             if dk != 0.0 || dc != 0.0 {
                 for &(i, wi) in self.terms_of(ci) {
                     for &(j, wj) in self.terms_of(ci) {
