@@ -40,16 +40,16 @@ fn alpha_scales_frequencies_linearly() {
     assert!((f3[0] / f1[0] - 1.0).abs() < 1e-9 && (f3[1] / f1[0] - 1.2).abs() < 1e-9, "{f3:?}");
 }
 
-fn rail_deflection(extra: &str, pad_k: f64) -> f64 {
+/// Static rail deflection under 100 kN at x = 30.3 m on pads of stiffness `pad_k`, with
+/// `extra` (controls) and `zones` (default one 60 m embankment).
+fn rail_deflection_in(extra: &str, pad_k: f64, zones: &str) -> f64 {
     let s = parse(&format!(
         r#"speed = 1.0
         [track]
         rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
         pad = {{ type = "kelvin-voigt", stiffness = {pad_k:e} }}
         {extra}
-        [[zones]]
-        name = "e"
-        length = 60.0
+        {zones}
         [[loads]]
         type = "moving-force"
         load = 1.0e5
@@ -61,6 +61,10 @@ fn rail_deflection(extra: &str, pad_k: f64) -> f64 {
     let model = btcs::prepare(&s).unwrap().model;
     let u = static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
     -model.structure.beam_point_terms(0, 30.3).unwrap().iter().map(|&(d, w)| w * u[d]).sum::<f64>()
+}
+
+fn rail_deflection(extra: &str, pad_k: f64) -> f64 {
+    rail_deflection_in(extra, pad_k, "[[zones]]\nname = \"e\"\nlength = 60.0")
 }
 
 #[test]
@@ -114,26 +118,7 @@ fn delta_places_the_sleepers() {
 fn controls_by_zone_name() {
     // γ per zone (constant over each zone) equals the same function given by knots.
     let zones = "[[zones]]\nname = \"a\"\nlength = 20.0\n[[zones]]\nname = \"b\"\nlength = 20.0\n[[zones]]\nname = \"c\"\nlength = 20.0";
-    let run = |controls: &str| {
-        let s = parse(&format!(
-            r#"speed = 1.0
-            [track]
-            rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
-            pad = {{ type = "kelvin-voigt", stiffness = 6.0e7 }}
-            {controls}
-            {zones}
-            [[loads]]
-            type = "moving-force"
-            load = 1.0e5
-            start = 30.3
-            [analysis]
-            time_step = 1e-4
-            duration = 1e-4"#
-        ));
-        let model = btcs::prepare(&s).unwrap().model;
-        let u = static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
-        -model.structure.beam_point_terms(0, 30.3).unwrap().iter().map(|&(d, w)| w * u[d]).sum::<f64>()
-    };
+    let run = |controls: &str| rail_deflection_in(controls, 6.0e7, zones);
     let by_zone = run("[controls.gamma]\nzones = [\"a\", \"b\", \"c\"]\nvalues = [1.0, 0.5, 1.0]");
     let by_knots = run(
         "[controls.gamma]\nknots = [0.0, 20.0, 40.0]\nvalues = [1.0, 0.5, 1.0]\ninterpolation = \"constant\"",

@@ -145,18 +145,21 @@ fn dip_reference(v: f64, depth: f64, length: f64, x0: f64, h: f64, t_end: f64) -
     out
 }
 
+/// The only beam, far from the wheel's path: the wheel runs on rigid rail.
+const FAR_BEAM: &str = r#"[[structure.beams]]
+name = "far"
+x0 = 1000.0
+length = 10.0
+element_length = 1.0
+element = { type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }"#;
+
 fn dip_run(v: f64, depth: f64) -> (Vec<f64>, Vec<f64>) {
     // The wheel runs from x = 0 over rigid rail (the only beam lies far away at x ≥ 1000 m).
     let length = 1.0;
     let text = format!(
         r#"speed = {v}
         gravity = {G}
-        [[structure.beams]]
-        name = "far"
-        x0 = 1000.0
-        length = 10.0
-        element_length = 1.0
-        element = {{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }}
+        {FAR_BEAM}
         [[vehicles]]
         vehicle = {{ type = "moving-mass", mass = 1800.0 }}
         start = 0.0
@@ -210,12 +213,7 @@ proptest! {
         let text = format!(
             r#"speed = {v}
             gravity = 9.81
-            [[structure.beams]]
-            name = "far"
-            x0 = 1000.0
-            length = 10.0
-            element_length = 1.0
-            element = {{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }}
+            {FAR_BEAM}
             [[vehicles]]
             vehicle = {{ type = "sprung-mass", body_mass = {body}, wheel_mass = 500.0, stiffness = {k:e}, damping = 1.0e3 }}
             [contact]
@@ -273,19 +271,12 @@ fn random_profiles_have_the_variance_of_their_spectrum() {
 fn car_frequencies_against_decoupled_estimates_and_the_eigen_solution() {
     use btcs::model::Vehicle;
     use btcs::model::vehicle::Car;
-    let car = Car {
-        body_mass: 47_800.0,
-        body_pitch_inertia: 1.958e6,
-        bogie_mass: 3_500.0,
-        bogie_pitch_inertia: 1_715.0,
-        wheelset_mass: 1_800.0,
-        primary_stiffness: 2.4e6,
-        primary_damping: 2.0e4,
-        secondary_stiffness: 0.7e6,
-        secondary_damping: 4.0e4,
-        bogie_distance: 17.375,
-        axle_base: 2.5,
+    // The library's ICE3 coach (parameters in docs/vehicles.md).
+    let car: Car = match btcs::model::trains::find("ice3").unwrap().model {
+        btcs::model::trains::TrainModel::Cars(cars) => cars[0].0.clone(),
+        _ => unreachable!("ice3 is a multi-body train"),
     };
+    assert_eq!((car.body_mass, car.secondary_stiffness, car.primary_stiffness), (47_800.0, 0.7e6, 2.4e6));
     let m = car.matrices();
     // Wheelsets held on a rigid rail: the first six DOFs.
     let sub = |a: &[f64]| nalgebra::DMatrix::from_fn(6, 6, |i, j| a[i * 10 + j]);
