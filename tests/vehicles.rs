@@ -324,3 +324,61 @@ fn car_frequencies_against_decoupled_estimates_and_the_eigen_solution() {
         assert!(e < 0.05, "{name}");
     }
 }
+
+#[test]
+fn measured_profile_from_csv() {
+    use btcs::model::Irregularity;
+    use btcs::model::vehicle::{Dip, MeasuredProfile};
+    let dir = std::env::temp_dir().join(format!("btcs-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("dip.csv");
+    let dip = Dip { depth: 2e-3, length: 1.0, start: 2.0 };
+    let mut text = String::from("x,z\n");
+    for i in 0..=400 {
+        let x = i as f64 * 0.01;
+        text.push_str(&format!("{x},{}\n", dip.elevation(x)));
+    }
+    std::fs::write(&file, text).unwrap();
+    let m = MeasuredProfile::new(file.to_string_lossy());
+    assert!(m.validate(&btcs::model::KeyPath::root()).is_empty());
+    // Linear interpolation between rows 0.01 m apart errs by at most h² r''/8 ≈ 4.9e-7 m here.
+    for x in [1.0, 2.0, 2.25, 2.5, 2.505, 3.0, 3.7] {
+        assert!((m.elevation(x) - dip.elevation(x)).abs() <= 5e-7, "x = {x}");
+    }
+    assert_eq!(m.elevation(-1.0), 0.0);
+    // A missing file is a located validation error, not a panic.
+    let text = format!(
+        "speed = 30.0\ngravity = 9.81\n{FAR_BEAM}\n[[vehicles]]\nvehicle = {{ type = \"moving-mass\", mass = 1800.0 }}\n[contact]\nirregularity = {{ type = \"measured\", file = \"{}\" }}\n[analysis]\ntime_step = 1e-4",
+        dir.join("missing.csv").display()
+    );
+    let err =
+        btcs::diagnostics::parse(&text, "m.toml", btcs::diagnostics::Format::Toml).unwrap_err().to_string();
+    assert!(err.contains("contact.irregularity.file") && err.contains("cannot read"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn moving_force_limit_of_the_vehicle_model() {
+    // A 1000 kg moving mass on a very stiff bilateral contact over a beam 57 000 times its
+    // mass per metre of span (mass ratio 0.17 %): the beam's response is that of a moving
+    // 9.81 kN force.
+    let (v, m) = (40.0, 1000.0);
+    let beam = "[[structure.beams]]\nname = \"b\"\nlength = 25.0\nelement_length = 0.5\nelement = { type = \"euler-bernoulli\", youngs_modulus = 2.943e10, second_moment = 2.9, mass_per_length = 23030.0 }";
+    let common = format!(
+        "speed = {v}\n{beam}\n[analysis]\ntime_step = 1e-4\nduration = {}\n[[probes]]\nname = \"mid\"\nx = 12.5\nquantity = \"displacement\"",
+        25.0 / v
+    );
+    let vehicle = parse(&format!(
+        "gravity = {G}\nstructure_weight = false\n{common}\n[[vehicles]]\nvehicle = {{ type = \"moving-mass\", mass = {m} }}\n[contact]\nlaw = {{ type = \"bilateral\", stiffness = 1.0e10 }}"
+    ));
+    let force = parse(&format!("{common}\n[[loads]]\ntype = \"moving-force\"\nload = {}", m * G));
+    let peak = |s: &btcs::Scenario| {
+        let out = btcs::simulate(s).unwrap();
+        let w = out.response.channel("mid").unwrap().values.clone();
+        w.iter().map(|x| x - w[0]).fold(0.0, f64::min)
+    };
+    let (pv, pf) = (peak(&vehicle), peak(&force));
+    let err = (pv - pf).abs() / pf.abs();
+    println!("moving-force limit: vehicle {pv:.5e} m, force train {pf:.5e} m ({err:.2e})");
+    assert!(err < 0.01);
+}
