@@ -94,7 +94,8 @@ pub struct AnalysisSpec {
     /// `banded` or `sparse-cholesky`.
     #[serde(default)]
     pub solver: SolverChoice,
-    /// Relative tolerance of the nonlinear iteration in each step (default 1e-8).
+    /// Relative tolerance of the nonlinear iteration in each step (default 1e-6: 0.1 N on a
+    /// 100 kN wheel load).
     #[serde(default = "default_tolerance")]
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub tolerance: f64,
@@ -110,7 +111,7 @@ pub struct AnalysisSpec {
 }
 
 fn default_tolerance() -> f64 {
-    1e-8
+    1e-6
 }
 fn default_iterations() -> usize {
     50

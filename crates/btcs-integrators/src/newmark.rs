@@ -42,7 +42,7 @@ pub struct StepOptions {
 
 impl Default for StepOptions {
     fn default() -> Self {
-        Self { solver: SolverChoice::Auto, tolerance: 1e-8, max_iterations: 50 }
+        Self { solver: SolverChoice::Auto, tolerance: 1e-6, max_iterations: 50 }
     }
 }
 
@@ -487,6 +487,7 @@ impl NewmarkStepper<'_> {
         let f_scale = self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut last_change = f64::INFINITY;
         let mut last_refresh: Option<usize> = None;
+        let mut stalled = false;
         for k in 0..=self.options.max_iterations {
             for i in 0..n {
                 self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
@@ -523,10 +524,11 @@ impl NewmarkStepper<'_> {
                 }
                 // Slow contraction: refresh the iteration matrix with the current tangent (full
                 // Newton at worst), at most every other iteration.
-                if k >= 3 && change > 0.5 * last_change && last_refresh.is_none_or(|r| k >= r + 3) {
+                if k >= 6 && change > 0.7 * last_change && last_refresh.is_none_or(|r| k >= r + 4) {
                     self.refresh(t_next)?;
                     last_refresh = Some(k);
                 }
+                stalled = stalled || (k >= 3 && change > 0.9 * last_change);
                 last_change = change;
             }
             // r = r_lin − (1+α) g + α gₙ (+ ΔS a when the matrix was refreshed)
@@ -545,10 +547,11 @@ impl NewmarkStepper<'_> {
             solver.solve_in_place(&mut self.rhs);
             self.iterations += 1;
             std::mem::swap(&mut self.g_last, &mut self.g_iter);
-            if k < 10 {
+            if !stalled {
                 self.a_iter.copy_from_slice(&self.rhs);
             } else {
-                // A persistent cycle between the branches of a nonsmooth law: under-relax.
+                // A cycle between the branches of a nonsmooth law (the change no longer
+                // shrinks): under-relax.
                 for (a, &new) in self.a_iter.iter_mut().zip(self.rhs.iter()) {
                     *a += 0.5 * (new - *a);
                 }
