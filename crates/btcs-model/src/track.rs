@@ -470,7 +470,7 @@ impl TrackSpec {
                     (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
                     (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
                 ];
-                let rail_nodes = mesh_positions(length, self.rail_element_length, &[]);
+                let rail_nodes = mesh_positions(length, self.rail_element_length);
                 for w in rail_nodes.windows(2) {
                     let le = w[1] - w[0];
                     for &(xi, wg) in &G {
@@ -498,19 +498,9 @@ impl TrackSpec {
     }
 }
 
-/// Node positions of a uniform mesh of `[0, length]` with elements ≤ `le` (break points
-/// `breaks` honoured), as the assembly meshes a beam without extra nodes.
-fn mesh_positions(length: f64, le: f64, breaks: &[f64]) -> Vec<f64> {
-    let mut b = vec![0.0];
-    b.extend_from_slice(breaks);
-    b.push(length);
-    let mut nodes = Vec::new();
-    for w in b.windows(2) {
-        let n = ((w[1] - w[0]) / le - 1e-9).ceil().max(1.0) as usize;
-        for k in 0..n {
-            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / n as f64);
-        }
-    }
-    nodes.push(length);
-    nodes
+/// Node positions of a uniform mesh of `[0, length]` with elements ≤ `le`, as the assembly
+/// meshes a beam without extra nodes (a continuous bed puts none on the rail).
+fn mesh_positions(length: f64, le: f64) -> Vec<f64> {
+    let n = (length / le - 1e-9).ceil().max(1.0) as usize;
+    (0..=n).map(|k| length * k as f64 / n as f64).collect()
 }

@@ -881,7 +881,11 @@ impl MeasuredProfile {
                     (Some(Ok(x)), Some(Ok(z))) => pts.push((x, z)),
                     _ if pts.is_empty() => {} // header
                     _ => {
-                        return Err(format!("`{}` line {}: expected `x,z`, found `{line}`", self.file, n + 1));
+                        return Err(format!(
+                            "`{}` line {}: expected `x,z`, found `{line}`",
+                            self.file,
+                            n + 1
+                        ));
                     }
                 }
             }
