@@ -382,3 +382,95 @@ fn moving_force_limit_of_the_vehicle_model() {
     println!("moving-force limit: vehicle {pv:.5e} m, force train {pf:.5e} m ({err:.2e})");
     assert!(err < 0.01);
 }
+
+/// Energy balance of a vehicle–beam passage over an irregular rail, step by step:
+/// kinetic + strain + contact + gravity potential + dissipated = work of the horizontal
+/// propulsion, whose power is Σ P V (∂w_rail/∂x + r′) at the moving contact points.
+fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
+    use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
+    use btcs::model::Irregularity;
+    use btcs::model::linalg::quadratic_form;
+    let text = format!(
+        r#"speed = 30.0
+        gravity = {G}
+        structure_weight = false
+        [[structure.beams]]
+        name = "beam"
+        length = 25.0
+        element_length = 0.5
+        element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = 2303.0 }}
+        [[vehicles]]
+        vehicle = {{ type = "sprung-mass", body_mass = 5750.0, wheel_mass = 500.0, stiffness = 1.595e6, damping = {damping:e} }}
+        [contact]
+        law = {{ type = "bilateral", stiffness = 1.0e9 }}
+        irregularity = {{ type = "harmonic", amplitude = 1.0e-3, wavelength = 5.0 }}
+        [analysis]
+        time_step = {dt:e}
+        duration = 0.8"#
+    );
+    let s = parse(&text);
+    let model = btcs::prepare(&s).unwrap().model;
+    let st = &model.structure;
+    let n = st.dim();
+    let mut init = State::at_rest(n);
+    init.u = static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto).unwrap();
+    let mut stepper =
+        Newmark::average_acceleration().prepare(&model, dt, 0.0, init, &StepOptions::default()).unwrap();
+    let mut fg = vec![0.0; n];
+    btcs::integrators::SecondOrderSystem::external_force(&model, 0.0, &mut fg);
+    let contact = st.contact.as_ref().unwrap();
+    let k_c = 1.0e9;
+    let veh = &st.vehicles[0];
+    let energy = |u: &[f64], v: &[f64], t: f64| {
+        let p = st.contact_force(0, 0, t, u);
+        0.5 * quadratic_form(&st.mass, v) + 0.5 * quadratic_form(&st.stiffness, u) + p * p / (2.0 * k_c)
+            - fg.iter().zip(u).map(|(f, x)| f * x).sum::<f64>()
+    };
+    let power_in = |u: &[f64], t: f64| {
+        let x = veh.start + veh.speed * t - veh.wheels[0].1;
+        let b = &st.beams[veh.beam];
+        let slope = match b.locate(x) {
+            Some((ei, xi)) => {
+                let e = &b.elements[ei];
+                let w = b.element.rotation_weights(xi, e.length);
+                e.dofs.iter().zip(w).map(|(d, w)| d.map_or(0.0, |d| w * u[d])).sum::<f64>()
+            }
+            None => 0.0,
+        };
+        let h = 1e-6;
+        let r_slope =
+            (contact.irregularity.elevation(x + h) - contact.irregularity.elevation(x - h)) / (2.0 * h);
+        st.contact_force(0, 0, t, u) * veh.speed * (slope + r_slope)
+    };
+    let dissipation = |v: &[f64]| quadratic_form(&st.damping, v);
+    let e0 = energy(&stepper.state().u, &stepper.state().v, 0.0);
+    let (mut work, mut dissipated, mut exchanged) = (0.0, 0.0, 0.0);
+    let mut last = (power_in(&stepper.state().u, 0.0), dissipation(&stepper.state().v));
+    let mut worst: f64 = 0.0;
+    for k in 1..=(0.8 / dt).round() as usize {
+        stepper.step().unwrap();
+        let t = k as f64 * dt;
+        let (u, v) = (&stepper.state().u, &stepper.state().v);
+        let now = (power_in(u, t), dissipation(v));
+        work += 0.5 * (now.0 + last.0) * dt;
+        exchanged += 0.5 * (now.0.abs() + last.0.abs()) * dt;
+        dissipated += 0.5 * (now.1 + last.1) * dt;
+        last = now;
+        worst = worst.max((energy(u, v, t) - e0 + dissipated - work).abs());
+    }
+    (worst / exchanged, dissipated / exchanged)
+}
+
+#[test]
+fn energy_balance_of_a_passage() {
+    // Undamped: the balance closes to integrator accuracy (second order in Δt).
+    let (e1, _) = energy_balance(0.0, 1e-4);
+    let (e2, _) = energy_balance(0.0, 5e-5);
+    println!("undamped energy balance error / energy exchanged: {e1:.2e} (Δt = 1e-4 s), {e2:.2e} (5e-5 s)");
+    assert!(e1 < 5e-3 && e2 < e1 / 3.0);
+    // Damped suspension: the balance holds to 0.5 % of the energy exchanged, while leaving
+    // the dissipated part out would break it by several percent.
+    let (e3, share) = energy_balance(2.0e5, 1e-4);
+    println!("damped: error {e3:.2e}, dissipated / exchanged {share:.3}");
+    assert!(e3 < 5e-3 && share > 0.02 && share > 100.0 * e3);
+}
