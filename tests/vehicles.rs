@@ -388,7 +388,6 @@ fn moving_force_limit_of_the_vehicle_model() {
 /// propulsion, whose power is Σ P V (∂w_rail/∂x + r′) at the moving contact points.
 fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
     use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
-    use btcs::model::Irregularity;
     use btcs::model::linalg::quadratic_form;
     let text = format!(
         r#"speed = 30.0
