@@ -206,10 +206,12 @@ fn wheel_over_a_dip_lifts_off_above_the_threshold_only() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
-    /// On random vehicles, speeds and harmonic irregularities, unilateral Hertz contact force is
-    /// never negative, and exactly zero whenever the wheel is above the rail.
+    /// On random vehicles, speeds and harmonic irregularities, unilateral Hertz contact force
+    /// is never negative, exactly zero whenever the gap is open (δ ≤ 0) and positive whenever it
+    /// is closed, at every step.
     #[test]
-    fn contact_force_is_never_negative(body in 500.0..5000.0f64, k in 1e5..2e6f64, v in 10.0..80.0f64, amp in 0.0..3e-3f64, wl in 0.5..5.0f64) {
+    fn contact_force_vanishes_exactly_when_the_gap_opens(body in 500.0..5000.0f64, k in 1e5..2e6f64, v in 10.0..80.0f64, amp in 0.0..3e-3f64, wl in 0.5..5.0f64) {
+        use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
         let text = format!(
             r#"speed = {v}
             gravity = 9.81
@@ -222,9 +224,35 @@ proptest! {
             time_step = 1e-5
             duration = 0.05"#
         );
-        let out = btcs::simulate(&parse(&text)).unwrap();
-        let p = &out.response.channel("vehicle1.wheel1.contact").unwrap().values;
-        prop_assert!(p.iter().all(|&x| x >= 0.0));
+        let s = parse(&text);
+        let model = btcs::prepare(&s).unwrap().model;
+        let st = &model.structure;
+        let mut init = State::at_rest(st.dim());
+        init.u = static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto).unwrap();
+        let mut stepper = Newmark::average_acceleration().prepare(&model, 1e-5, 0.0, init, &StepOptions::default()).unwrap();
+        let veh = &st.vehicles[0];
+        let irregularity = &st.contact.as_ref().unwrap().irregularity;
+        let (mut open, mut closed) = (0usize, 0usize);
+        for n in 1..=5000 {
+            stepper.step().unwrap();
+            let t = n as f64 * 1e-5;
+            let u = &stepper.state().u;
+            // Rigid rail here: δ = r(x) − w_wheel.
+            let gap_closed = irregularity.elevation(veh.start + v * t) - u[veh.wheels[0].0] > 0.0;
+            let p = st.contact_force(0, 0, t, u);
+            prop_assert!(p >= 0.0);
+            prop_assert_eq!(p > 0.0, gap_closed, "t = {}: P = {}", t, p);
+            if gap_closed { closed += 1 } else { open += 1 }
+        }
+        prop_assert!(closed > 0);
+        let _ = open;
+    }
+
+    /// The energy balance closes on random vehicles, speeds, damping and irregularities.
+    #[test]
+    fn energy_balance_on_random_passages(body in 1000.0..8000.0f64, k in 3e5..3e6f64, damping in 0.0..2e5f64, v in 15.0..60.0f64, amp in 2e-4..2e-3f64) {
+        let (err, _) = energy_balance_of(body, k, damping, v, amp, 1e-4);
+        prop_assert!(err < 5e-3, "{err:e}");
     }
 }
 
@@ -387,10 +415,16 @@ fn moving_force_limit_of_the_vehicle_model() {
 /// kinetic + strain + contact + gravity potential + dissipated = work of the horizontal
 /// propulsion, whose power is Σ P V (∂w_rail/∂x + r′) at the moving contact points.
 fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
+    energy_balance_of(5750.0, 1.595e6, damping, 30.0, 1.0e-3, dt)
+}
+
+/// As [`energy_balance`] for a given body mass (kg), suspension stiffness (N/m) and damping
+/// (N s/m), speed (m/s) and irregularity amplitude (m).
+fn energy_balance_of(body: f64, k: f64, damping: f64, speed: f64, amp: f64, dt: f64) -> (f64, f64) {
     use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
     use btcs::model::linalg::quadratic_form;
     let text = format!(
-        r#"speed = 30.0
+        r#"speed = {speed}
         gravity = {G}
         structure_weight = false
         [[structure.beams]]
@@ -399,13 +433,14 @@ fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
         element_length = 0.5
         element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = 2303.0 }}
         [[vehicles]]
-        vehicle = {{ type = "sprung-mass", body_mass = 5750.0, wheel_mass = 500.0, stiffness = 1.595e6, damping = {damping:e} }}
+        vehicle = {{ type = "sprung-mass", body_mass = {body}, wheel_mass = 500.0, stiffness = {k:e}, damping = {damping:e} }}
         [contact]
         law = {{ type = "bilateral", stiffness = 1.0e9 }}
-        irregularity = {{ type = "harmonic", amplitude = 1.0e-3, wavelength = 5.0 }}
+        irregularity = {{ type = "harmonic", amplitude = {amp:e}, wavelength = 5.0 }}
         [analysis]
         time_step = {dt:e}
-        duration = 0.8"#
+        duration = {}"#,
+        24.0 / speed
     );
     let s = parse(&text);
     let model = btcs::prepare(&s).unwrap().model;
@@ -446,9 +481,9 @@ fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
     let (mut work, mut dissipated, mut exchanged) = (0.0, 0.0, 0.0);
     let mut last = (power_in(&stepper.state().u, 0.0), dissipation(&stepper.state().v));
     let mut worst: f64 = 0.0;
-    for k in 1..=(0.8 / dt).round() as usize {
+    for step in 1..=(24.0 / speed / dt).round() as usize {
         stepper.step().unwrap();
-        let t = k as f64 * dt;
+        let t = step as f64 * dt;
         let (u, v) = (&stepper.state().u, &stepper.state().v);
         let now = (power_in(u, t), dissipation(v));
         work += 0.5 * (now.0 + last.0) * dt;
