@@ -75,16 +75,8 @@ pub struct ConnectionSpec {
     pub upper: Attach,
     /// The body below (sleeper, ballast, deck, ground).
     pub lower: Attach,
-    /// Index of the law in [`StructureInput::laws`].
-    pub law: usize,
-    /// Stiffness multiplier γ.
-    pub gamma: f64,
-    /// Weight of the reaction (1 per support; length/δ for a bed integration point).
-    pub weight: f64,
-    /// Index of the layer name in [`StructureInput::layers`].
-    pub layer: usize,
-    /// Global x, m.
-    pub x: f64,
+    /// Law (index in [`StructureInput::laws`]), γ, weight, layer and x, as assembled.
+    pub item: ConnectionItem,
 }
 
 /// Everything the assembly needs: beams, point masses, laws and connections.
@@ -450,9 +442,7 @@ impl StructuralModel {
             terms.clear();
             attach_terms(&beams, &masses, c.lower, 1.0, &mut terms);
             attach_terms(&beams, &masses, c.upper, -1.0, &mut terms);
-            let item =
-                ConnectionItem { law: c.law, gamma: c.gamma, weight: c.weight, layer: c.layer, x: c.x };
-            connections.push(item, &terms);
+            connections.push(c.item.clone(), &terms);
         }
         connections.reference_entries(&mut ke, &mut ce);
         for &(at, m) in &input.inertias {

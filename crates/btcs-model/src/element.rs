@@ -50,6 +50,15 @@ pub trait BeamElement: Debug + DynClone + Send + Sync {
 dyn_clone::clone_trait_object!(BeamElement);
 crate::plugin_slot_schema!(crate::element::BeamElement, kind::BEAM_ELEMENT, "BeamElement");
 
+/// 4-point Gauss–Legendre rule on [0, 1] as `(ξ, weight)`: exact to degree 7, so for the
+/// cubic × cubic products of Hermite elements.
+pub const GAUSS_4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
 /// Cubic Hermite shape functions at `ξ = s / le`.
 pub fn hermite(xi: f64, le: f64) -> [f64; 4] {
     let (x2, x3) = (xi * xi, xi * xi * xi);

@@ -174,6 +174,7 @@ impl ModelSpec<'_> {
             }
         }
         let mut seen = Vec::new();
+        let extents = self.beam_extents();
         for (i, p) in self.probes.iter().enumerate() {
             if seen.contains(&p.name.as_str()) {
                 v.push(Issue::new(
@@ -189,7 +190,6 @@ impl ModelSpec<'_> {
             }
             seen.push(&p.name);
             let at = root.key("probes").index(i);
-            let extents = self.beam_extents();
             let mass_group = p.beam.as_deref().is_some_and(|b| ["sleeper", "ballast"].contains(&b));
             let beam = match &p.beam {
                 Some(_) if mass_group && self.track.is_some() => None,

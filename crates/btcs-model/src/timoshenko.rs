@@ -15,7 +15,7 @@
 use nalgebra::{Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-use crate::element::{BeamElement, ElementMatrix};
+use crate::element::{BeamElement, ElementMatrix, GAUSS_4};
 use crate::error::{Issue, KeyPath, require_positive};
 use crate::register_plugin;
 use crate::registry::kind;
@@ -50,14 +50,6 @@ pub struct Timoshenko {
 fn yes() -> bool {
     true
 }
-
-/// 4-point Gauss–Legendre on [0, 1]: exact to degree 7.
-const GAUSS: [(f64, f64); 4] = [
-    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
-    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
-];
 
 impl Timoshenko {
     fn shear_stiffness(&self) -> f64 {
@@ -113,7 +105,7 @@ impl BeamElement for Timoshenko {
     fn stiffness(&self, le: f64) -> ElementMatrix {
         let (ei, gs) = (self.bending_stiffness(), self.shear_stiffness());
         let mut k = [[0.0; 4]; 4];
-        for &(xi, wg) in &GAUSS {
+        for &(xi, wg) in &GAUSS_4 {
             let (_, _, curv, shear) = self.weights(xi, le);
             for i in 0..4 {
                 for j in 0..4 {
@@ -127,7 +119,7 @@ impl BeamElement for Timoshenko {
         let rho_i =
             if self.rotary_inertia { self.mass_per_length * self.second_moment / self.area } else { 0.0 };
         let mut m = [[0.0; 4]; 4];
-        for &(xi, wg) in &GAUSS {
+        for &(xi, wg) in &GAUSS_4 {
             let (nw, np, _, _) = self.weights(xi, le);
             for i in 0..4 {
                 for j in 0..4 {

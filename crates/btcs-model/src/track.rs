@@ -21,8 +21,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::assembly::{Attach, ConnectionSpec, StructureInput};
 use crate::beam::{BeamSpec, Damping, EndCondition};
+use crate::connection::ConnectionItem;
 use crate::controls::{Control, ControlsSpec};
-use crate::element::BeamElement;
+use crate::element::{BeamElement, GAUSS_4};
 use crate::error::{Issue, KeyPath, require_non_negative, require_positive};
 use crate::foundation::{FoundationLaw, KelvinVoigt};
 
@@ -430,26 +431,21 @@ impl TrackSpec {
                             Attach::Mass(input.masses.len() - 1)
                         };
                         let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
-                        input.connections.push(ConnectionSpec {
-                            upper,
-                            lower,
-                            law: law_id,
-                            gamma: g,
-                            weight: 1.0,
-                            layer: layer_id,
-                            x,
-                        });
+                        let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x };
+                        input.connections.push(ConnectionSpec { upper, lower, item });
                         if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower) {
                             if k == 1 {
                                 if let Some(prev) = previous_blocks {
                                     input.connections.push(ConnectionSpec {
                                         upper: Attach::Mass(prev),
                                         lower: Attach::Mass(mi),
-                                        law: sh,
-                                        gamma: 1.0,
-                                        weight: 1.0,
-                                        layer: sl,
-                                        x,
+                                        item: ConnectionItem {
+                                            law: sh,
+                                            gamma: 1.0,
+                                            weight: 1.0,
+                                            layer: sl,
+                                            x,
+                                        },
                                     });
                                 }
                                 previous_blocks = Some(mi);
@@ -464,27 +460,19 @@ impl TrackSpec {
                 let (layer_id, law_id) = (layer("bed", input), law(bed.as_ref(), input));
                 // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
                 // products of a linear bed on Hermite elements.
-                const G: [(f64, f64); 4] = [
-                    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-                    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
-                    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-                    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
-                ];
                 let rail_nodes = mesh_positions(length, self.rail_element_length);
                 for w in rail_nodes.windows(2) {
                     let le = w[1] - w[0];
-                    for &(xi, wg) in &G {
+                    for &(xi, wg) in &GAUSS_4 {
                         let x = w[0] + xi * le;
                         let d = delta.at(x);
                         let g = if gamma_layer == "bed" { gamma.at(x) } else { 1.0 };
+                        let item =
+                            ConnectionItem { law: law_id, gamma: g, weight: wg * le / d, layer: layer_id, x };
                         input.connections.push(ConnectionSpec {
                             upper: Attach::Beam { beam: rail, x },
                             lower: base_at(x),
-                            law: law_id,
-                            gamma: g,
-                            weight: wg * le / d,
-                            layer: layer_id,
-                            x,
+                            item,
                         });
                         if self.sleeper_mass > 0.0 {
                             input
