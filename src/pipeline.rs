@@ -45,6 +45,8 @@ pub struct RunInfo {
     pub iterations: usize,
     /// Refactorisations of the iteration matrix with the current tangent.
     pub refactorisations: usize,
+    /// Steps taken in halves because their nonlinear iteration did not converge.
+    pub subdivided_steps: usize,
     /// Wall-clock time of assembly, factorisation and stepping, s.
     pub wall_s: f64,
 }
@@ -123,7 +125,8 @@ impl Prepared<'_> {
             let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
-        let (iterations, refactorisations) = (stepper.iterations(), stepper.refactorisations());
+        let (iterations, refactorisations, subdivided_steps) =
+            (stepper.iterations(), stepper.refactorisations(), stepper.subdivided_steps());
         let solver = stepper.solver_name().to_string();
         drop(stepper);
         let response = recorder.recorder.into_response();
@@ -147,6 +150,7 @@ impl Prepared<'_> {
                 solver,
                 iterations,
                 refactorisations,
+                subdivided_steps,
                 wall_s: self.started.elapsed().as_secs_f64(),
             },
         })

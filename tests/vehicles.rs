@@ -421,8 +421,6 @@ fn energy_balance(damping: f64, dt: f64) -> (f64, f64) {
 /// As [`energy_balance`] for a given body mass (kg), suspension stiffness (N/m) and damping
 /// (N s/m), speed (m/s) and irregularity amplitude (m).
 fn energy_balance_of(body: f64, k: f64, damping: f64, speed: f64, amp: f64, dt: f64) -> (f64, f64) {
-    use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
-    use btcs::model::linalg::quadratic_form;
     let text = format!(
         r#"speed = {speed}
         gravity = {G}
@@ -442,57 +440,10 @@ fn energy_balance_of(body: f64, k: f64, damping: f64, speed: f64, amp: f64, dt: 
         duration = {}"#,
         24.0 / speed
     );
-    let s = parse(&text);
-    let model = btcs::prepare(&s).unwrap().model;
-    let st = &model.structure;
-    let n = st.dim();
-    let mut init = State::at_rest(n);
-    init.u = static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto).unwrap();
-    let mut stepper =
-        Newmark::average_acceleration().prepare(&model, dt, 0.0, init, &StepOptions::default()).unwrap();
-    let mut fg = vec![0.0; n];
-    btcs::integrators::SecondOrderSystem::external_force(&model, 0.0, &mut fg);
-    let contact = st.contact.as_ref().unwrap();
     let k_c = 1.0e9;
-    let veh = &st.vehicles[0];
-    let energy = |u: &[f64], v: &[f64], t: f64| {
-        let p = st.contact_force(0, 0, t, u);
-        0.5 * quadratic_form(&st.mass, v) + 0.5 * quadratic_form(&st.stiffness, u) + p * p / (2.0 * k_c)
-            - fg.iter().zip(u).map(|(f, x)| f * x).sum::<f64>()
-    };
-    let power_in = |u: &[f64], t: f64| {
-        let x = veh.start + veh.speed * t - veh.wheels[0].1;
-        let b = &st.beams[veh.beam];
-        let slope = match b.locate(x) {
-            Some((ei, xi)) => {
-                let e = &b.elements[ei];
-                let w = b.element.rotation_weights(xi, e.length);
-                e.dofs.iter().zip(w).map(|(d, w)| d.map_or(0.0, |d| w * u[d])).sum::<f64>()
-            }
-            None => 0.0,
-        };
-        let h = 1e-6;
-        let r_slope =
-            (contact.irregularity.elevation(x + h) - contact.irregularity.elevation(x - h)) / (2.0 * h);
-        st.contact_force(0, 0, t, u) * veh.speed * (slope + r_slope)
-    };
-    let dissipation = |v: &[f64]| quadratic_form(&st.damping, v);
-    let e0 = energy(&stepper.state().u, &stepper.state().v, 0.0);
-    let (mut work, mut dissipated, mut exchanged) = (0.0, 0.0, 0.0);
-    let mut last = (power_in(&stepper.state().u, 0.0), dissipation(&stepper.state().v));
-    let mut worst: f64 = 0.0;
-    for step in 1..=(24.0 / speed / dt).round() as usize {
-        stepper.step().unwrap();
-        let t = step as f64 * dt;
-        let (u, v) = (&stepper.state().u, &stepper.state().v);
-        let now = (power_in(u, t), dissipation(v));
-        work += 0.5 * (now.0 + last.0) * dt;
-        exchanged += 0.5 * (now.0.abs() + last.0.abs()) * dt;
-        dissipated += 0.5 * (now.1 + last.1) * dt;
-        last = now;
-        worst = worst.max((energy(u, v, t) - e0 + dissipated - work).abs());
-    }
-    (worst / exchanged, dissipated / exchanged)
+    let steps = (24.0 / speed / dt).round() as usize;
+    let b = common::passage_energy_balance(&text, dt, steps, &|d| 0.5 * k_c * d * d, |_, _, _| {});
+    (b.error, b.dissipated_share)
 }
 
 #[test]

@@ -127,3 +127,96 @@ pub fn relative_rms_error(values: &[f64], reference: &[f64]) -> f64 {
     let den: f64 = reference.iter().map(|b| b * b).sum();
     (num / den).sqrt()
 }
+
+/// Outcome of [`passage_energy_balance`].
+#[derive(Debug, Clone, Copy)]
+pub struct EnergyBalance {
+    /// Worst |E(t) − E(0) + D(t) − W(t)| over the run, divided by the energy exchanged
+    /// ∫|power in| dt.
+    pub error: f64,
+    /// Dissipated energy D(T) divided by the energy exchanged.
+    pub dissipated_share: f64,
+    /// The energy exchanged, J.
+    pub exchanged: f64,
+}
+
+/// Energy balance of a vehicle passage, step by step, for a scenario whose structure and
+/// suspensions are linear (the contact may be any law): kinetic + strain + contact energy −
+/// gravity work (E) plus the energy dissipated by the damping (D, ∫ u̇ᵀCu̇ dt) equals the work W
+/// of the horizontal propulsion, whose power is Σ P V (∂w_rail/∂x + r′) at the moving contact
+/// points. `contact_energy(δ)` = ∫₀^δ P(s) ds for the scenario's law. Runs Newmark average
+/// acceleration (energy-conserving on linear systems) from the static equilibrium for
+/// `steps` steps of `dt`; `each_step(model, t, u)` sees every state.
+pub fn passage_energy_balance(
+    text: &str,
+    dt: f64,
+    steps: usize,
+    contact_energy: &dyn Fn(f64) -> f64,
+    mut each_step: impl FnMut(&btcs::model::StructuralModel, f64, &[f64]),
+) -> EnergyBalance {
+    use btcs::integrators::{Integrator, Newmark, State, StepOptions, static_equilibrium};
+    use btcs::model::linalg::quadratic_form;
+    let s = parse(text);
+    let model = btcs::prepare(&s).unwrap().model;
+    let st = &model.structure;
+    assert!(!st.connections.any_nonlinear(), "the energy functional below needs linear connections");
+    let n = st.dim();
+    let mut init = State::at_rest(n);
+    init.u = static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto).unwrap();
+    let mut stepper =
+        Newmark::average_acceleration().prepare(&model, dt, 0.0, init, &StepOptions::default()).unwrap();
+    let mut fg = vec![0.0; n];
+    model.external_force(0.0, &mut fg);
+    let contact = st.contact.as_ref().expect("a scenario with vehicles");
+    let wheels: Vec<(usize, usize)> = st
+        .vehicles
+        .iter()
+        .enumerate()
+        .flat_map(|(v, veh)| (0..veh.wheels.len()).map(move |j| (v, j)))
+        .collect();
+    let energy = |u: &[f64], v: &[f64], t: f64| {
+        let contact: f64 =
+            wheels.iter().map(|&(a, j)| contact_energy(st.penetration(a, j, t, u).unwrap())).sum();
+        0.5 * quadratic_form(&st.mass, v) + 0.5 * quadratic_form(&st.stiffness, u) + contact
+            - fg.iter().zip(u).map(|(f, x)| f * x).sum::<f64>()
+    };
+    let power_in = |u: &[f64], t: f64| {
+        let mut p = 0.0;
+        for &(a, j) in &wheels {
+            let veh = &st.vehicles[a];
+            let x = veh.start + veh.speed * t - veh.wheels[j].1;
+            let b = &st.beams[veh.beam];
+            let slope = match b.locate(x) {
+                Some((ei, xi)) => {
+                    let e = &b.elements[ei];
+                    let w = b.element.rotation_weights(xi, e.length);
+                    e.dofs.iter().zip(w).map(|(d, w)| d.map_or(0.0, |d| w * u[d])).sum::<f64>()
+                }
+                None => 0.0,
+            };
+            let h = 1e-6;
+            let r_slope =
+                (contact.irregularity.elevation(x + h) - contact.irregularity.elevation(x - h)) / (2.0 * h);
+            p += st.contact_force(a, j, t, u) * veh.speed * (slope + r_slope);
+        }
+        p
+    };
+    let dissipation = |v: &[f64]| quadratic_form(&st.damping, v);
+    let e0 = energy(&stepper.state().u, &stepper.state().v, 0.0);
+    let (mut work, mut dissipated, mut exchanged) = (0.0, 0.0, 0.0);
+    let mut last = (power_in(&stepper.state().u, 0.0), dissipation(&stepper.state().v));
+    let mut worst: f64 = 0.0;
+    for step in 1..=steps {
+        stepper.step().unwrap();
+        let t = step as f64 * dt;
+        let (u, v) = (&stepper.state().u, &stepper.state().v);
+        each_step(st, t, u);
+        let now = (power_in(u, t), dissipation(v));
+        work += 0.5 * (now.0 + last.0) * dt;
+        exchanged += 0.5 * (now.0.abs() + last.0.abs()) * dt;
+        dissipated += 0.5 * (now.1 + last.1) * dt;
+        last = now;
+        worst = worst.max((energy(u, v, t) - e0 + dissipated - work).abs());
+    }
+    EnergyBalance { error: worst / exchanged, dissipated_share: dissipated / exchanged, exchanged }
+}

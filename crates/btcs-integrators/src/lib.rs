@@ -29,6 +29,7 @@ pub mod error;
 pub mod executor;
 pub mod model_system;
 pub mod newmark;
+mod points;
 pub mod statics;
 pub mod system;
 
@@ -36,4 +37,4 @@ pub use error::IntegrationError;
 pub use executor::{NoObserver, Observer, Observers, RunStats};
 pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, StepOptions, Stepper};
 pub use statics::static_equilibrium;
-pub use system::{LinearSystem, SecondOrderSystem, State, mechanical_energy};
+pub use system::{LinearSystem, MAX_POINT_TERMS, SecondOrderSystem, State, add_point_forces, mechanical_energy};

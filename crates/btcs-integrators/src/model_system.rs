@@ -7,7 +7,7 @@ use btcs_model::linalg::SparseMatrix;
 use btcs_model::{Model, ProbeRecorder};
 
 use crate::executor::Observer;
-use crate::system::{SecondOrderSystem, State};
+use crate::system::{MAX_POINT_TERMS, SecondOrderSystem, State};
 
 impl SecondOrderSystem for Model {
     fn dim(&self) -> usize {
@@ -38,6 +38,29 @@ impl SecondOrderSystem for Model {
     fn nonlinear_tangent(&self, t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
         self.structure.connections.tangent_corrections(u, v, out);
         self.structure.contact_tangent(t, u, false, out);
+    }
+    fn point_count(&self) -> usize {
+        self.structure.wheel_count()
+    }
+    fn point_terms(&self, i: usize, t: f64, terms: &mut [(usize, f64); MAX_POINT_TERMS]) -> (usize, f64) {
+        let (v, j) = self.structure.wheel_of(i);
+        self.structure.wheel_terms(v, j, t, terms)
+    }
+    fn point_law(&self, _i: usize, closure: f64) -> (f64, f64) {
+        self.structure.contact.as_ref().map_or((0.0, 0.0), |c| c.law.force(closure))
+    }
+    fn describe_point(&self, i: usize, t: f64) -> String {
+        let (v, j) = self.structure.wheel_of(i);
+        self.structure.describe_wheel(v, j, t)
+    }
+    fn has_field_forces(&self) -> bool {
+        self.structure.connections.any_nonlinear()
+    }
+    fn add_field_forces(&self, _t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.structure.connections.add_pseudo_forces(u, v, out);
+    }
+    fn field_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+        self.structure.connections.tangent_corrections(u, v, out);
     }
     fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
         self.structure.place_vehicles_on_profile(t, u);

@@ -26,7 +26,8 @@ use dyn_clone::DynClone;
 use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
-use crate::system::{SecondOrderSystem, State};
+use crate::points::PointSolver;
+use crate::system::{SecondOrderSystem, State, add_point_forces};
 
 /// Settings every scheme needs besides its own parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,7 +89,16 @@ pub trait Stepper {
     fn refactorisations(&self) -> usize {
         0
     }
+    /// Steps whose nonlinear iteration did not converge and that were taken as two half
+    /// steps instead (recursively).
+    fn subdivided_steps(&self) -> usize {
+        0
+    }
 }
+
+/// How many times a step may be halved when its nonlinear iteration does not converge
+/// (Δt/16 at the deepest).
+const MAX_SUBDIVISION: usize = 4;
 
 /// Newmark-β scheme parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -240,6 +250,15 @@ pub struct NewmarkStepper<'s> {
     /// A refreshed iteration matrix `S + ΔS(tangent)` and its correction triplets, if any.
     refreshed: Option<Refreshed>,
     nonlinear: bool,
+    /// The point nonlinearities (wheel–rail contacts), solved exactly in each iteration.
+    points: Option<PointSolver>,
+    /// `−(1+α) Σ Pⱼ bⱼ` of the last point solution.
+    point_rhs: Vec<f64>,
+    /// The stepper of half this time step, made on the first step that needs it.
+    half: Option<Box<NewmarkStepper<'s>>>,
+    /// Halvings above this stepper (0 for the user's).
+    depth: usize,
+    subdivided: usize,
     iterations: usize,
     refactorisations: usize,
     g_now: Vec<f64>,
@@ -327,6 +346,11 @@ impl<'s> NewmarkStepper<'s> {
             effective: s,
             refreshed: None,
             nonlinear,
+            points: (system.point_count() > 0).then(|| PointSolver::new(system.point_count(), n)),
+            point_rhs: vec![0.0; if system.point_count() > 0 { n } else { 0 }],
+            half: None,
+            depth: 0,
+            subdivided: 0,
             iterations: 0,
             refactorisations: 0,
             g_now,
@@ -431,7 +455,13 @@ impl Stepper for NewmarkStepper<'_> {
         }
         mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs);
         if self.nonlinear {
-            self.iterate_nonlinear(t_next)?;
+            match self.iterate_nonlinear(t_next) {
+                Ok(()) => {}
+                Err(IntegrationError::NotConverged { .. }) if self.depth < MAX_SUBDIVISION => {
+                    return self.step_in_halves(t_next);
+                }
+                Err(e) => return Err(e),
+            }
         } else {
             self.solver.solve_in_place(&mut self.rhs);
             self.iterations += 1;
@@ -470,9 +500,57 @@ impl Stepper for NewmarkStepper<'_> {
     fn refactorisations(&self) -> usize {
         self.refactorisations
     }
+
+    fn subdivided_steps(&self) -> usize {
+        self.subdivided
+    }
 }
 
 impl NewmarkStepper<'_> {
+    /// Takes the step to `t_next` as two steps of Δt/2 (each may halve again): the fallback
+    /// when the nonlinear iteration cycles, as a unilateral contact or a bed law switching
+    /// branches during an impact can make it. The half-step stepper and its factorisation
+    /// are made once and kept.
+    fn step_in_halves(&mut self, t_next: f64) -> Result<(), IntegrationError> {
+        if self.half.is_none() {
+            let mut half = NewmarkStepper::new(
+                self.system,
+                0.5 * self.dt,
+                self.t,
+                self.state.clone(),
+                self.alpha,
+                self.beta,
+                self.gamma,
+                &self.options,
+            )?;
+            half.depth = self.depth + 1;
+            self.half = Some(Box::new(half));
+        }
+        let half = self.half.as_mut().expect("made above");
+        half.t0 = self.t;
+        half.t = self.t;
+        half.steps = 0;
+        half.state.u.copy_from_slice(&self.state.u);
+        half.state.v.copy_from_slice(&self.state.v);
+        half.state.a.copy_from_slice(&self.state.a);
+        half.f_now.copy_from_slice(&self.f_now);
+        half.g_now.copy_from_slice(&self.g_now);
+        let before = (half.iterations, half.refactorisations, half.subdivided);
+        half.step()?;
+        half.step()?;
+        self.iterations += half.iterations - before.0;
+        self.refactorisations += half.refactorisations - before.1;
+        self.subdivided += 1 + half.subdivided - before.2;
+        self.state.u.copy_from_slice(&half.state.u);
+        self.state.v.copy_from_slice(&half.state.v);
+        self.state.a.copy_from_slice(&half.state.a);
+        self.f_now.copy_from_slice(&half.f_now);
+        self.g_now.copy_from_slice(&half.g_now);
+        self.t = t_next;
+        self.steps += 1;
+        Ok(())
+    }
+
     /// Solves `S a = r_lin − (1+α) g(u(a), v(a)) + α gₙ` by pseudo-force iteration on the
     /// factorised S, refreshing the iteration matrix with the current tangent when the
     /// iteration contracts slowly (modified Newton). On return `self.rhs` holds `aₙ₊₁` and
@@ -487,17 +565,23 @@ impl NewmarkStepper<'_> {
         let f_scale = self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut last_change = f64::INFINITY;
         let mut last_refresh: Option<usize> = None;
-        let mut stalled = false;
+        // Relaxation of the update: 1 until the change stops shrinking (a cycle between the
+        // branches of a nonsmooth law), then halved each time it fails to shrink again and
+        // doubled back while it shrinks fast.
+        let mut relaxation = 1.0f64;
         for k in 0..=self.options.max_iterations {
             for i in 0..n {
                 self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
                 self.v_iter[i] = self.v_pred[i] + gv * self.a_iter[i];
             }
             self.g_iter.iter_mut().for_each(|x| *x = 0.0);
-            self.system.add_nonlinear_forces(t_next, &self.u_iter, &self.v_iter, &mut self.g_iter);
+            self.system.add_field_forces(t_next, &self.u_iter, &self.v_iter, &mut self.g_iter);
             if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
                 // Every layer is back on its reference branch: S itself is exact again.
                 self.refreshed = None;
+                if let Some(p) = &mut self.points {
+                    p.invalidate();
+                }
             }
             if k > 0 {
                 let (mut change, mut worst, mut g_max) = (0.0f64, 0usize, 0.0f64);
@@ -511,6 +595,9 @@ impl NewmarkStepper<'_> {
                 }
                 if change <= self.options.tolerance * g_max.max(f_scale) {
                     self.rhs.copy_from_slice(&self.a_iter);
+                    if self.points.is_some() {
+                        add_point_forces(self.system, t_next, &self.u_iter, &mut self.g_iter);
+                    }
                     return Ok(());
                 }
                 if k == self.options.max_iterations {
@@ -528,7 +615,11 @@ impl NewmarkStepper<'_> {
                     self.refresh(t_next)?;
                     last_refresh = Some(k);
                 }
-                stalled = stalled || (k >= 3 && change > 0.9 * last_change);
+                if k >= 3 && change > 0.9 * last_change {
+                    relaxation = (0.5 * relaxation).max(1.0 / 64.0);
+                } else if change < 0.5 * last_change {
+                    relaxation = (2.0 * relaxation).min(1.0);
+                }
                 last_change = change;
             }
             // r = r_lin − (1+α) g + α gₙ (+ ΔS a when the matrix was refreshed)
@@ -544,16 +635,40 @@ impl NewmarkStepper<'_> {
                 }
                 None => &mut self.solver,
             };
-            solver.solve_in_place(&mut self.rhs);
-            self.iterations += 1;
+            match &mut self.points {
+                None => {
+                    solver.solve_in_place(&mut self.rhs);
+                    self.iterations += 1;
+                }
+                Some(points) => {
+                    // a_free = S⁻¹r; the points' forces from their own small problem; then
+                    // a = S⁻¹(r − (1+α) Σ P b).
+                    self.work.copy_from_slice(&self.rhs);
+                    solver.solve_in_place(&mut self.rhs);
+                    points.locate(self.system, t_next, &self.u_pred);
+                    let before = points.column_solves;
+                    if let Err(i) = points.solve(self.system, solver.as_mut(), &self.rhs, bu, 1.0 + a_hht, &mut self.point_rhs) {
+                        return Err(IntegrationError::NotConverged {
+                            time: t_next,
+                            step: self.steps + 1,
+                            iterations: k,
+                            change: f64::NAN,
+                            location: self.system.describe_point(i, t_next),
+                        });
+                    }
+                    for i in 0..n {
+                        self.rhs[i] = self.work[i] + self.point_rhs[i];
+                    }
+                    solver.solve_in_place(&mut self.rhs);
+                    self.iterations += 2 + points.column_solves - before;
+                }
+            }
             std::mem::swap(&mut self.g_last, &mut self.g_iter);
-            if !stalled {
+            if relaxation == 1.0 {
                 self.a_iter.copy_from_slice(&self.rhs);
             } else {
-                // A cycle between the branches of a nonsmooth law (the change no longer
-                // shrinks): under-relax.
                 for (a, &new) in self.a_iter.iter_mut().zip(self.rhs.iter()) {
-                    *a += 0.5 * (new - *a);
+                    *a += relaxation * (new - *a);
                 }
             }
             if !self.a_iter.iter().sum::<f64>().is_finite() {
@@ -568,11 +683,14 @@ impl NewmarkStepper<'_> {
     fn refresh(&mut self, t: f64) -> Result<(), IntegrationError> {
         let (dt, a_hht) = (self.dt, self.alpha);
         let mut tangent = Vec::new();
-        self.system.nonlinear_tangent(t, &self.u_iter, &self.v_iter, &mut tangent);
+        self.system.field_tangent(t, &self.u_iter, &self.v_iter, &mut tangent);
         let corrections: Vec<(usize, usize, f64)> = tangent
             .iter()
             .map(|&(i, j, dk, dc)| (i, j, (1.0 + a_hht) * (self.beta * dt * dt * dk + self.gamma * dt * dc)))
             .collect();
+        if let Some(p) = &mut self.points {
+            p.invalidate();
+        }
         if corrections.is_empty() {
             self.refreshed = None;
             return Ok(());

@@ -7,6 +7,10 @@
 
 use btcs_model::linalg::SparseMatrix;
 
+/// Most entries of a point nonlinearity's vector `bᵢ` (a wheel and the four DOFs of the rail
+/// element under it need five).
+pub const MAX_POINT_TERMS: usize = 5;
+
 /// A linear second-order system with a time-dependent load.
 pub trait SecondOrderSystem {
     /// Number of degrees of freedom.
@@ -37,6 +41,43 @@ pub trait SecondOrderSystem {
     /// the iteration matrix when the plain pseudo-force iteration converges slowly (rare, so
     /// it may allocate).
     fn nonlinear_tangent(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut Vec<(usize, usize, f64, f64)>) {}
+
+    /// Number of *point nonlinearities*: forces `gᵢ = fᵢ(δᵢ) bᵢ` with the closure
+    /// `δᵢ = bᵢᵀu + sᵢ(t)` along a vector `bᵢ` of at most [`MAX_POINT_TERMS`] entries and a
+    /// monotone law `fᵢ` (wheel–rail contacts). They are part of
+    /// [`add_nonlinear_forces`](Self::add_nonlinear_forces) and
+    /// [`nonlinear_tangent`](Self::nonlinear_tangent); a time stepper may instead solve them
+    /// exactly on their small compliance matrix, with [`add_field_forces`](Self::add_field_forces)
+    /// for the rest. Default: none.
+    fn point_count(&self) -> usize {
+        0
+    }
+    /// Point `i` at time `t`: writes `bᵢ` as `(dof, weight)` into `terms` and returns
+    /// `(count, sᵢ)`. Must not allocate.
+    fn point_terms(&self, _i: usize, _t: f64, _terms: &mut [(usize, f64); MAX_POINT_TERMS]) -> (usize, f64) {
+        (0, 0.0)
+    }
+    /// `(fᵢ(δ), fᵢ′(δ))` of point `i`.
+    fn point_law(&self, _i: usize, _closure: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    /// Says what and where point `i` is at time `t`, for error reports.
+    fn describe_point(&self, i: usize, _t: f64) -> String {
+        format!("point nonlinearity {i}")
+    }
+    /// `true` when there are nonlinear forces besides the point nonlinearities.
+    fn has_field_forces(&self) -> bool {
+        self.has_nonlinear_forces() && self.point_count() == 0
+    }
+    /// [`add_nonlinear_forces`](Self::add_nonlinear_forces) without the point nonlinearities.
+    fn add_field_forces(&self, t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.add_nonlinear_forces(t, u, v, out)
+    }
+    /// [`nonlinear_tangent`](Self::nonlinear_tangent) without the point nonlinearities.
+    fn field_tangent(&self, t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+        self.nonlinear_tangent(t, u, v, out)
+    }
+
     /// Tangent triplets to use in the first iteration of the static start, when the state is
     /// still at rest: e.g. wheel–rail contact at the nominal wheel load (at zero penetration a
     /// Hertz contact has no stiffness and the vehicle would float). Default: none.
@@ -104,4 +145,19 @@ impl SecondOrderSystem for LinearSystem {
 pub fn mechanical_energy(system: &dyn SecondOrderSystem, state: &State) -> f64 {
     use btcs_model::linalg::quadratic_form;
     0.5 * quadratic_form(system.mass(), &state.v) + 0.5 * quadratic_form(system.stiffness(), &state.u)
+}
+
+/// Adds the point nonlinearities' forces `Σ fᵢ(bᵢᵀu + sᵢ) bᵢ` at `u` to `out`. Allocation-free.
+pub fn add_point_forces(system: &dyn SecondOrderSystem, t: f64, u: &[f64], out: &mut [f64]) {
+    let mut terms = [(0usize, 0.0f64); MAX_POINT_TERMS];
+    for i in 0..system.point_count() {
+        let (len, s) = system.point_terms(i, t, &mut terms);
+        let delta = s + terms[..len].iter().map(|&(d, w)| w * u[d]).sum::<f64>();
+        let (f, _) = system.point_law(i, delta);
+        if f != 0.0 {
+            for &(d, w) in &terms[..len] {
+                out[d] += f * w;
+            }
+        }
+    }
 }

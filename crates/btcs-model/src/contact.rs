@@ -69,6 +69,59 @@ impl StructuralModel {
         !self.vehicles.is_empty() && self.contact.is_some()
     }
 
+    /// Total number of wheels over all vehicles (0 without contact settings).
+    pub fn wheel_count(&self) -> usize {
+        if self.contact.is_none() { 0 } else { self.vehicles.iter().map(|v| v.wheels.len()).sum() }
+    }
+
+    /// Vehicle and wheel of the `i`-th wheel counted over all vehicles.
+    pub fn wheel_of(&self, mut i: usize) -> (usize, usize) {
+        for (v, veh) in self.vehicles.iter().enumerate() {
+            if i < veh.wheels.len() {
+                return (v, i);
+            }
+            i -= veh.wheels.len();
+        }
+        panic!("wheel index out of range")
+    }
+
+    /// The penetration of wheel `j` of vehicle `v` as `δ = Σ wₖ u_{dₖ} + r`: writes the terms
+    /// `(dₖ, wₖ)` (the wheel's DOF with −1, then the rail DOFs with their shape-function
+    /// weights) into `terms` and returns `(count, r)`. Allocation-free.
+    pub fn wheel_terms(&self, v: usize, j: usize, t: f64, terms: &mut [(usize, f64); 5]) -> (usize, f64) {
+        let Some(contact) = &self.contact else { return (0, 0.0) };
+        let veh = &self.vehicles[v];
+        let (dof, offset) = veh.wheels[j];
+        let x = veh.start + veh.speed * t - offset;
+        terms[0] = (dof, -1.0);
+        let mut len = 1;
+        let b = &self.beams[veh.beam];
+        if let Some((ei, xi)) = b.locate(x) {
+            let e = &b.elements[ei];
+            let n = b.element.displacement_weights(xi, e.length);
+            for (d, w) in e.dofs.iter().zip(n) {
+                if let Some(d) = d {
+                    terms[len] = (*d, w);
+                    len += 1;
+                }
+            }
+        }
+        (len, contact.irregularity.elevation(x))
+    }
+
+    /// Where wheel `j` of vehicle `v` is at time `t`, for error reports.
+    pub fn describe_wheel(&self, v: usize, j: usize, t: f64) -> String {
+        let veh = &self.vehicles[v];
+        let x = veh.start + veh.speed * t - veh.wheels[j].1;
+        format!("vehicle `{}`, wheel {} at x = {x:.3} m", veh.name, j + 1)
+    }
+
+    /// Penetration δ of wheel `j` of vehicle `v` at time `t`, m (positive when the wheel presses
+    /// into the rail, negative when airborne); `None` without contact settings.
+    pub fn penetration(&self, v: usize, j: usize, t: f64, u: &[f64]) -> Option<f64> {
+        self.wheel_point(v, j, t, u).map(|p| p.penetration)
+    }
+
     /// Contact force of wheel `j` of vehicle `v` at time `t`, N (≥ 0 for unilateral laws).
     pub fn contact_force(&self, v: usize, j: usize, t: f64, u: &[f64]) -> f64 {
         match (self.wheel_point(v, j, t, u), &self.contact) {
