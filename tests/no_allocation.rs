@@ -25,11 +25,15 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
+/// The allocation counter is global: the tests take turns.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
+    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let text = include_str!("../examples/verification/fryba.toml")
         .replace("# undamped: no [structure.beams.damping]", "damping = { ratio = 0.02 }");
     let s = btcs::diagnostics::parse(&text, "f.toml", btcs::diagnostics::Format::Toml).unwrap();
@@ -50,4 +54,54 @@ fn stepping_allocates_nothing() {
             assert_eq!(during, 0, "{} with {choice:?}: {during} allocations in 2000 steps", scheme.label());
         }
     }
+}
+
+/// A 10-DOF car on unilateral Hertz contact over a discrete track: the contact's exact point
+/// solution and its column pool run without allocating. (The bed here is linear: a nonlinear
+/// bed's tangent refresh, when its pseudo-force iteration contracts slowly, refactorises and
+/// allocates by design.)
+#[test]
+fn a_car_over_the_track_steps_without_allocating() {
+    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
+    let text = format!(
+        r#"speed = 80.0
+        gravity = 9.81
+        [track]
+        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+        rail_element_length = 0.3
+        sleeper_mass = 125.0
+        ballast_mass = 531.4
+        pad = {{ type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }}
+        ballast = {{ type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }}
+        subgrade = {{ type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }}
+        [[zones]]
+        name = "embankment"
+        length = 60.0
+        [[vehicles]]
+        start = 40.0
+        vehicle = {car}
+        [contact]
+        irregularity = {{ type = "harmonic", amplitude = 3.0e-4, wavelength = 3.0 }}
+        [analysis]
+        time_step = 1e-4
+        duration = 0.1"#
+    );
+    let s = btcs::diagnostics::parse(&text, "car.toml", btcs::diagnostics::Format::Toml).unwrap();
+    let model = btcs::prepare(&s).unwrap().model;
+    let mut initial = State::at_rest(model.structure.dim());
+    initial.u = btcs::integrators::static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
+    let mut stepper =
+        HhtAlpha { alpha: -0.05 }.prepare(&model, 1e-4, 0.0, initial, &StepOptions::default()).unwrap();
+    let mut recorder = ProbeRecorder::new(model.probes.clone(), 1000, 1);
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for k in 0..1000 {
+        stepper.step().unwrap();
+        let st = stepper.state();
+        recorder.record(&model.structure, k + 1, stepper.time(), &st.u, &st.v, &st.a);
+    }
+    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert_eq!(stepper.subdivided_steps(), 0);
+    assert!(stepper.refactorisations() == 0, "{} refactorisations", stepper.refactorisations());
+    assert_eq!(during, 0, "{during} allocations in 1000 steps");
 }
