@@ -50,18 +50,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             integrator: Box::new(HhtAlpha { alpha: -0.05 }),
             ..AnalysisSpec::with_time_step(5e-4)
         },
-        probes: vec![ProbeSpec {
-            name: "w_span1".into(),
-            beam: None,
-            x: 10.0,
-            quantity: Quantity::Displacement,
-            layer: None,
-            follow: false,
-        }],
+        probes: vec![ProbeSpec { x: 10.0, ..ProbeSpec::new("w_span1", Quantity::Displacement) }],
         criteria: vec![Box::new(ProbeStatistic {
             probe: "w_span1".into(),
             statistic: Statistic::AbsMax,
             name: None,
+            lower: None,
+            upper: None,
         })],
         output: OutputSpec::default(),
     };

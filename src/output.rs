@@ -3,8 +3,10 @@
 //! * `histories.csv` — header `t` then one column per probe; SI units; one row per recorded
 //!   step; numbers in Rust's shortest round-trip form.
 //! * `summary.json` — `{"title", "probes": {NAME: {"max", "min", "t_max", "t_min", "rms",
-//!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "run": {"dofs", "steps", "dt",
-//!   "duration", "integrator", "solver", "wall_s"}}`.
+//!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "constraints": {NAME: {"criterion",
+//!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
+//!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
+//!   "integrator", "solver", "iterations", "refactorisations", "subdivided_steps", "wall_s"}}`.
 //!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
@@ -49,13 +51,29 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         }
     }
     let mut criteria = Map::new();
+    let mut constraints = Map::new();
     for c in &outcome.criteria {
         criteria.insert(c.name.clone(), json!({"value": c.value, "unit": c.unit}));
+        for check in c.limits.check(c.value) {
+            let key = if c.limits.lower.is_some() && c.limits.upper.is_some() {
+                format!("{}.{}", c.name, check.kind)
+            } else {
+                c.name.clone()
+            };
+            constraints.insert(
+                key,
+                json!({"criterion": c.name, "value": c.value, "unit": c.unit, "kind": check.kind,
+                       "limit": check.limit, "margin": check.margin, "pass": check.pass}),
+            );
+        }
     }
+    let all_pass = constraints.values().all(|c| c["pass"] == Value::Bool(true));
     json!({
         "title": title,
         "probes": probes,
         "criteria": criteria,
+        "constraints": constraints,
+        "feasible": all_pass,
         "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
     })
 }

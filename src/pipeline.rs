@@ -60,6 +60,8 @@ pub struct CriterionValue {
     pub value: f64,
     /// SI unit.
     pub unit: String,
+    /// Its limits, if it is a constraint.
+    pub limits: btcs_criteria::Limits,
 }
 
 /// Everything a run produces.
@@ -136,6 +138,7 @@ impl Prepared<'_> {
                 name: c.name(),
                 value: c.evaluate(&response)?,
                 unit: c.unit(&response),
+                limits: c.limits(),
             });
         }
         Ok(Outcome {

@@ -177,6 +177,15 @@ impl Scenario {
             vehicles: &self.vehicles,
             train: self.train.as_ref(),
             contact: &self.contact,
+            derived_probes: self
+                .criteria
+                .iter()
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    let at = KeyPath::root().key("criteria").index(i);
+                    c.probes().into_iter().map(move |p| (at.clone(), p))
+                })
+                .collect(),
         }
     }
 

@@ -67,12 +67,9 @@ fn winkler_beam_under_a_static_point_load() {
     // Moment under the load from the probe machinery (mean of the two elements at the node).
     let probe = btcs::model::probe::CompiledProbe::compile(
         &btcs::model::ProbeSpec {
-            name: "m".into(),
             beam: Some("rail".into()),
             x: 30.0,
-            quantity: btcs::model::Quantity::BendingMoment,
-            layer: None,
-            follow: false,
+            ..btcs::model::ProbeSpec::new("m", btcs::model::Quantity::BendingMoment)
         },
         &model.structure,
         1.0,

@@ -12,6 +12,7 @@ use std::fmt::Debug;
 use btcs_model::error::{Issue, KeyPath};
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
+use btcs_model::probe::ProbeSpec;
 use btcs_model::response::Response;
 use dyn_clone::DynClone;
 use serde::{Deserialize, Serialize};
@@ -50,7 +51,61 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
         let _ = path;
         Vec::new()
     }
+    /// Probes the run must record for this criterion (e.g. a space–time integral that no
+    /// history of the scenario's own probes holds). Default: none.
+    fn probes(&self) -> Vec<ProbeSpec> {
+        Vec::new()
+    }
+    /// The inequality limits that make this criterion a constraint. Default: none.
+    fn limits(&self) -> Limits {
+        Limits::default()
+    }
 }
+
+/// Inequality limits on a criterion's value: `lower ≤ value ≤ upper`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Limits {
+    /// Lower limit, if any.
+    pub lower: Option<f64>,
+    /// Upper limit, if any.
+    pub upper: Option<f64>,
+}
+
+/// A constraint's verdict on one value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ConstraintCheck {
+    /// `"lower"` or `"upper"`.
+    pub kind: &'static str,
+    /// The limit.
+    pub limit: f64,
+    /// Distance to the limit on the admissible side (negative: violated), in the
+    /// criterion's unit.
+    pub margin: f64,
+    /// `margin ≥ 0` (a NaN value fails).
+    pub pass: bool,
+}
+
+impl Limits {
+    /// `true` when there is a limit.
+    pub fn any(&self) -> bool {
+        self.lower.is_some() || self.upper.is_some()
+    }
+    /// Each limit's verdict on `value`.
+    pub fn check(&self, value: f64) -> Vec<ConstraintCheck> {
+        let mut v = Vec::new();
+        if let Some(l) = self.lower {
+            let margin = value - l;
+            v.push(ConstraintCheck { kind: "lower", limit: l, margin, pass: margin >= 0.0 });
+        }
+        if let Some(u) = self.upper {
+            let margin = u - value;
+            v.push(ConstraintCheck { kind: "upper", limit: u, margin, pass: margin >= 0.0 });
+        }
+        v
+    }
+}
+
+pub mod passage;
 
 dyn_clone::clone_trait_object!(Criterion);
 btcs_model::plugin_slot_schema!(crate::Criterion, kind::CRITERION, "Criterion");
@@ -119,6 +174,12 @@ pub struct ProbeStatistic {
     /// Reported name; default `<probe>.<statistic>`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// Constraint: the value must stay at or above this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Constraint: the value must stay at or below this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
 }
 
 #[typetag::serde(name = "probe-statistic")]
@@ -151,6 +212,9 @@ impl Criterion for ProbeStatistic {
             Statistic::TMin => s.t_min,
         })
     }
+    fn limits(&self) -> Limits {
+        Limits { lower: self.lower, upper: self.upper }
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         if self.probe.is_empty() {
             vec![Issue::new(path.key("probe"), "name the probe to read")]
@@ -182,10 +246,10 @@ mod tests {
         let s = statistics(&r.time, &r.channels[0].values).unwrap();
         assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));
         assert!((s.rms - (26.0f64 / 4.0).sqrt()).abs() < 1e-15);
-        let c = ProbeStatistic { probe: "w".into(), statistic: Statistic::AbsMax, name: None };
+        let c = ProbeStatistic { probe: "w".into(), statistic: Statistic::AbsMax, name: None, lower: None, upper: None };
         assert_eq!(c.evaluate(&r).unwrap(), 4.0);
         assert_eq!(c.name(), "w.abs-max");
-        let missing = ProbeStatistic { probe: "x".into(), statistic: Statistic::Max, name: None };
+        let missing = ProbeStatistic { probe: "x".into(), statistic: Statistic::Max, name: None, lower: None, upper: None };
         assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
     }
 }

@@ -579,12 +579,10 @@ impl NewmarkStepper<'_> {
             if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
                 // Every layer is back on its reference branch: S itself is exact again.
                 self.refreshed = None;
-                if let Some(p) = &mut self.points {
-                    p.invalidate();
-                }
             }
             if k > 0 {
                 let (mut change, mut worst, mut g_max) = (0.0f64, 0usize, 0.0f64);
+                let mut point_worst = None;
                 for i in 0..n {
                     let d = (self.g_iter[i] - self.g_last[i]).abs();
                     if d > change {
@@ -592,6 +590,15 @@ impl NewmarkStepper<'_> {
                         worst = i;
                     }
                     g_max = g_max.max(self.g_iter[i].abs());
+                }
+                if let Some(points) = &self.points {
+                    // With a refreshed matrix the points' compliance (from S) is approximate:
+                    // their forces must also have settled.
+                    let (point_change, at) = points.inconsistency(self.system, t_next, &self.u_iter);
+                    if point_change > change {
+                        change = point_change;
+                        point_worst = Some(at);
+                    }
                 }
                 if change <= self.options.tolerance * g_max.max(f_scale) {
                     self.rhs.copy_from_slice(&self.a_iter);
@@ -606,7 +613,10 @@ impl NewmarkStepper<'_> {
                         step: self.steps + 1,
                         iterations: k,
                         change,
-                        location: self.system.describe_dof(worst),
+                        location: match point_worst {
+                            Some(p) => self.system.describe_point(p, t_next),
+                            None => self.system.describe_dof(worst),
+                        },
                     });
                 }
                 // Slow contraction: refresh the iteration matrix with the current tangent (full
@@ -626,28 +636,41 @@ impl NewmarkStepper<'_> {
             for i in 0..n {
                 self.rhs[i] = self.rhs_lin[i] - (1.0 + a_hht) * self.g_iter[i] + a_hht * self.g_now[i];
             }
-            let solver = match &mut self.refreshed {
-                Some((solver, corrections)) => {
-                    for &(i, j, c) in corrections.iter() {
-                        self.rhs[i] += c * self.a_iter[j];
-                    }
-                    solver
-                }
-                None => &mut self.solver,
+            // The iteration matrix: S, or S refreshed with the bed's tangent.
+            let (iteration, corrections) = match &mut self.refreshed {
+                Some((solver, corrections)) => (Some(solver), Some(corrections)),
+                None => (None, None),
             };
+            if let Some(corrections) = corrections {
+                for &(i, j, c) in corrections.iter() {
+                    self.rhs[i] += c * self.a_iter[j];
+                }
+            }
             match &mut self.points {
                 None => {
-                    solver.solve_in_place(&mut self.rhs);
+                    iteration.unwrap_or(&mut self.solver).solve_in_place(&mut self.rhs);
                     self.iterations += 1;
                 }
                 Some(points) => {
-                    // a_free = S⁻¹r; the points' forces from their own small problem; then
+                    // a_free = S⁻¹r; the points' forces from their own small problem (their
+                    // compliance always from the base S, whose columns stay valid); then
                     // a = S⁻¹(r − (1+α) Σ P b).
                     self.work.copy_from_slice(&self.rhs);
-                    solver.solve_in_place(&mut self.rhs);
+                    match iteration {
+                        Some(s) => s.solve_in_place(&mut self.rhs),
+                        None => self.solver.solve_in_place(&mut self.rhs),
+                    }
                     points.locate(self.system, t_next, &self.u_pred);
                     let before = points.column_solves;
-                    if let Err(i) = points.solve(self.system, solver.as_mut(), &self.rhs, bu, 1.0 + a_hht, &mut self.point_rhs) {
+                    let solved = points.solve(
+                        self.system,
+                        self.solver.as_mut(),
+                        &self.rhs,
+                        bu,
+                        1.0 + a_hht,
+                        &mut self.point_rhs,
+                    );
+                    if let Err(i) = solved {
                         return Err(IntegrationError::NotConverged {
                             time: t_next,
                             step: self.steps + 1,
@@ -659,7 +682,10 @@ impl NewmarkStepper<'_> {
                     for i in 0..n {
                         self.rhs[i] = self.work[i] + self.point_rhs[i];
                     }
-                    solver.solve_in_place(&mut self.rhs);
+                    match &mut self.refreshed {
+                        Some((s, _)) => s.solve_in_place(&mut self.rhs),
+                        None => self.solver.solve_in_place(&mut self.rhs),
+                    }
                     self.iterations += 2 + points.column_solves - before;
                 }
             }
@@ -688,9 +714,6 @@ impl NewmarkStepper<'_> {
             .iter()
             .map(|&(i, j, dk, dc)| (i, j, (1.0 + a_hht) * (self.beta * dt * dt * dk + self.gamma * dt * dc)))
             .collect();
-        if let Some(p) = &mut self.points {
-            p.invalidate();
-        }
         if corrections.is_empty() {
             self.refreshed = None;
             return Ok(());

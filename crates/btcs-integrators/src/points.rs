@@ -94,16 +94,6 @@ impl PointSolver {
         }
     }
 
-    /// Forgets every column (the iteration matrix changed).
-    pub(crate) fn invalidate(&mut self) {
-        for s in 0..self.dof_of.len() {
-            if self.dof_of[s] != NONE {
-                self.slot_of[self.dof_of[s]] = NONE;
-                self.dof_of[s] = NONE;
-            }
-        }
-    }
-
     /// Reads every point's vector at time `t`.
     pub(crate) fn locate(&mut self, system: &dyn SecondOrderSystem, t: f64, u_pred: &[f64]) {
         for i in 0..self.count {
@@ -232,6 +222,22 @@ impl PointSolver {
             }
         }
         Ok(())
+    }
+
+    /// The largest difference between the forces of the last solution and the laws at `u`,
+    /// and the point where it is: zero when the compliance used was exact.
+    pub(crate) fn inconsistency(&self, system: &dyn SecondOrderSystem, t: f64, u: &[f64]) -> (f64, usize) {
+        let mut terms = [(0usize, 0.0f64); MAX_POINT_TERMS];
+        let (mut worst, mut at) = (0.0f64, 0usize);
+        for i in 0..self.count {
+            let (len, s) = system.point_terms(i, t, &mut terms);
+            let delta = s + terms[..len].iter().map(|&(d, w)| w * u[d]).sum::<f64>();
+            let d = (system.point_law(i, delta).0 - self.force[i]).abs();
+            if d > worst {
+                (worst, at) = (d, i);
+            }
+        }
+        (worst, at)
     }
 
     /// `R = δ − δ_free + c W f(δ)` at `self.delta` (or `self.trial`), updating the forces and

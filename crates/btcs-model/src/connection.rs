@@ -24,6 +24,10 @@ pub struct ConnectionItem {
     pub layer: usize,
     /// Global x, m.
     pub x: f64,
+    /// Length of track this connection stands for, m: the sleeper bay (half the distance to
+    /// each neighbour) of a discrete support, the quadrature segment of a distributed bed's
+    /// integration point. `weight · r / length` is the load per metre of track.
+    pub length: f64,
 }
 
 /// All connections of a structure, stored flat (no per-connection allocation).

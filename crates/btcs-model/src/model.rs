@@ -47,6 +47,9 @@ pub struct ModelSpec<'a> {
     pub train: Option<&'a crate::trains::TrainSpec>,
     /// Wheel–rail contact.
     pub contact: &'a crate::vehicle::ContactSpec,
+    /// Probes that later stages need (a criterion's space–time integral), each with the key
+    /// path of what asked for it, for error reports. Recorded after `probes`.
+    pub derived_probes: Vec<(KeyPath, ProbeSpec)>,
 }
 
 /// A load bound to the beam it runs on.
@@ -295,20 +298,49 @@ impl ModelSpec<'_> {
             .collect();
         loads.extend(train_loads);
         let mut probes = Vec::new();
-        for (i, p) in self.probes.iter().enumerate() {
-            match CompiledProbe::compile(p, &structure, self.speed, &KeyPath::root().key("probes").index(i)) {
+        let listed = self.probes.iter().enumerate().map(|(i, p)| (KeyPath::root().key("probes").index(i), p));
+        let derived = self.derived_probes.iter().map(|(k, p)| (k.clone(), p));
+        for (at, p) in listed.chain(derived) {
+            let mut p = p.clone();
+            if p.quantity == crate::probe::Quantity::BedIntegral {
+                p.zone = p.zone.or_else(|| self.default_zone());
+                if let (None, Some(zone)) = (p.window, p.zone) {
+                    p.window = Some(passage_window(&structure, &loads, self.speed, zone));
+                }
+            }
+            match CompiledProbe::compile(&p, &structure, self.speed, &at) {
                 Ok(c) => probes.push(c),
                 Err(e) => issues.push(e),
             }
         }
-        // Every wheel's contact force and every car body's bounce acceleration are recorded.
+        // Every wheel's contact force and the rail-bed load under it (the top layer's support
+        // nearest to the wheel), and every car body's acceleration are recorded.
+        let cs = &structure.connections;
+        let top = cs.layer_index("pad").or_else(|| cs.layer_index("bed"));
+        let supports: Vec<(f64, usize)> = top.map_or(Vec::new(), |layer| {
+            let mut s: Vec<(f64, usize)> =
+                (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
+            s.sort_by(|a, b| a.0.total_cmp(&b.0));
+            s
+        });
         for (vi, veh) in structure.vehicles.iter().enumerate() {
-            for j in 0..veh.wheels.len() {
+            for (j, &(_, offset)) in veh.wheels.iter().enumerate() {
                 probes.push(CompiledProbe {
                     name: format!("{}.wheel{}.contact", veh.name, j + 1),
                     quantity: crate::probe::Quantity::ContactForce,
                     kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
                 });
+                if !supports.is_empty() {
+                    probes.push(CompiledProbe {
+                        name: format!("{}.wheel{}.bed-load", veh.name, j + 1),
+                        quantity: crate::probe::Quantity::BedForce,
+                        kind: crate::probe::ProbeKind::MovingBedForce {
+                            x0: veh.start - offset,
+                            speed: veh.speed,
+                            supports: supports.clone(),
+                        },
+                    });
+                }
             }
             for (point, terms) in &veh.body_points {
                 probes.push(CompiledProbe {
@@ -339,6 +371,21 @@ impl ModelSpec<'_> {
         Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear })
     }
 
+    /// The zone the bed criteria integrate over by default: the bridge zone with its
+    /// transitions, i.e. a track's zones without the first and the last (the approach
+    /// embankments) when there are three or more, else the whole rail or first beam.
+    fn default_zone(&self) -> Option<[f64; 2]> {
+        if self.track.is_some() {
+            let z = crate::track::zone_extents(self.zones);
+            return match z.len() {
+                0 => None,
+                1 | 2 => Some([z[0].1, z[z.len() - 1].2]),
+                n => Some([z[0].2, z[n - 1].1]),
+            };
+        }
+        self.beam_extents().first().map(|b| [b.1, b.2])
+    }
+
     /// Names of the beams a track generates: `rail`, then one per bridge zone.
     fn generated_names(&self) -> Vec<String> {
         match self.track {
@@ -365,6 +412,25 @@ impl ModelSpec<'_> {
         v.extend(self.structure.beams.iter().map(|b| (b.name.clone(), b.x0, b.x0 + b.total_length())));
         v
     }
+}
+
+/// From the first axle reaching `zone[0]` to the last one leaving `zone[1]`, s (clamped at 0;
+/// the whole run when nothing moves).
+fn passage_window(structure: &StructuralModel, loads: &[BoundLoad], speed: f64, zone: [f64; 2]) -> [f64; 2] {
+    let mut lead = f64::NEG_INFINITY;
+    let mut last = f64::INFINITY;
+    for v in &structure.vehicles {
+        lead = lead.max(v.start);
+        last = last.min(v.start - v.wheels.iter().map(|w| w.1).fold(0.0, f64::max));
+    }
+    for bl in loads {
+        lead = lead.max(bl.load.start());
+        last = last.min(bl.load.start() - bl.load.offsets().iter().copied().fold(0.0, f64::max));
+    }
+    if speed <= 0.0 || !lead.is_finite() {
+        return [0.0, f64::INFINITY];
+    }
+    [((zone[0] - lead) / speed).max(0.0), ((zone[1] - last) / speed).max(0.0)]
 }
 
 impl Model {

@@ -31,6 +31,23 @@ pub enum Quantity {
     BedEnergy,
     /// Wheel–rail contact force, N (recorded automatically for every wheel).
     ContactForce,
+    /// The seed's space–time integrals of the rail-bed load over a zone, accumulated from the
+    /// start of the window to the time of the record (`measure`: d21 `load`, d22 `damping`,
+    /// d23 `deviation`); the last value is the criterion. Unit N² s/m.
+    BedIntegral,
+}
+
+/// Which integrand of the seed's D₂ vector a `bed-integral` probe accumulates, with U(x, t) the
+/// rail-bed load per metre of track (N/m, positive in compression).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum BedMeasure {
+    /// d21 = ∫∫ U² dx dt.
+    Load,
+    /// d22 = ∫∫ (c_p (ẏ_rail − ẏ_bed))² dx dt, the viscous part of U.
+    Damping,
+    /// d23 = ∫∫ (U − Q)² dx dt about the target `target` = Q (N/m).
+    Deviation,
 }
 
 impl Quantity {
@@ -45,6 +62,7 @@ impl Quantity {
             Quantity::BedForce => "N",
             Quantity::BedEnergy => "J",
             Quantity::ContactForce => "N",
+            Quantity::BedIntegral => "N^2 s/m",
         }
     }
 }
@@ -71,6 +89,38 @@ pub struct ProbeSpec {
     /// displacement, velocity, acceleration and bed-force only. Default `false`.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub follow: bool,
+    /// `bed-integral`: which integral (default `load`, d21).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measure: Option<BedMeasure>,
+    /// `bed-integral` with `measure = "deviation"`: the target load Q, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<f64>,
+    /// `bed-integral`: the zone `[from, to]`, m; default the bridge zone with its transitions
+    /// (a track's zones without the first and the last), else the whole rail.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zone: Option<[f64; 2]>,
+    /// `bed-integral`: the time window `[t_from, t_to]`, s; default from the first axle entering
+    /// the zone to the last leaving it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+}
+
+impl ProbeSpec {
+    /// A probe of `quantity` named `name` with every option at its default.
+    pub fn new(name: impl Into<String>, quantity: Quantity) -> Self {
+        Self {
+            name: name.into(),
+            beam: None,
+            x: 0.0,
+            quantity,
+            layer: None,
+            follow: false,
+            measure: None,
+            target: None,
+            zone: None,
+            window: None,
+        }
+    }
 }
 
 /// Which state vector a probe reads.
@@ -112,6 +162,18 @@ pub enum ProbeKind {
         x0: f64,
         /// Speed, m/s.
         speed: f64,
+    },
+    /// A space–time integral of the rail-bed load over a zone; the recorder accumulates the
+    /// spatial integral [`CompiledProbe::evaluate`] returns.
+    BedIntegral {
+        /// Which integrand.
+        measure: BedMeasure,
+        /// Q, N/m.
+        target: f64,
+        /// The layer's connections inside the zone.
+        connections: Vec<usize>,
+        /// Time window, s.
+        window: [f64; 2],
     },
     /// Contact force of one wheel, N.
     Contact {
@@ -159,7 +221,7 @@ impl CompiledProbe {
                     "contact forces are recorded for every wheel automatically (`<vehicle>.wheel<j>.contact`)",
                 ));
             }
-            Quantity::BedForce | Quantity::BedEnergy => {
+            Quantity::BedForce | Quantity::BedEnergy | Quantity::BedIntegral => {
                 let layer_name = spec.layer.clone().unwrap_or_else(|| {
                     if cs.layer_index("pad").is_some() { "pad".into() } else { "bed".into() }
                 });
@@ -174,6 +236,29 @@ impl CompiledProbe {
                 })?;
                 if spec.quantity == Quantity::BedEnergy {
                     return Ok(make(ProbeKind::BedEnergy { layer }));
+                }
+                if spec.quantity == Quantity::BedIntegral {
+                    let [from, to] = spec.zone.ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
+                    let window = spec.window.unwrap_or([0.0, f64::INFINITY]);
+                    if !(from < to) || !(window[0] <= window[1]) {
+                        return Err(Issue::new(path.key("zone"), "the zone and the window must be increasing ranges"));
+                    }
+                    let connections: Vec<usize> = (0..cs.len())
+                        .filter(|&c| cs.items[c].layer == layer && (from..=to).contains(&cs.items[c].x))
+                        .collect();
+                    if connections.is_empty() {
+                        return Err(Issue::new(path.key("zone"), format!("layer `{layer_name}` has no support in [{from}, {to}] m")));
+                    }
+                    let measure = spec.measure.unwrap_or(BedMeasure::Load);
+                    if measure == BedMeasure::Deviation && spec.target.is_none() {
+                        return Err(Issue::new(path.key("target"), "the deviation integral d23 needs the target load Q (N/m)"));
+                    }
+                    return Ok(make(ProbeKind::BedIntegral {
+                        measure,
+                        target: spec.target.unwrap_or(0.0),
+                        connections,
+                        window,
+                    }));
                 }
                 if spec.follow {
                     let mut supports: Vec<(f64, usize)> = (0..cs.len())
@@ -309,6 +394,26 @@ impl CompiledProbe {
             }
             ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
             ProbeKind::Contact { vehicle, wheel } => structure.contact_force(*vehicle, *wheel, t, u),
+            ProbeKind::BedIntegral { measure, target, connections: list, window } => {
+                if t < window[0] || t > window[1] {
+                    return 0.0;
+                }
+                list.iter()
+                    .map(|&c| {
+                        let it = &connections.items[c];
+                        let (_, rate) = connections.closure(c, u, v);
+                        let r = connections.reaction(c, u, v);
+                        // Per metre of track: the connection's force over the length it stands for.
+                        let per_metre = it.weight / it.length;
+                        let q = match measure {
+                            BedMeasure::Load => per_metre * r.force,
+                            BedMeasure::Damping => per_metre * r.damping * rate,
+                            BedMeasure::Deviation => per_metre * r.force - target,
+                        };
+                        q * q * it.length
+                    })
+                    .sum()
+            }
             ProbeKind::BedEnergy { layer } => (0..connections.len())
                 .filter(|&c| connections.items[c].layer == *layer)
                 .map(|c| {

@@ -37,7 +37,8 @@ pub struct ProbeRecorder {
     probes: Vec<CompiledProbe>,
     every: usize,
     response: Response,
-    /// Per probe: (time, power) of the last step and the energy so far (energy probes).
+    /// Per probe: (time, integrand) of the last step and the integral so far (energy and
+    /// bed-integral probes, integrated over time by the trapezoidal rule every step).
     energy: Vec<(f64, f64, f64)>,
 }
 
@@ -93,7 +94,7 @@ impl ProbeRecorder {
 
     fn integrate_energy(&mut self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
         for (p, e) in self.probes.iter().zip(self.energy.iter_mut()) {
-            if let ProbeKind::BedEnergy { .. } = p.kind {
+            if let ProbeKind::BedEnergy { .. } | ProbeKind::BedIntegral { .. } = p.kind {
                 let power = p.evaluate(structure, t, u, v, a);
                 if e.0.is_finite() {
                     e.2 += 0.5 * (power + e.1) * (t - e.0);
@@ -107,7 +108,7 @@ impl ProbeRecorder {
         self.response.time.push(t);
         for ((p, c), e) in self.probes.iter().zip(self.response.channels.iter_mut()).zip(&self.energy) {
             let value = match p.kind {
-                ProbeKind::BedEnergy { .. } => e.2,
+                ProbeKind::BedEnergy { .. } | ProbeKind::BedIntegral { .. } => e.2,
                 _ => p.evaluate(structure, t, u, v, a),
             };
             c.values.push(value);

@@ -413,7 +413,14 @@ impl TrackSpec {
                     });
                     (layer("ballast-shear", input), law(kv.as_ref(), input))
                 });
-                for &x in &sleepers {
+                // Each sleeper stands for half the distance to each neighbour (its bay).
+                let bay = |i: usize| {
+                    let left = if i > 0 { sleepers[i] - sleepers[i - 1] } else { sleepers.get(1).map_or(0.0, |x| x - sleepers[0]) };
+                    let right = sleepers.get(i + 1).map_or(left, |x| x - sleepers[i]);
+                    0.5 * (left + right)
+                };
+                for (si, &x) in sleepers.iter().enumerate() {
+                    let length = bay(si);
                     let mut upper = Attach::Beam { beam: rail, x };
                     for (k, ((name, _, _), &(layer_id, law_id))) in chain.iter().zip(&ids).enumerate() {
                         let last = k + 1 == chain.len();
@@ -431,7 +438,7 @@ impl TrackSpec {
                             Attach::Mass(input.masses.len() - 1)
                         };
                         let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
-                        let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x };
+                        let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
                         input.connections.push(ConnectionSpec { upper, lower, item });
                         if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower) {
                             if k == 1 {
@@ -445,6 +452,7 @@ impl TrackSpec {
                                             weight: 1.0,
                                             layer: sl,
                                             x,
+                                            length,
                                         },
                                     });
                                 }
@@ -468,7 +476,14 @@ impl TrackSpec {
                         let d = delta.at(x);
                         let g = if gamma_layer == "bed" { gamma.at(x) } else { 1.0 };
                         let item =
-                            ConnectionItem { law: law_id, gamma: g, weight: wg * le / d, layer: layer_id, x };
+                            ConnectionItem {
+                            law: law_id,
+                            gamma: g,
+                            weight: wg * le / d,
+                            layer: layer_id,
+                            x,
+                            length: wg * le,
+                        };
                         input.connections.push(ConnectionSpec {
                             upper: Attach::Beam { beam: rail, x },
                             lower: base_at(x),

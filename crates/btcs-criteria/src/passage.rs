@@ -1,0 +1,446 @@
+//! The criteria of a train passage (seed paper, section 3; `docs/criteria.md`): the D₂ vector
+//! of space–time integrals of the rail-bed load (d21, d22, d23), the derailment safety R_min
+//! and the wheel unloading ΔQ/Q, the comfort W_max, and the statistics of the rail-bed load
+//! under the wheels of one car (the seed's figures 7–9).
+//!
+//! Every criterion reads the [`Response`] only. The integrals need the bed force at every
+//! support and every step, which no probe history holds, so those criteria ask the model stage
+//! for a `bed-integral` probe ([`Criterion::probes`]) that accumulates them during the run.
+
+use btcs_model::error::{Issue, KeyPath};
+use btcs_model::probe::{BedMeasure, ProbeSpec, Quantity};
+use btcs_model::register_plugin;
+use btcs_model::registry::kind;
+use btcs_model::response::{Channel, Response};
+use serde::{Deserialize, Serialize};
+
+use crate::{Criterion, CriterionError, Limits};
+
+/// The seed's minimum admissible wheel–rail force, N (derailment safety).
+pub const R_LIMIT: f64 = 23_814.0;
+/// The seed's maximum car-body vertical acceleration, m/s² (comfort).
+pub const W_LIMIT: f64 = 0.35;
+
+fn missing(criterion: &str, what: &str, response: &Response) -> CriterionError {
+    CriterionError::MissingProbe {
+        criterion: criterion.to_string(),
+        probe: what.to_string(),
+        known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+    }
+}
+
+/// Samples of `c` inside the time window (all of them without one).
+fn windowed<'r>(
+    response: &'r Response,
+    c: &'r Channel,
+    window: Option<[f64; 2]>,
+) -> impl Iterator<Item = f64> + 'r {
+    let [t0, t1] = window.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+    response.time.iter().zip(&c.values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
+}
+
+/// `<vehicle>.wheel<j>.<suffix>` channels, optionally of one vehicle and one wheel.
+fn wheel_channels<'r>(
+    response: &'r Response,
+    vehicle: Option<&'r str>,
+    wheel: Option<usize>,
+    suffix: &'r str,
+) -> impl Iterator<Item = &'r Channel> + 'r {
+    response.channels.iter().filter(move |c| {
+        let Some(rest) = c.name.strip_suffix(suffix).and_then(|r| r.strip_suffix('.')) else { return false };
+        let Some((veh, w)) = rest.rsplit_once(".wheel") else { return false };
+        let Ok(j) = w.parse::<usize>() else { return false };
+        vehicle.is_none_or(|v| v == veh) && wheel.is_none_or(|k| k == j)
+    })
+}
+
+/// `<vehicle>.body[k].acceleration[.front|.rear]` channels.
+fn body_channels<'r>(
+    response: &'r Response,
+    vehicle: Option<&'r str>,
+    centre_only: bool,
+) -> impl Iterator<Item = &'r Channel> + 'r {
+    response.channels.iter().filter(move |c| {
+        let (head, point) = match c.name.strip_suffix(".front").or_else(|| c.name.strip_suffix(".rear")) {
+            Some(h) => (h, false),
+            None => (c.name.as_str(), true),
+        };
+        if centre_only && !point {
+            return false;
+        }
+        let Some(rest) = head.strip_suffix(".acceleration") else { return false };
+        let Some((veh, body)) = rest.rsplit_once('.') else { return false };
+        let is_body = body == "body" || body.strip_prefix("body").is_some_and(|k| k.parse::<usize>().is_ok());
+        is_body && vehicle.is_none_or(|v| v == veh)
+    })
+}
+
+fn check_window(v: &mut Vec<Issue>, path: &KeyPath, window: Option<[f64; 2]>) {
+    if let Some([a, b]) = window {
+        if !(a <= b) {
+            v.push(Issue::new(path.key("window"), "the window [t_from, t_to] must be increasing"));
+        }
+    }
+}
+
+/// One of the seed's D₂ integrals over a zone and the time the train is in it:
+/// d21 = ∫∫ U² dx dt (`load`), d22 = ∫∫ (c_p(ẏ_rail − ẏ_bed))² dx dt (`damping`),
+/// d23 = ∫∫ (U − Q)² dx dt (`deviation`), U the rail-bed load per metre (N/m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BedIntegral {
+    /// Which integral.
+    pub measure: BedMeasure,
+    /// Target load Q of `deviation`, N/m (positive in compression).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<f64>,
+    /// Layer whose load is integrated; default the top one (`pad` or `bed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer: Option<String>,
+    /// Zone `[from, to]`, m; default the bridge zone with its transitions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zone: Option<[f64; 2]>,
+    /// Time window `[t_from, t_to]`, s; default from the first axle entering the zone to the
+    /// last leaving it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Reported name; default `d21`, `d22` or `d23`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Constraint: the value must stay at or above this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Constraint: the value must stay at or below this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+}
+
+impl BedIntegral {
+    fn probe_name(&self) -> String {
+        format!("criterion.{}", self.name())
+    }
+}
+
+#[typetag::serde(name = "bed-integral")]
+impl Criterion for BedIntegral {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            match self.measure {
+                BedMeasure::Load => "d21",
+                BedMeasure::Damping => "d22",
+                BedMeasure::Deviation => "d23",
+            }
+            .to_string()
+        })
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "N^2 s/m".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let probe = self.probe_name();
+        let c = response.channel(&probe).ok_or_else(|| missing(&self.name(), &probe, response))?;
+        c.values.last().copied().ok_or_else(|| CriterionError::Empty(self.name()))
+    }
+    fn probes(&self) -> Vec<ProbeSpec> {
+        let mut p = ProbeSpec::new(self.probe_name(), Quantity::BedIntegral);
+        p.layer = self.layer.clone();
+        p.measure = Some(self.measure);
+        p.target = self.target;
+        p.zone = self.zone;
+        p.window = self.window;
+        vec![p]
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: self.lower, upper: self.upper }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if self.measure == BedMeasure::Deviation && self.target.is_none() {
+            v.push(Issue::new(path.key("target"), "d23 (`deviation`) needs the target load Q, N/m"));
+        }
+        check_window(&mut v, path, self.window);
+        v
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "bed-integral",
+    ty: BedIntegral,
+    summary: "the seed's d21 (load), d22 (damping) or d23 (deviation from Q) over a zone and the passage, N² s/m",
+    example: r#"{ type = "bed-integral", measure = "deviation", target = 1.0e5 }"#,
+}
+
+/// R_min: the smallest wheel–rail contact force over the whole train, one vehicle or one
+/// wheel, N. Default constraint: R_min ≥ 23 814 N (the seed's derailment limit).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MinContactForce {
+    /// Vehicle (`car2`); default every vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<String>,
+    /// Wheel (1-based); default every wheel.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel: Option<usize>,
+    /// Time window `[t_from, t_to]`, s; default the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Reported name; default `R_min`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Lower limit, N; default 23 814.
+    #[serde(default = "r_limit")]
+    pub lower: f64,
+}
+
+fn r_limit() -> f64 {
+    R_LIMIT
+}
+
+#[typetag::serde(name = "min-contact-force")]
+impl Criterion for MinContactForce {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| "R_min".into())
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "N".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let mut min = f64::INFINITY;
+        let mut any = false;
+        for c in wheel_channels(response, self.vehicle.as_deref(), self.wheel, "contact") {
+            any = true;
+            min = windowed(response, c, self.window).fold(min, f64::min);
+        }
+        if !any {
+            return Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response));
+        }
+        if !min.is_finite() {
+            return Err(CriterionError::Empty(self.name()));
+        }
+        Ok(min)
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: Some(self.lower), upper: None }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if self.wheel == Some(0) {
+            v.push(Issue::new(path.key("wheel"), "wheels are numbered from 1"));
+        }
+        check_window(&mut v, path, self.window);
+        v
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "min-contact-force",
+    ty: MinContactForce,
+    summary: "R_min: smallest wheel-rail force of the train, a vehicle or a wheel, N (limit ≥ 23.814 kN)",
+    example: r#"{ type = "min-contact-force", vehicle = "car2" }"#,
+}
+
+/// ΔQ/Q: the largest wheel unloading relative to the static wheel load, max over wheels of
+/// (Q₀ − min P)/Q₀, Q₀ the wheel's force in the first record (the static start).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WheelUnloading {
+    /// Vehicle; default every vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<String>,
+    /// Time window, s; default the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Reported name; default `dQ/Q`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Upper limit (dimensionless), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+}
+
+#[typetag::serde(name = "wheel-unloading")]
+impl Criterion for WheelUnloading {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| "dQ/Q".into())
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "1".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let mut worst = f64::NEG_INFINITY;
+        for c in wheel_channels(response, self.vehicle.as_deref(), None, "contact") {
+            let Some(&q0) = c.values.first() else { continue };
+            if q0 > 0.0 {
+                let min = windowed(response, c, self.window).fold(f64::INFINITY, f64::min);
+                worst = worst.max((q0 - min) / q0);
+            }
+        }
+        if worst.is_finite() { Ok(worst) } else { Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response)) }
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: None, upper: self.upper }
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "wheel-unloading",
+    ty: WheelUnloading,
+    summary: "ΔQ/Q: largest wheel unloading relative to the static wheel load",
+    example: r#"{ type = "wheel-unloading", upper = 0.6 }"#,
+}
+
+/// W_max: the largest car-body vertical acceleration (absolute), at the body centres and over
+/// the bogies, of the train or one vehicle, m/s². Default constraint: W_max ≤ 0.35 m/s².
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MaxBodyAcceleration {
+    /// Vehicle; default every vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<String>,
+    /// `true`: the body centres only; default also over the bogies.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub centre_only: bool,
+    /// Time window, s; default the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Reported name; default `W_max`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Upper limit, m/s²; default 0.35.
+    #[serde(default = "w_limit")]
+    pub upper: f64,
+}
+
+fn w_limit() -> f64 {
+    W_LIMIT
+}
+
+#[typetag::serde(name = "max-body-acceleration")]
+impl Criterion for MaxBodyAcceleration {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| "W_max".into())
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "m/s^2".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let mut max = f64::NEG_INFINITY;
+        let mut any = false;
+        for c in body_channels(response, self.vehicle.as_deref(), self.centre_only) {
+            any = true;
+            max = windowed(response, c, self.window).fold(max, |m, x| m.max(x.abs()));
+        }
+        if !any {
+            return Err(missing(&self.name(), "<vehicle>.body.acceleration", response));
+        }
+        if max.is_finite() { Ok(max) } else { Err(CriterionError::Empty(self.name())) }
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: None, upper: Some(self.upper) }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        check_window(&mut v, path, self.window);
+        v
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "max-body-acceleration",
+    ty: MaxBodyAcceleration,
+    summary: "W_max: largest car-body vertical acceleration (centre and over the bogies), m/s² (limit ≤ 0.35)",
+    example: r#"{ type = "max-body-acceleration", vehicle = "car2" }"#,
+}
+
+/// Which statistic of the rail-bed load under the wheels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadStatistic {
+    /// Mean over the wheels and samples.
+    Mean,
+    /// Standard deviation over the wheels and samples (population).
+    Std,
+    /// Largest value.
+    Max,
+}
+
+/// Mean, standard deviation or maximum of the rail-bed load directly under the wheels of one
+/// vehicle (the `<vehicle>.wheel<j>.bed-load` histories), N per support — the seed's
+/// figures 7–9.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BedLoadUnderWheels {
+    /// Vehicle (`car2`).
+    pub vehicle: String,
+    /// Which statistic.
+    pub statistic: LoadStatistic,
+    /// Time window, s; default the whole run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Reported name; default `<vehicle>.bed-load.<statistic>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Constraint: lower limit, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Constraint: upper limit, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+}
+
+#[typetag::serde(name = "bed-load-under-wheels")]
+impl Criterion for BedLoadUnderWheels {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            let s = match self.statistic {
+                LoadStatistic::Mean => "mean",
+                LoadStatistic::Std => "std",
+                LoadStatistic::Max => "max",
+            };
+            format!("{}.bed-load.{s}", self.vehicle)
+        })
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "N".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let (mut n, mut sum, mut sq, mut max) = (0usize, 0.0, 0.0, f64::NEG_INFINITY);
+        for c in wheel_channels(response, Some(&self.vehicle), None, "bed-load") {
+            for x in windowed(response, c, self.window) {
+                n += 1;
+                sum += x;
+                sq += x * x;
+                max = max.max(x);
+            }
+        }
+        if n == 0 {
+            return Err(missing(&self.name(), &format!("{}.wheel<j>.bed-load", self.vehicle), response));
+        }
+        let mean = sum / n as f64;
+        Ok(match self.statistic {
+            LoadStatistic::Mean => mean,
+            LoadStatistic::Std => (sq / n as f64 - mean * mean).max(0.0).sqrt(),
+            LoadStatistic::Max => max,
+        })
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: self.lower, upper: self.upper }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        check_window(&mut v, path, self.window);
+        v
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "bed-load-under-wheels",
+    ty: BedLoadUnderWheels,
+    summary: "mean, std or max of the rail-bed load under the wheels of one vehicle, N (seed figs. 7–9)",
+    example: r#"{ type = "bed-load-under-wheels", vehicle = "car2", statistic = "std" }"#,
+}
