@@ -6,7 +6,9 @@
 //!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "constraints": {NAME: {"criterion",
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
 //!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
-//!   "integrator", "solver", "iterations", "refactorisations", "subdivided_steps", "wall_s"}}`.
+//!   "integrator", "solver", "iterations", "refactorisations", "subdivided_steps", "wall_s"},
+//!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest",
+//!   "supports": [[x, γ, δ]], "sections": [[x, α]]}}`.
 //!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
@@ -74,12 +76,24 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         "criteria": criteria,
         "constraints": constraints,
         "feasible": all_pass,
+        "layout": serde_json::to_value(&outcome.layout).unwrap_or(Value::Null),
         "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
     })
 }
 
 /// Writes both files to `dir` atomically (see the module docs).
 pub fn write_run(dir: &Path, outcome: &Outcome, title: &str) -> std::io::Result<()> {
+    write_run_with(dir, outcome, title, |_| Ok(()))
+}
+
+/// As [`write_run`], with `extra` adding files (figures, a report) to the directory before it
+/// is renamed into place: they appear with the results or not at all.
+pub fn write_run_with(
+    dir: &Path,
+    outcome: &Outcome,
+    title: &str,
+    extra: impl FnOnce(&Path) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let summary = summary(outcome, title);
     write_dir_atomically(dir, |tmp| {
         let mut h = BufWriter::new(fs::File::create(tmp.join("histories.csv"))?);
@@ -88,7 +102,8 @@ pub fn write_run(dir: &Path, outcome: &Outcome, title: &str) -> std::io::Result<
         let mut s = fs::File::create(tmp.join("summary.json"))?;
         serde_json::to_writer_pretty(&mut s, &summary)?;
         writeln!(s)?;
-        s.sync_all()
+        s.sync_all()?;
+        extra(tmp)
     })
 }
 

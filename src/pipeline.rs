@@ -64,9 +64,78 @@ pub struct CriterionValue {
     pub limits: btcs_criteria::Limits,
 }
 
+/// Where things are: what reports and plots need to put the histories in space.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Layout {
+    /// Every vehicle (and moving-load train): its wheels run at
+    /// `x = start + speed·t − offset`.
+    pub vehicles: Vec<VehicleLayout>,
+    /// Track zones `(name, from, to)`, m.
+    pub zones: Vec<(String, f64, f64)>,
+    /// The zone the bed criteria integrate over by default, m.
+    pub zone_of_interest: Option<[f64; 2]>,
+    /// The controlling functions as built, at every support of the top layer: x (m), γ, and
+    /// δ (the support's bay, m).
+    pub supports: Vec<[f64; 3]>,
+    /// The bridge section scale α at every deck element centre: x (m), α.
+    pub sections: Vec<[f64; 2]>,
+}
+
+/// One vehicle's kinematics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VehicleLayout {
+    /// Name (`car2`).
+    pub name: String,
+    /// x of the leading wheel at t = 0, m.
+    pub start: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Wheel offsets behind the leading wheel, m.
+    pub wheels: Vec<f64>,
+}
+
+impl Layout {
+    fn of(model: &Model, scenario: &Scenario) -> Self {
+        let st = &model.structure;
+        let cs = &st.connections;
+        let top = cs.layer_index("pad").or_else(|| cs.layer_index("bed"));
+        let mut supports: Vec<[f64; 3]> = cs
+            .items
+            .iter()
+            .filter(|it| Some(it.layer) == top)
+            .map(|it| [it.x, it.gamma, it.length / it.weight])
+            .collect();
+        supports.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let sections = st
+            .beams
+            .iter()
+            .filter(|b| b.name != "rail")
+            .flat_map(|b| b.elements.iter().zip(&b.alpha).map(|(e, a)| [e.x_start + 0.5 * e.length, *a]))
+            .collect();
+        Self {
+            vehicles: st
+                .vehicles
+                .iter()
+                .map(|v| VehicleLayout {
+                    name: v.name.clone(),
+                    start: v.start,
+                    speed: v.speed,
+                    wheels: v.wheels.iter().map(|w| w.1).collect(),
+                })
+                .collect(),
+            zones: btcs_model::track::zone_extents(&scenario.zones),
+            zone_of_interest: scenario.model_spec().default_zone(),
+            supports,
+            sections,
+        }
+    }
+}
+
 /// Everything a run produces.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// Where the vehicles, zones and controlling functions are.
+    pub layout: Layout,
     /// Probe histories.
     pub response: Response,
     /// Criterion values, in scenario order.
@@ -142,6 +211,7 @@ impl Prepared<'_> {
             });
         }
         Ok(Outcome {
+            layout: Layout::of(&self.model, s),
             response,
             criteria,
             run: RunInfo {

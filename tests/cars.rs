@@ -84,8 +84,8 @@ fn articulated_static_wheel_loads_in_closed_form() {
     );
     let s = common::parse(&text);
     let model = btcs::prepare(&s).unwrap().model;
-    let u = btcs::integrators::static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto)
-        .unwrap();
+    let u =
+        btcs::integrators::static_equilibrium(&model, 0.0, btcs::model::linalg::SolverChoice::Auto).unwrap();
     let st = &model.structure;
     assert_eq!(st.vehicles[0].wheels.len(), 8);
     let mut worst: f64 = 0.0;

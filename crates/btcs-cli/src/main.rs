@@ -1,5 +1,6 @@
 //! `btcs` — the command line of the bridge–track–car system engine.
 
+mod plot;
 mod plugins;
 
 use std::ops::ControlFlow;
@@ -38,6 +39,20 @@ enum Command {
         /// `--set gamma=pads.csv` (gamma, delta or alpha; repeatable).
         #[arg(long = "set", value_name = "NAME=FILE")]
         set: Vec<String>,
+        /// Also draw the figures (PNG and SVG) and write DIR/report.md.
+        #[arg(long)]
+        plots: bool,
+        /// Vehicle the figures show (default `car2`, else the first).
+        #[arg(long)]
+        vehicle: Option<String>,
+    },
+    /// Draw the figures of a finished run and write DIR/report.md.
+    Plot {
+        /// Run directory (with histories.csv and summary.json).
+        dir: PathBuf,
+        /// Vehicle the figures show (default `car2`, else the first).
+        #[arg(long)]
+        vehicle: Option<String>,
     },
     /// Validate a scenario file without running it.
     Check {
@@ -59,7 +74,10 @@ fn main() -> ExitCode {
     plugins::link_all();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, quiet, set } => simulate(&file, &out, quiet, &set),
+        Command::Simulate { file, out, quiet, set, plots, vehicle } => {
+            simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
+        }
+        Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
         Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {
             print_plugins();
@@ -153,15 +171,36 @@ fn check(file: &Path, overrides: &[String]) -> CliResult {
     Ok(())
 }
 
-fn simulate(file: &Path, out: &Path, quiet: bool, overrides: &[String]) -> CliResult {
+/// Figures and report of an existing run directory.
+fn plot_dir(dir: &Path, vehicle: Option<&str>) -> CliResult {
+    let data = plot::RunData::read(dir).map_err(|e| vec![Report::msg(e)])?;
+    let n = plot::write_figures_and_report(&data, dir, vehicle).map_err(|e| vec![Report::msg(e)])?;
+    eprintln!("{n} figures and report.md → {}", dir.display());
+    Ok(())
+}
+
+/// `plots`: `Some(vehicle)` to draw the figures into the run directory before it appears.
+fn simulate(
+    file: &Path,
+    out: &Path,
+    quiet: bool,
+    overrides: &[String],
+    plots: Option<Option<&str>>,
+) -> CliResult {
     let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
     let mut progress = Progress::new(prepared.steps as u64, quiet);
     let outcome =
         prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
     progress.bar.finish_and_clear();
-    btcs::output::write_run(out, &outcome, &s.title)
-        .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
+    btcs::output::write_run_with(out, &outcome, &s.title, |tmp| match plots {
+        None => Ok(()),
+        Some(vehicle) => {
+            let data = plot::RunData::from_outcome(&outcome, &s.title);
+            plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
+        }
+    })
+    .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
     if !quiet {
         eprintln!(
             "{} steps, {} DOF, {:.2} s → {}",

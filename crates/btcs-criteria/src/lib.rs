@@ -10,9 +10,9 @@
 use std::fmt::Debug;
 
 use btcs_model::error::{Issue, KeyPath};
+use btcs_model::probe::ProbeSpec;
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
-use btcs_model::probe::ProbeSpec;
 use btcs_model::response::Response;
 use dyn_clone::DynClone;
 use serde::{Deserialize, Serialize};
@@ -246,10 +246,22 @@ mod tests {
         let s = statistics(&r.time, &r.channels[0].values).unwrap();
         assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));
         assert!((s.rms - (26.0f64 / 4.0).sqrt()).abs() < 1e-15);
-        let c = ProbeStatistic { probe: "w".into(), statistic: Statistic::AbsMax, name: None, lower: None, upper: None };
+        let c = ProbeStatistic {
+            probe: "w".into(),
+            statistic: Statistic::AbsMax,
+            name: None,
+            lower: None,
+            upper: None,
+        };
         assert_eq!(c.evaluate(&r).unwrap(), 4.0);
         assert_eq!(c.name(), "w.abs-max");
-        let missing = ProbeStatistic { probe: "x".into(), statistic: Statistic::Max, name: None, lower: None, upper: None };
+        let missing = ProbeStatistic {
+            probe: "x".into(),
+            statistic: Statistic::Max,
+            name: None,
+            lower: None,
+            upper: None,
+        };
         assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
     }
 }

@@ -277,7 +277,11 @@ impl Criterion for WheelUnloading {
                 worst = worst.max((q0 - min) / q0);
             }
         }
-        if worst.is_finite() { Ok(worst) } else { Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response)) }
+        if worst.is_finite() {
+            Ok(worst)
+        } else {
+            Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response))
+        }
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: self.upper }

@@ -37,4 +37,6 @@ pub use error::IntegrationError;
 pub use executor::{NoObserver, Observer, Observers, RunStats};
 pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, StepOptions, Stepper};
 pub use statics::static_equilibrium;
-pub use system::{LinearSystem, MAX_POINT_TERMS, SecondOrderSystem, State, add_point_forces, mechanical_energy};
+pub use system::{
+    LinearSystem, MAX_POINT_TERMS, SecondOrderSystem, State, add_point_forces, mechanical_energy,
+};

@@ -374,7 +374,7 @@ impl ModelSpec<'_> {
     /// The zone the bed criteria integrate over by default: the bridge zone with its
     /// transitions, i.e. a track's zones without the first and the last (the approach
     /// embankments) when there are three or more, else the whole rail or first beam.
-    fn default_zone(&self) -> Option<[f64; 2]> {
+    pub fn default_zone(&self) -> Option<[f64; 2]> {
         if self.track.is_some() {
             let z = crate::track::zone_extents(self.zones);
             return match z.len() {

@@ -238,20 +238,31 @@ impl CompiledProbe {
                     return Ok(make(ProbeKind::BedEnergy { layer }));
                 }
                 if spec.quantity == Quantity::BedIntegral {
-                    let [from, to] = spec.zone.ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
+                    let [from, to] = spec
+                        .zone
+                        .ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
                     let window = spec.window.unwrap_or([0.0, f64::INFINITY]);
                     if !(from < to) || !(window[0] <= window[1]) {
-                        return Err(Issue::new(path.key("zone"), "the zone and the window must be increasing ranges"));
+                        return Err(Issue::new(
+                            path.key("zone"),
+                            "the zone and the window must be increasing ranges",
+                        ));
                     }
                     let connections: Vec<usize> = (0..cs.len())
                         .filter(|&c| cs.items[c].layer == layer && (from..=to).contains(&cs.items[c].x))
                         .collect();
                     if connections.is_empty() {
-                        return Err(Issue::new(path.key("zone"), format!("layer `{layer_name}` has no support in [{from}, {to}] m")));
+                        return Err(Issue::new(
+                            path.key("zone"),
+                            format!("layer `{layer_name}` has no support in [{from}, {to}] m"),
+                        ));
                     }
                     let measure = spec.measure.unwrap_or(BedMeasure::Load);
                     if measure == BedMeasure::Deviation && spec.target.is_none() {
-                        return Err(Issue::new(path.key("target"), "the deviation integral d23 needs the target load Q (N/m)"));
+                        return Err(Issue::new(
+                            path.key("target"),
+                            "the deviation integral d23 needs the target load Q (N/m)",
+                        ));
                     }
                     return Ok(make(ProbeKind::BedIntegral {
                         measure,

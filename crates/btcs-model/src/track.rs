@@ -415,7 +415,11 @@ impl TrackSpec {
                 });
                 // Each sleeper stands for half the distance to each neighbour (its bay).
                 let bay = |i: usize| {
-                    let left = if i > 0 { sleepers[i] - sleepers[i - 1] } else { sleepers.get(1).map_or(0.0, |x| x - sleepers[0]) };
+                    let left = if i > 0 {
+                        sleepers[i] - sleepers[i - 1]
+                    } else {
+                        sleepers.get(1).map_or(0.0, |x| x - sleepers[0])
+                    };
                     let right = sleepers.get(i + 1).map_or(left, |x| x - sleepers[i]);
                     0.5 * (left + right)
                 };
@@ -438,7 +442,8 @@ impl TrackSpec {
                             Attach::Mass(input.masses.len() - 1)
                         };
                         let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
-                        let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
+                        let item =
+                            ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
                         input.connections.push(ConnectionSpec { upper, lower, item });
                         if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower) {
                             if k == 1 {
@@ -475,8 +480,7 @@ impl TrackSpec {
                         let x = w[0] + xi * le;
                         let d = delta.at(x);
                         let g = if gamma_layer == "bed" { gamma.at(x) } else { 1.0 };
-                        let item =
-                            ConnectionItem {
+                        let item = ConnectionItem {
                             law: law_id,
                             gamma: g,
                             weight: wg * le / d,

@@ -440,7 +440,11 @@ impl Vehicle for Articulated {
                 let w = self.wheelset(b, a);
                 v.mass[w * n + w] = h * self.wheelset_mass;
                 v.names[w] = format!("wheel{}", 2 * b + a + 1);
-                v.add_link(&[(z, 1.0), (p, arm), (w, -1.0)], h * self.primary_stiffness, h * self.primary_damping);
+                v.add_link(
+                    &[(z, 1.0), (p, arm), (w, -1.0)],
+                    h * self.primary_stiffness,
+                    h * self.primary_damping,
+                );
                 v.wheels.push((w, b as f64 * self.bogie_distance + a as f64 * self.axle_base));
             }
         }

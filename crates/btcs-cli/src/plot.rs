@@ -1,0 +1,507 @@
+//! Figures and the report of a run: wheel–rail forces against position with the derailment
+//! limit (seed figs. 3–5), rail-bed load under the wheels with its mean and ±σ (figs. 7–9),
+//! the controlling functions along the track (figs. 10–12), car-body and deck accelerations
+//! with their limits; `report.md` puts them together with the criteria and constraints.
+//!
+//! Everything is drawn from a [`RunData`] — the histories and `summary.json` — so a figure
+//! can be made from a finished run directory (`btcs plot DIR`) or before a run directory is
+//! renamed into place (`btcs simulate --plots`). Each figure is written as PNG and SVG.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde_json::Value;
+
+/// The seed's derailment limit, N.
+const R_LIMIT: f64 = 23_814.0;
+/// The seed's comfort limit, m/s².
+const W_LIMIT: f64 = 0.35;
+/// EN 1990 A2.4.4.2.1 deck acceleration limit for ballasted track, m/s².
+const DECK_LIMIT: f64 = 3.5;
+
+/// The bundled font (DejaVu Sans, see `assets/DejaVuSans.LICENSE`): figures look the same
+/// on every machine and need no system fonts.
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType font, checked by the plot tests.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// Histories and summary of one run.
+pub struct RunData {
+    /// Recorded times, s.
+    pub time: Vec<f64>,
+    /// `(name, values)` per probe.
+    pub channels: Vec<(String, Vec<f64>)>,
+    /// The `summary.json` document.
+    pub summary: Value,
+}
+
+impl RunData {
+    /// From the in-memory outcome of a run.
+    pub fn from_outcome(outcome: &btcs::Outcome, title: &str) -> Self {
+        Self {
+            time: outcome.response.time.clone(),
+            channels: outcome.response.channels.iter().map(|c| (c.name.clone(), c.values.clone())).collect(),
+            summary: btcs::output::summary(outcome, title),
+        }
+    }
+
+    /// From a run directory (`histories.csv` and `summary.json`).
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let summary_path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&summary_path)
+            .map_err(|e| format!("cannot read {}: {e}", summary_path.display()))?;
+        let summary: Value =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
+        let hist = dir.join("histories.csv");
+        let text =
+            std::fs::read_to_string(&hist).map_err(|e| format!("cannot read {}: {e}", hist.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<&str> =
+            lines.next().ok_or_else(|| format!("{}: empty", hist.display()))?.split(',').collect();
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+        for (i, line) in lines.enumerate() {
+            for (k, v) in line.split(',').enumerate() {
+                let x = v.parse::<f64>().map_err(|_| {
+                    format!(
+                        "{}:{}: column `{}`: `{v}` is not a number",
+                        hist.display(),
+                        i + 2,
+                        header.get(k).unwrap_or(&"?")
+                    )
+                })?;
+                if let Some(c) = cols.get_mut(k) {
+                    c.push(x);
+                }
+            }
+        }
+        let time = cols.first().cloned().unwrap_or_default();
+        let channels = header.iter().skip(1).map(|h| h.to_string()).zip(cols.into_iter().skip(1)).collect();
+        Ok(Self { time, channels, summary })
+    }
+
+    fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.channels.iter().find(|c| c.0 == name).map(|c| c.1.as_slice())
+    }
+
+    /// The vehicle to draw: `wanted`, else `car2` (the seed's figures), else the first.
+    pub fn vehicle(&self, wanted: Option<&str>) -> Option<&Value> {
+        let list = self.summary["layout"]["vehicles"].as_array()?;
+        let by_name = |n: &str| list.iter().find(|v| v["name"] == n);
+        match wanted {
+            Some(n) => by_name(n),
+            None => by_name("car2").or(list.first()),
+        }
+    }
+}
+
+/// One line of a chart.
+struct Series {
+    label: String,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+    dashed: bool,
+}
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+];
+const LIMIT_RED: RGBColor = RGBColor(214, 39, 40);
+const GREY: RGBColor = RGBColor(150, 150, 150);
+
+fn range(series: &[Series]) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+        }
+    }
+    if !x0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    // A (nearly) constant function gets a readable band of ±10 % around its value instead
+    // of an axis resolving round-off.
+    let mid = 0.5 * (y0 + y1);
+    if y1 - y0 < 0.02 * mid.abs().max(1e-9) {
+        let half = 0.1 * mid.abs().max(1e-9);
+        return ((x0, x1), (mid - half, mid + half));
+    }
+    let pad = 0.06 * (y1 - y0);
+    ((x0, x1), (y0 - pad, y1 + pad))
+}
+
+/// Draws one chart into `area`: the series, vertical guide lines at `guides` (zone edges),
+/// labelled axes and a legend.
+fn chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    guides: &[f64],
+) -> Result<(), String> {
+    let ((x0, x1), (y0, y1)) = range(series);
+    let mut c = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for &g in guides.iter().filter(|g| (x0..=x1).contains(*g)) {
+        c.draw_series(LineSeries::new([(g, y0), (g, y1)], GREY.stroke_width(1)))
+            .map_err(|e| e.to_string())?;
+    }
+    for s in series {
+        let style = s.color.stroke_width(if s.dashed { 2 } else { 1 });
+        let drawn = if s.dashed {
+            c.draw_series(DashedLineSeries::new(s.points.iter().copied(), 10, 6, style))
+        } else {
+            c.draw_series(LineSeries::new(s.points.iter().copied(), style))
+        }
+        .map_err(|e| e.to_string())?;
+        if !s.label.is_empty() {
+            let color = s.color;
+            drawn
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+    }
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(GREY)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Draws the figure `f` (which lays out its charts on the root area) as PNG and SVG.
+fn figure(
+    dir: &Path,
+    name: &str,
+    size: (u32, u32),
+    f: &dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+    g: &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<String, String> {
+    let png = dir.join(format!("{name}.png"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        f(&root)?;
+        root.present().map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    let svg = dir.join(format!("{name}.svg"));
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        g(&root)?;
+        root.present().map_err(|e| format!("{}: {e}", svg.display()))?;
+    }
+    Ok(format!("{name}.png"))
+}
+
+/// A figure with one chart per entry of `charts`, stacked.
+type ChartSpec = (String, String, String, Vec<Series>, Vec<f64>);
+
+fn stacked(dir: &Path, name: &str, charts: &[ChartSpec]) -> Result<String, String> {
+    let height = 420 * charts.len() as u32;
+    figure(
+        dir,
+        name,
+        (1100, height),
+        &|root| {
+            for (area, (t, xl, yl, s, g)) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
+                chart(area, t, xl, yl, s, g)?;
+            }
+            Ok(())
+        },
+        &|root| {
+            for (area, (t, xl, yl, s, g)) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
+                chart(area, t, xl, yl, s, g)?;
+            }
+            Ok(())
+        },
+    )
+}
+
+fn horizontal(label: &str, y: f64, x: (f64, f64), color: RGBColor) -> Series {
+    Series { label: label.into(), points: vec![(x.0, y), (x.1, y)], color, dashed: true }
+}
+
+/// Every figure the run's data allow, into `dir`; returns the PNG names with a caption each.
+pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec<(String, String)>, String> {
+    register_font();
+    let mut made = Vec::new();
+    let zones: Vec<f64> = data.summary["layout"]["zones"]
+        .as_array()
+        .map(|z| z.iter().filter_map(|e| e[1].as_f64()).skip(1).collect())
+        .unwrap_or_default();
+    if let Some(v) = data.vehicle(vehicle) {
+        let name = v["name"].as_str().unwrap_or("vehicle").to_string();
+        let (start, speed) = (v["start"].as_f64().unwrap_or(0.0), v["speed"].as_f64().unwrap_or(0.0));
+        let offsets: Vec<f64> =
+            v["wheels"].as_array().map(|w| w.iter().filter_map(Value::as_f64).collect()).unwrap_or_default();
+        let along = |j: usize, values: &[f64], scale: f64| -> Vec<(f64, f64)> {
+            data.time.iter().zip(values).map(|(t, y)| (start + speed * t - offsets[j], y * scale)).collect()
+        };
+        let x_span = |s: &[Series]| range(s).0;
+        // Wheel–rail forces against position with R_lim (seed figs. 3–5).
+        let mut forces: Vec<Series> = (0..offsets.len())
+            .filter_map(|j| {
+                data.channel(&format!("{name}.wheel{}.contact", j + 1)).map(|c| Series {
+                    label: format!("wheel {}", j + 1),
+                    points: along(j, c, 1e-3),
+                    color: PALETTE[j % PALETTE.len()],
+                    dashed: false,
+                })
+            })
+            .collect();
+        if !forces.is_empty() {
+            let span = x_span(&forces);
+            forces.push(horizontal("R_lim = 23.814 kN", R_LIMIT * 1e-3, span, LIMIT_RED));
+            let title = format!("Wheel–rail forces of {name}");
+            made.push((
+                stacked(dir, "wheel-forces", &[(title.clone(), "position of the wheel x (m)".into(), "contact force (kN)".into(), forces, zones.clone())])?,
+                format!("{title} against the wheel's position, with the derailment limit R_lim (red); grey lines mark the zone edges."),
+            ));
+        }
+        // Rail-bed load under the wheels with mean and ±σ (figs. 7–9).
+        let mut bed: Vec<Series> = Vec::new();
+        let mut all = Vec::new();
+        for j in 0..offsets.len() {
+            if let Some(c) = data.channel(&format!("{name}.wheel{}.bed-load", j + 1)) {
+                all.extend(c.iter().map(|x| x * 1e-3));
+                bed.push(Series {
+                    label: format!("under wheel {}", j + 1),
+                    points: along(j, c, 1e-3),
+                    color: PALETTE[j % PALETTE.len()],
+                    dashed: false,
+                });
+            }
+        }
+        if !bed.is_empty() {
+            let n = all.len() as f64;
+            let mean = all.iter().sum::<f64>() / n;
+            let sd = (all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+            let max = all.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let span = x_span(&bed);
+            bed.push(horizontal(&format!("mean {mean:.1} kN"), mean, span, RGBColor(0, 0, 0)));
+            bed.push(horizontal(&format!("mean ± σ (σ = {sd:.1} kN)"), mean + sd, span, GREY));
+            bed.push(Series { label: String::new(), ..horizontal("", mean - sd, span, GREY) });
+            let title = format!("Rail-bed load under the wheels of {name} (max {max:.1} kN)");
+            made.push((
+                stacked(dir, "bed-load", &[(title.clone(), "position of the wheel x (m)".into(), "rail-bed load per support (kN)".into(), bed, zones.clone())])?,
+                format!("{title}: the top layer's reaction at the support under each wheel, with the mean and ±σ over the wheels and the run."),
+            ));
+        }
+        // Car-body accelerations against time with ±W_lim.
+        let mut acc: Vec<Series> = data
+            .channels
+            .iter()
+            .filter(|(n, _)| n.starts_with(&format!("{name}.body")) && n.contains(".acceleration"))
+            .enumerate()
+            .map(|(k, (n, c))| Series {
+                label: n[name.len() + 1..].to_string(),
+                points: data.time.iter().copied().zip(c.iter().copied()).collect(),
+                color: PALETTE[k % PALETTE.len()],
+                dashed: false,
+            })
+            .collect();
+        if !acc.is_empty() {
+            let span = x_span(&acc);
+            acc.push(horizontal("±W_lim = 0.35 m/s²", W_LIMIT, span, LIMIT_RED));
+            acc.push(Series { label: String::new(), ..horizontal("", -W_LIMIT, span, LIMIT_RED) });
+            let title = format!("Car-body vertical acceleration of {name}");
+            made.push((
+                stacked(
+                    dir,
+                    "body-acceleration",
+                    &[(title.clone(), "time t (s)".into(), "acceleration (m/s²)".into(), acc, vec![])],
+                )?,
+                format!("{title} at the centre and over the bogies, with the comfort limit ±W_lim (red)."),
+            ));
+        }
+    }
+    // Deck accelerations (probes named `*deck*` in m/s²) with the EN 1990 limit.
+    let units = &data.summary["probes"];
+    let mut deck: Vec<Series> = data
+        .channels
+        .iter()
+        .filter(|(n, _)| n.contains("deck") && units[n]["unit"] == "m/s^2")
+        .enumerate()
+        .map(|(k, (n, c))| Series {
+            label: n.clone(),
+            points: data.time.iter().copied().zip(c.iter().copied()).collect(),
+            color: PALETTE[k % PALETTE.len()],
+            dashed: false,
+        })
+        .collect();
+    if !deck.is_empty() {
+        let span = range(&deck).0;
+        deck.push(horizontal("±3.5 m/s² (EN 1990 A2, ballasted)", DECK_LIMIT, span, LIMIT_RED));
+        deck.push(Series { label: String::new(), ..horizontal("", -DECK_LIMIT, span, LIMIT_RED) });
+        made.push((
+            stacked(
+                dir,
+                "deck-acceleration",
+                &[(
+                    "Deck vertical acceleration".into(),
+                    "time t (s)".into(),
+                    "acceleration (m/s²)".into(),
+                    deck,
+                    vec![],
+                )],
+            )?,
+            "Deck vertical accelerations (unfiltered) with the EN 1990 A2 limit for ballasted track.".into(),
+        ));
+    }
+    // Controlling functions along the track (figs. 10–12).
+    let supports: Vec<[f64; 3]> = data.summary["layout"]["supports"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|p| Some([p[0].as_f64()?, p[1].as_f64()?, p[2].as_f64()?])).collect())
+        .unwrap_or_default();
+    if !supports.is_empty() {
+        let mut charts: Vec<ChartSpec> = vec![
+            (
+                "Pad stiffness multiplier γ(x)".into(),
+                "x (m)".into(),
+                "γ (–)".into(),
+                vec![Series {
+                    label: "γ".into(),
+                    points: supports.iter().map(|p| (p[0], p[1])).collect(),
+                    color: PALETTE[0],
+                    dashed: false,
+                }],
+                zones.clone(),
+            ),
+            (
+                "Sleeper spacing δ(x)".into(),
+                "x (m)".into(),
+                "δ (m)".into(),
+                vec![Series {
+                    label: "δ".into(),
+                    points: supports.iter().map(|p| (p[0], p[2])).collect(),
+                    color: PALETTE[1],
+                    dashed: false,
+                }],
+                zones.clone(),
+            ),
+        ];
+        let sections: Vec<(f64, f64)> = data.summary["layout"]["sections"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|p| Some((p[0].as_f64()?, p[1].as_f64()?))).collect())
+            .unwrap_or_default();
+        if !sections.is_empty() {
+            charts.push((
+                "Bridge section scale α(x)".into(),
+                "x (m)".into(),
+                "α (–)".into(),
+                vec![Series { label: "α".into(), points: sections, color: PALETTE[2], dashed: false }],
+                zones.clone(),
+            ));
+        }
+        made.push((
+            stacked(dir, "controls", &charts)?,
+            "The controlling functions as built: γ and δ at every support of the top layer, α at every deck element.".into(),
+        ));
+    }
+    Ok(made)
+}
+
+/// `report.md`: run description, criteria, constraints and the figures.
+pub fn report(data: &RunData, figures: &[(String, String)]) -> String {
+    let s = &data.summary;
+    let mut r = String::new();
+    let _ = writeln!(r, "# {}\n", s["title"].as_str().unwrap_or("btcs run"));
+    let run = &s["run"];
+    let _ = writeln!(
+        r,
+        "{} DOF, {} steps of {} s ({} s simulated), {} with {}; {} solves, {} refactorisations, {} s wall.\n",
+        run["dofs"],
+        run["steps"],
+        run["dt"],
+        run["duration"],
+        run["integrator"].as_str().unwrap_or(""),
+        run["solver"].as_str().unwrap_or(""),
+        run["iterations"],
+        run["refactorisations"],
+        run["wall_s"].as_f64().map_or("?".into(), |w| format!("{w:.1}")),
+    );
+    if let Some(c) = s["criteria"].as_object().filter(|c| !c.is_empty()) {
+        let _ = writeln!(r, "## Criteria\n\n| criterion | value | unit |\n|---|---:|---|");
+        for (k, v) in c {
+            let _ =
+                writeln!(r, "| {k} | {} | {} |", fmt(v["value"].as_f64()), v["unit"].as_str().unwrap_or(""));
+        }
+        r.push('\n');
+    }
+    if let Some(c) = s["constraints"].as_object().filter(|c| !c.is_empty()) {
+        let verdict = if s["feasible"] == Value::Bool(true) { "all satisfied" } else { "**violated**" };
+        let _ = writeln!(
+            r,
+            "## Constraints ({verdict})\n\n| constraint | value | limit | margin | verdict |\n|---|---:|---:|---:|---|"
+        );
+        for (k, v) in c {
+            let op = if v["kind"] == "lower" { "≥" } else { "≤" };
+            let _ = writeln!(
+                r,
+                "| {k} | {} | {op} {} | {} | {} |",
+                fmt(v["value"].as_f64()),
+                fmt(v["limit"].as_f64()),
+                fmt(v["margin"].as_f64()),
+                if v["pass"] == Value::Bool(true) { "pass" } else { "**FAIL**" }
+            );
+        }
+        r.push('\n');
+    }
+    if !figures.is_empty() {
+        let _ = writeln!(r, "## Figures\n");
+        for (file, caption) in figures {
+            let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
+        }
+    }
+    r
+}
+
+fn fmt(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-2) => format!("{v:.4e}"),
+        Some(v) => format!("{v:.4}"),
+        None => "–".into(),
+    }
+}
+
+/// Draws every figure and writes `report.md` into `dir`.
+pub fn write_figures_and_report(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<usize, String> {
+    let figures = plot_run(data, dir, vehicle)?;
+    std::fs::write(dir.join("report.md"), report(data, &figures)).map_err(|e| format!("report.md: {e}"))?;
+    Ok(figures.len())
+}

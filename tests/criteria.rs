@@ -1,0 +1,188 @@
+//! The criteria of a passage against closed forms: the seed's D₂ integrals (d21, d22, d23) for
+//! a load moving slowly over a rail on a Winkler bed, with their discretisation convergence;
+//! R_min, W_max and ΔQ/Q against the extrema of the probe histories.
+
+mod common;
+
+use common::parse;
+
+/// CHN60 rail, EI = 6.624e6 N m².
+const EI: f64 = 2.059e11 * 3.217e-5;
+const P: f64 = 1.0e5;
+const SPEED: f64 = 20.0;
+
+/// A 60 m rail on a continuous (or discrete) Kelvin–Voigt bed of `ks` N/m and `cs` N s/m per
+/// 0.6 m support, a 100 kN force moving from x = 20 m at 20 m/s for 1 s, and the criteria
+/// integrated over the zone [10, 50] m during [0.1, 0.9] s.
+fn winkler_run(formulation: &str, le: f64, ks: f64, cs: f64, q: f64) -> btcs::Outcome {
+    let layer = if formulation == "continuous" { "bed" } else { "pad" };
+    let text = format!(
+        r#"speed = {SPEED}
+        gravity = 9.81
+        structure_weight = false
+        [track]
+        formulation = "{formulation}"
+        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+        rail_element_length = {le}
+        sleeper_spacing = 0.6
+        {layer} = {{ type = "kelvin-voigt", stiffness = {ks:e}, damping = {cs:e} }}
+        [[zones]]
+        name = "embankment"
+        length = 60.0
+        [[loads]]
+        type = "moving-force"
+        load = {P:e}
+        start = 20.0
+        [[criteria]]
+        type = "bed-integral"
+        measure = "load"
+        zone = [10.0, 50.0]
+        window = [0.1, 0.9]
+        [[criteria]]
+        type = "bed-integral"
+        measure = "damping"
+        zone = [10.0, 50.0]
+        window = [0.1, 0.9]
+        [[criteria]]
+        type = "bed-integral"
+        measure = "deviation"
+        target = {q:e}
+        zone = [10.0, 50.0]
+        window = [0.1, 0.9]
+        [analysis]
+        time_step = 1e-4
+        duration = 1.0
+        integrator = {{ type = "hht-alpha", alpha = -0.1 }}"#
+    );
+    btcs::simulate(&parse(&text)).unwrap()
+}
+
+fn criterion(o: &btcs::Outcome, name: &str) -> f64 {
+    o.criteria.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no criterion {name}")).value
+}
+
+#[test]
+fn bed_integrals_of_a_slow_load_on_a_winkler_rail() {
+    // Quasi-static (v = 20 m/s ≪ v_cr ≈ 780 m/s): U(ξ) = P β/2 e^{−β|ξ|}(cos βξ + sin β|ξ|)
+    // with ∫U dξ = P, ∫U² dξ = 3P²β/8; the bed velocity is −v w′(ξ) with
+    // ∫w′² dξ = P²β³/(4k²). Over T = 0.8 s and L = 40 m:
+    // d21 = 3P²β/8 · T, d22 = c² v² P²β³/(4k²) · T, d23 = (3P²β/8 − 2QP + Q²L) · T.
+    let (ks, cs, q) = (3.0e7, 2.0e4, 2.0e4);
+    let (k, c) = (ks / 0.6, cs / 0.6);
+    let beta = (k / (4.0 * EI)).powf(0.25);
+    let (t, l) = (0.8, 40.0);
+    let d21 = 3.0 * P * P * beta / 8.0 * t;
+    let d22 = c * c * SPEED * SPEED * P * P * beta.powi(3) / (4.0 * k * k) * t;
+    let d23 = (3.0 * P * P * beta / 8.0 - 2.0 * q * P + q * q * l) * t;
+    let mut last = [f64::INFINITY; 3];
+    for le in [0.3, 0.15, 0.075] {
+        let o = winkler_run("continuous", le, ks, cs, q);
+        let got = [criterion(&o, "d21"), criterion(&o, "d22"), criterion(&o, "d23")];
+        let err = [0, 1, 2].map(|i| (got[i] - [d21, d22, d23][i]).abs() / [d21, d22, d23][i]);
+        println!(
+            "continuous bed, rail elements {le} m: d21 {:.5e} ({:.2e}), d22 {:.5e} ({:.2e}), d23 {:.5e} ({:.2e})",
+            got[0], err[0], got[1], err[1], got[2], err[2]
+        );
+        if le == 0.075 {
+            assert!(err[0] < 0.01 && err[1] < 0.03 && err[2] < 0.01, "{err:?}");
+        }
+        // Mesh refinement does not move d21 away from the closed form.
+        assert!(err[0] <= last[0] * 1.05 + 1e-4, "{err:?} vs {last:?}");
+        last = err;
+    }
+    println!("closed forms: d21 {d21:.5e}, d22 {d22:.5e}, d23 {d23:.5e} N² s/m");
+}
+
+#[test]
+fn discrete_bed_integrals_approach_the_smeared_bed() {
+    // Discrete pads every 0.6 m (U = R/0.6 per metre over each bay) against the same bed
+    // smeared: the integrals differ by the discreteness of the support only.
+    let (ks, cs, q) = (3.0e7, 2.0e4, 2.0e4);
+    let d = winkler_run("discrete", 0.15, ks, cs, q);
+    let c = winkler_run("continuous", 0.15, ks, cs, q);
+    for name in ["d21", "d22", "d23"] {
+        let (a, b) = (criterion(&d, name), criterion(&c, name));
+        println!("{name}: discrete {a:.5e}, continuous {b:.5e} ({:+.2e})", (a - b) / b);
+        assert!((a - b).abs() / b < 0.05, "{name}");
+    }
+}
+
+/// A 10-DOF ICE3 coach over a 60 m discrete track with an irregular rail, with the passage
+/// criteria.
+fn car_run() -> btcs::Outcome {
+    let text = r#"speed = 70.0
+        gravity = 9.81
+        [track]
+        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+        rail_element_length = 0.3
+        sleeper_mass = 125.0
+        ballast_mass = 531.4
+        pad = { type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }
+        ballast = { type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }
+        subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+        [[zones]]
+        name = "embankment"
+        length = 60.0
+        [[vehicles]]
+        name = "coach"
+        start = 40.0
+        vehicle = { type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }
+        [contact]
+        irregularity = { type = "dip", depth = 1.5e-3, length = 1.0, start = 44.0 }
+        [[criteria]]
+        type = "min-contact-force"
+        [[criteria]]
+        type = "min-contact-force"
+        wheel = 2
+        name = "R_min.wheel2"
+        [[criteria]]
+        type = "max-body-acceleration"
+        [[criteria]]
+        type = "wheel-unloading"
+        [[criteria]]
+        type = "bed-load-under-wheels"
+        vehicle = "coach"
+        statistic = "max"
+        [analysis]
+        time_step = 1e-4
+        duration = 0.2"#;
+    btcs::simulate(&parse(text)).unwrap()
+}
+
+#[test]
+fn r_min_w_max_and_unloading_are_the_extrema_of_the_histories() {
+    let o = car_run();
+    let r = &o.response;
+    let contact: Vec<_> = (1..=4).map(|j| r.channel(&format!("coach.wheel{j}.contact")).unwrap()).collect();
+    let min_all = contact.iter().flat_map(|c| c.values.iter().copied()).fold(f64::INFINITY, f64::min);
+    let min_2 = contact[1].values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(criterion(&o, "R_min"), min_all);
+    assert_eq!(criterion(&o, "R_min.wheel2"), min_2);
+    let w = ["coach.body.acceleration", "coach.body.acceleration.front", "coach.body.acceleration.rear"]
+        .iter()
+        .flat_map(|n| r.channel(n).unwrap().values.iter().map(|x| x.abs()))
+        .fold(0.0, f64::max);
+    assert_eq!(criterion(&o, "W_max"), w);
+    let dq = contact
+        .iter()
+        .map(|c| (c.values[0] - c.values.iter().copied().fold(f64::INFINITY, f64::min)) / c.values[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(criterion(&o, "dQ/Q"), dq);
+    let bed_max = (1..=4)
+        .flat_map(|j| r.channel(&format!("coach.wheel{j}.bed-load")).unwrap().values.iter().copied())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(criterion(&o, "coach.bed-load.max"), bed_max);
+    println!(
+        "coach over a 1.5 mm dip at 70 m/s: R_min {:.0} N, W_max {:.3} m/s², ΔQ/Q {:.3}, max bed load {:.0} N",
+        min_all, w, dq, bed_max
+    );
+    // The constraints carry the seed's limits.
+    let rmin = o.criteria.iter().find(|c| c.name == "R_min").unwrap();
+    assert_eq!(rmin.limits.lower, Some(23_814.0));
+    let wmax = o.criteria.iter().find(|c| c.name == "W_max").unwrap();
+    assert_eq!(wmax.limits.upper, Some(0.35));
+    let summary = btcs::output::summary(&o, "car");
+    let c = &summary["constraints"]["R_min"];
+    assert_eq!(c["pass"].as_bool().unwrap(), min_all >= 23_814.0);
+    assert!((c["margin"].as_f64().unwrap() - (min_all - 23_814.0)).abs() < 1e-9);
+}
