@@ -2,6 +2,7 @@
 
 mod plot;
 mod plugins;
+mod sweep;
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -54,6 +55,28 @@ enum Command {
         #[arg(long)]
         vehicle: Option<String>,
     },
+    /// Run a scenario over a range of speeds (and trains) in parallel: DIR/sweep.csv, the
+    /// envelope over the trains, resonance curves and report.md.
+    Sweep {
+        /// Scenario file.
+        file: PathBuf,
+        /// Speeds in km/h as FROM:TO:STEP, e.g. 200:420:5.
+        #[arg(long)]
+        speeds: String,
+        /// Library trains replacing the scenario's [train], comma-separated; `hslm-a` is the
+        /// ten HSLM-A trains of EN 1991-2.
+        #[arg(long)]
+        trains: Option<String>,
+        /// Output directory (replaced atomically).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (default: one per core). Results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate a scenario file without running it.
     Check {
         /// Scenario file (TOML, or JSON by extension).
@@ -78,6 +101,16 @@ fn main() -> ExitCode {
             simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
+        Command::Sweep { file, speeds, trains, out, jobs, quiet } => (|| {
+            let s = load(&file, &[])?;
+            let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
+            let trains = match trains {
+                Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
+                None => vec![],
+            };
+            sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out)
+                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+        })(),
         Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {
             print_plugins();

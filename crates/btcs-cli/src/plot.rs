@@ -25,7 +25,7 @@ const DECK_LIMIT: f64 = 3.5;
 /// on every machine and need no system fonts.
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-fn register_font() {
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font, checked by the plot tests.

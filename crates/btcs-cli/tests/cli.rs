@@ -161,3 +161,111 @@ fn schema_and_help() {
         assert!(text(&h.stdout).contains("Usage"));
     }
 }
+
+#[test]
+fn sweep_finds_the_resonance_speed_whatever_the_thread_count() {
+    // f1 = 4.000 Hz and coaches of D = 18 m: resonance at v = f1·D = 259.2 km/h.
+    let dir = scratch("sweep");
+    let (a, b) = (dir.join("two"), dir.join("one"));
+    let file = "examples/verification/hslm-resonance.toml";
+    let o =
+        btcs(&["sweep", file, "--speeds", "200:320:5", "--out", a.to_str().unwrap(), "--jobs", "2", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o =
+        btcs(&["sweep", file, "--speeds", "200:320:5", "--out", b.to_str().unwrap(), "--jobs", "1", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let table = std::fs::read_to_string(a.join("sweep.csv")).unwrap();
+    assert_eq!(
+        table,
+        std::fs::read_to_string(b.join("sweep.csv")).unwrap(),
+        "thread count changed the results"
+    );
+    let rows: Vec<(f64, f64)> = table
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[1].parse().unwrap(), f[2].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 25);
+    let peak = rows.iter().fold((0.0, 0.0), |m, r| if r.1 > m.1 { *r } else { m });
+    println!("resonance peak at {} km/h (v = f1·D = 259.2 km/h)", peak.0);
+    assert!((peak.0 - 259.2f64).abs() <= 5.0, "{peak:?}");
+    for f in ["report.md", "resonance-midspan_w_max.png", "resonance-midspan_w_max.svg"] {
+        assert!(a.join(f).exists(), "{f} missing");
+    }
+    // Bad ranges and unknown trains are clear errors.
+    let o = btcs(&["sweep", file, "--speeds", "200:320", "--out", a.to_str().unwrap()]);
+    assert!(!o.status.success() && text(&o.stderr).contains("FROM:TO:STEP"));
+    let o = btcs(&["sweep", file, "--speeds", "200:320:5", "--trains", "tgv", "--out", a.to_str().unwrap()]);
+    assert!(!o.status.success() && text(&o.stderr).contains("hslm-a"), "{}", text(&o.stderr));
+}
+
+#[test]
+fn simulate_with_plots_writes_the_figures_and_the_report() {
+    let dir = scratch("plots");
+    let scenario = dir.join("car.toml");
+    std::fs::write(
+        &scenario,
+        r#"title = "coach over a dip"
+        speed = 70.0
+        gravity = 9.81
+        [track]
+        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+        rail_element_length = 0.3
+        sleeper_mass = 125.0
+        ballast_mass = 531.4
+        pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }
+        ballast = { type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }
+        subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+        [[zones]]
+        name = "left"
+        length = 30.0
+        [[zones]]
+        name = "middle"
+        length = 10.0
+        [[zones]]
+        name = "right"
+        length = 30.0
+        [[vehicles]]
+        name = "car2"
+        start = 30.0
+        vehicle = { type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }
+        [contact]
+        irregularity = { type = "dip", depth = 1.5e-3, length = 1.0, start = 34.0 }
+        [[criteria]]
+        type = "min-contact-force"
+        [[criteria]]
+        type = "max-body-acceleration"
+        [[criteria]]
+        type = "bed-integral"
+        measure = "load"
+        [analysis]
+        time_step = 1e-4
+        duration = 0.15"#,
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = btcs(&["simulate", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plots", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for f in ["wheel-forces", "bed-load", "body-acceleration", "controls"] {
+        let png = std::fs::read(out.join(format!("{f}.png"))).unwrap_or_else(|_| panic!("{f}.png missing"));
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png is not a PNG");
+        let svg = std::fs::read_to_string(out.join(format!("{f}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("</svg>"), "{f}.svg");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for s in ["| R_min |", "| W_max |", "| d21 |", "## Constraints", "wheel-forces.png"] {
+        assert!(report.contains(s), "report.md lacks {s}:\n{report}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["constraints"]["R_min"]["limit"], 23814.0);
+    assert!(summary["feasible"].is_boolean());
+    // `btcs plot` redraws them from the files alone.
+    std::fs::remove_file(out.join("controls.png")).unwrap();
+    let o = btcs(&["plot", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(out.join("controls.png").exists());
+}
