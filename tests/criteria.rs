@@ -186,3 +186,32 @@ fn r_min_w_max_and_unloading_are_the_extrema_of_the_histories() {
     assert_eq!(c["pass"].as_bool().unwrap(), min_all >= 23_814.0);
     assert!((c["margin"].as_f64().unwrap() - (min_all - 23_814.0)).abs() < 1e-9);
 }
+
+#[test]
+fn dynamic_amplification_of_frybas_moving_force() {
+    // One force crossing a simply supported beam: DAF = max_t w(L/2, t) / (P L³/48EI) from
+    // the modal series (60 modes), against the criterion (static-displacement probe from the
+    // influence line, dynamic probe) — within 1 %.
+    for alpha in [0.1, 0.25, 0.5] {
+        let case = common::FrybaCase::with_speed_parameter(alpha);
+        let text = case.scenario(50, 1e-4, 0.0, r#"{ type = "newmark", variant = "average-acceleration" }"#)
+            + "\n[[criteria]]\ntype = \"dynamic-amplification\"\nbeam = \"beam\"\nx = 12.5\n";
+        let o = btcs::simulate(&parse(&text)).unwrap();
+        let daf = criterion(&o, "DAF");
+        let t_exit = case.length / case.speed;
+        let reference = (0..=2000)
+            .map(|i| -case.series(case.length / 2.0, i as f64 * t_exit / 2000.0, 60))
+            .fold(0.0, f64::max)
+            / case.static_midspan();
+        // The static companion peaks at exactly P L³/48EI when the force is at mid-span.
+        let stat = o.response.channel("criterion.DAF.w_static").unwrap();
+        let peak_static = stat.values.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        let e_static = (peak_static - case.static_midspan()).abs() / case.static_midspan();
+        println!(
+            "α = {alpha}: DAF {daf:.5} vs series {reference:.5} ({:.2e}); static peak error {e_static:.2e}",
+            (daf - reference).abs() / reference
+        );
+        assert!((daf - reference).abs() / reference < 0.01);
+        assert!(e_static < 2e-3, "{e_static}");
+    }
+}

@@ -448,3 +448,203 @@ register_plugin! {
     summary: "mean, std or max of the rail-bed load under the wheels of one vehicle, N (seed figs. 7–9)",
     example: r#"{ type = "bed-load-under-wheels", vehicle = "car2", statistic = "std" }"#,
 }
+
+/// Peak deck vertical acceleration after a low-pass filter, m/s² — EN 1990 A2.4.4.2.1: the
+/// limit (3.5 m/s² ballasted, 5 m/s² direct fastening) applies to frequencies up to
+/// max(30 Hz, 1.5 f₁, f₃); set `cutoff` to that value for the bridge at hand (default 30 Hz).
+/// The filter is a 4th-order Butterworth run forwards and backwards (zero phase; −6 dB at the
+/// cutoff).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DeckAcceleration {
+    /// Acceleration probes on the deck (e.g. at each mid-span).
+    pub probes: Vec<String>,
+    /// Cut-off frequency, Hz (default 30).
+    #[serde(default = "default_cutoff")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub cutoff: f64,
+    /// Reported name; default `deck_a_max`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Upper limit, m/s²; default 3.5 (ballasted track).
+    #[serde(default = "deck_limit")]
+    pub upper: f64,
+}
+
+fn default_cutoff() -> f64 {
+    30.0
+}
+
+fn deck_limit() -> f64 {
+    3.5
+}
+
+#[typetag::serde(name = "deck-acceleration")]
+impl Criterion for DeckAcceleration {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| "deck_a_max".into())
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "m/s^2".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let t = &response.time;
+        if t.len() < 2 {
+            return Err(CriterionError::Empty(self.name()));
+        }
+        let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+        let mut peak = 0.0f64;
+        for p in &self.probes {
+            let c = response.channel(p).ok_or_else(|| missing(&self.name(), p, response))?;
+            let filtered = low_pass(&c.values, self.cutoff, fs);
+            peak = filtered.iter().fold(peak, |m, x| m.max(x.abs()));
+        }
+        Ok(peak)
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: None, upper: Some(self.upper) }
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        if self.probes.is_empty() {
+            vec![Issue::new(path.key("probes"), "name the deck acceleration probes")]
+        } else {
+            vec![]
+        }
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "deck-acceleration",
+    ty: DeckAcceleration,
+    summary: "peak deck acceleration below a cut-off (EN 1990 A2: max(30 Hz, 1.5 f1, f3)), m/s² (limit ≤ 3.5)",
+    example: r#"{ type = "deck-acceleration", probes = ["deck_a_midspan2"], cutoff = 30.0 }"#,
+}
+
+/// Dynamic amplification of a deflection: max |w(t) − w(0)| over the run divided by
+/// max |w_static(t)|, the quasi-static deflection at the same point under the same loads at the
+/// same positions (a `static-displacement` probe). w(0) — the self-weight deflection of the
+/// static start — is removed, so the train must start off the span.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicAmplification {
+    /// Beam of the point (`bridge`, a bridge zone's name).
+    pub beam: String,
+    /// x of the point, m (e.g. a mid-span).
+    pub x: f64,
+    /// Reported name; default `DAF`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Upper limit, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+}
+
+impl DynamicAmplification {
+    fn probe_names(&self) -> (String, String) {
+        (format!("criterion.{}.w", self.name()), format!("criterion.{}.w_static", self.name()))
+    }
+}
+
+#[typetag::serde(name = "dynamic-amplification")]
+impl Criterion for DynamicAmplification {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| "DAF".into())
+    }
+    fn unit(&self, _response: &Response) -> String {
+        "1".into()
+    }
+    fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
+        let (dn, sn) = self.probe_names();
+        let d = response.channel(&dn).ok_or_else(|| missing(&self.name(), &dn, response))?;
+        let s = response.channel(&sn).ok_or_else(|| missing(&self.name(), &sn, response))?;
+        let w0 = *d.values.first().ok_or_else(|| CriterionError::Empty(self.name()))?;
+        let dynamic = d.values.iter().fold(0.0f64, |m, w| m.max((w - w0).abs()));
+        let stat = s.values.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        if stat == 0.0 {
+            return Err(CriterionError::Empty(format!(
+                "{} (no static deflection: no load reached the point)",
+                self.name()
+            )));
+        }
+        Ok(dynamic / stat)
+    }
+    fn probes(&self) -> Vec<ProbeSpec> {
+        let (dn, sn) = self.probe_names();
+        let at = |name: String, q| ProbeSpec {
+            beam: Some(self.beam.clone()),
+            x: self.x,
+            ..ProbeSpec::new(name, q)
+        };
+        vec![at(dn, Quantity::Displacement), at(sn, Quantity::StaticDisplacement)]
+    }
+    fn limits(&self) -> Limits {
+        Limits { lower: None, upper: self.upper }
+    }
+}
+
+register_plugin! {
+    kind: kind::CRITERION,
+    name: "dynamic-amplification",
+    ty: DynamicAmplification,
+    summary: "dynamic amplification max|w − w(0)| / max|w_static| of a deflection (e.g. at a mid-span)",
+    example: r#"{ type = "dynamic-amplification", beam = "bridge", x = 298.0 }"#,
+}
+
+/// Zero-phase 4th-order Butterworth low-pass of `x` sampled at `fs` Hz (two biquads by the
+/// bilinear transform with pre-warping, run forwards then backwards; each pass starts from the
+/// end value it meets, so a constant signal passes unchanged). No filtering at or above
+/// Nyquist.
+pub fn low_pass(x: &[f64], cutoff: f64, fs: f64) -> Vec<f64> {
+    if x.is_empty() || cutoff >= 0.5 * fs {
+        return x.to_vec();
+    }
+    let k = (std::f64::consts::PI * cutoff / fs).tan();
+    let sections: Vec<[f64; 5]> = [0.541_196_100_146_197, 1.306_562_964_876_376_5]
+        .iter()
+        .map(|&q| {
+            let norm = 1.0 / (1.0 + k / q + k * k);
+            let b0 = k * k * norm;
+            [b0, 2.0 * b0, b0, 2.0 * (k * k - 1.0) * norm, (1.0 - k / q + k * k) * norm]
+        })
+        .collect();
+    let pass = |input: &mut Vec<f64>| {
+        let x0 = input[0];
+        for s in &sections {
+            let (mut z1, mut z2) = (0.0, 0.0);
+            for v in input.iter_mut() {
+                let u = *v - x0;
+                let y = s[0] * u + z1;
+                z1 = s[1] * u - s[3] * y + z2;
+                z2 = s[2] * u - s[4] * y;
+                *v = y + x0;
+            }
+        }
+    };
+    let mut y = x.to_vec();
+    pass(&mut y);
+    y.reverse();
+    pass(&mut y);
+    y.reverse();
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_low_pass_keeps_slow_motion_and_removes_fast() {
+        let fs = 1000.0;
+        let t: Vec<f64> = (0..4000).map(|i| i as f64 / fs).collect();
+        let tau = std::f64::consts::TAU;
+        let slow: Vec<f64> = t.iter().map(|t| (tau * 5.0 * t).sin()).collect();
+        let mixed: Vec<f64> = t.iter().zip(&slow).map(|(t, s)| s + (tau * 150.0 * t).sin()).collect();
+        let y = low_pass(&mixed, 30.0, fs);
+        // Away from the ends, the 5 Hz wave is kept (gain |H(5)|² ≈ 1) and 150 Hz is gone.
+        let worst = y[500..3500].iter().zip(&slow[500..3500]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst < 0.01, "{worst}");
+        // A constant passes unchanged.
+        assert!(low_pass(&[2.0; 100], 30.0, fs).iter().all(|v| (v - 2.0).abs() < 1e-12));
+    }
+}

@@ -308,6 +308,13 @@ impl ModelSpec<'_> {
                     p.window = Some(passage_window(&structure, &loads, self.speed, zone));
                 }
             }
+            if p.quantity == crate::probe::Quantity::StaticDisplacement {
+                match static_influence(&p, &structure, &loads, self.speed, &at) {
+                    Ok(c) => probes.push(c),
+                    Err(e) => issues.push(e),
+                }
+                continue;
+            }
             match CompiledProbe::compile(&p, &structure, self.speed, &at) {
                 Ok(c) => probes.push(c),
                 Err(e) => issues.push(e),
@@ -412,6 +419,60 @@ impl ModelSpec<'_> {
         v.extend(self.structure.beams.iter().map(|b| (b.name.clone(), b.x0, b.x0 + b.total_length())));
         v
     }
+}
+
+/// A `static-displacement` probe: the influence line of the point (one static solve of the
+/// structure without the vehicles) and the moving axles with their static forces.
+fn static_influence(
+    spec: &ProbeSpec,
+    structure: &StructuralModel,
+    loads: &[BoundLoad],
+    speed: f64,
+    at: &KeyPath,
+) -> Result<CompiledProbe, Issue> {
+    use crate::probe::{ProbeKind, Quantity};
+    let as_displacement = ProbeSpec { quantity: Quantity::Displacement, ..spec.clone() };
+    let point = CompiledProbe::compile(&as_displacement, structure, speed, at)?;
+    let ProbeKind::Linear { terms, .. } = point.kind else {
+        return Err(Issue::new(at.key("quantity"), "a static displacement is read on a beam"));
+    };
+    // The structure's DOFs come first, the vehicles' last.
+    let n = structure
+        .dofs
+        .iter()
+        .position(|d| matches!(d.owner, crate::assembly::Owner::Vehicle(..)))
+        .unwrap_or(structure.dim());
+    let k: Vec<(usize, usize, f64)> =
+        crate::linalg::entries(&structure.stiffness).filter(|&(i, j, _)| i < n && j < n).collect();
+    let unsupported =
+        || Issue::new(at.clone(), "the structure without its vehicles is not supported: no static response");
+    let kk = crate::linalg::sparse_from_triplets(n, &k).map_err(|_| unsupported())?;
+    let mut solver =
+        crate::linalg::factorise(&kk, crate::linalg::SolverChoice::Auto).map_err(|_| unsupported())?;
+    let mut line = vec![0.0; structure.dim()];
+    for &(d, w) in &terms {
+        line[d] += w;
+    }
+    solver.solve_in_place(&mut line[..n]);
+    if !line.iter().all(|x| x.is_finite()) {
+        return Err(unsupported());
+    }
+    let mut axles = Vec::new();
+    for bl in loads {
+        for (k, &off) in bl.load.offsets().iter().enumerate() {
+            axles.push((bl.beam, bl.load.start() - off, speed, bl.load.force(k, 0.0)));
+        }
+    }
+    for v in &structure.vehicles {
+        for &(_, off) in &v.wheels {
+            axles.push((v.beam, v.start - off, v.speed, -v.nominal_load));
+        }
+    }
+    Ok(CompiledProbe {
+        name: spec.name.clone(),
+        quantity: Quantity::StaticDisplacement,
+        kind: ProbeKind::StaticInfluence { line, axles },
+    })
 }
 
 /// From the first axle reaching `zone[0]` to the last one leaving `zone[1]`, s (clamped at 0;

@@ -31,6 +31,11 @@ pub enum Quantity {
     BedEnergy,
     /// Wheel–rail contact force, N (recorded automatically for every wheel).
     ContactForce,
+    /// The quasi-static displacement at the point, m (positive up): the linear structure's
+    /// static response to the moving loads (at their t = 0 magnitude) and the vehicles'
+    /// static wheel loads at their current positions, by reciprocity from one influence line.
+    /// The reference of a dynamic amplification factor.
+    StaticDisplacement,
     /// The seed's space–time integrals of the rail-bed load over a zone, accumulated from the
     /// start of the window to the time of the record (`measure`: d21 `load`, d22 `damping`,
     /// d23 `deviation`); the last value is the criterion. Unit N² s/m.
@@ -63,6 +68,7 @@ impl Quantity {
             Quantity::BedEnergy => "J",
             Quantity::ContactForce => "N",
             Quantity::BedIntegral => "N^2 s/m",
+            Quantity::StaticDisplacement => "m",
         }
     }
 }
@@ -174,6 +180,14 @@ pub enum ProbeKind {
         connections: Vec<usize>,
         /// Time window, s.
         window: [f64; 2],
+    },
+    /// Static displacement from an influence line: `Σ fz · φ(x_axle(t))`.
+    StaticInfluence {
+        /// φ: the structure's static displacements under a unit upward force at the probe
+        /// point (by reciprocity, the probe's static displacement per unit force at each x).
+        line: Vec<f64>,
+        /// Moving axles: `(beam, x at t = 0, speed, fz)`, fz positive up.
+        axles: Vec<(usize, f64, f64, f64)>,
     },
     /// Contact force of one wheel, N.
     Contact {
@@ -425,6 +439,16 @@ impl CompiledProbe {
                     })
                     .sum()
             }
+            ProbeKind::StaticInfluence { line, axles } => axles
+                .iter()
+                .map(|&(beam, x0, speed, fz)| {
+                    let b = &structure.beams[beam];
+                    let Some((ei, xi)) = b.locate(x0 + speed * t) else { return 0.0 };
+                    let e = &b.elements[ei];
+                    let n = b.element.displacement_weights(xi, e.length);
+                    fz * e.dofs.iter().zip(n).map(|(d, w)| d.map_or(0.0, |d| w * line[d])).sum::<f64>()
+                })
+                .sum(),
             ProbeKind::BedEnergy { layer } => (0..connections.len())
                 .filter(|&c| connections.items[c].layer == *layer)
                 .map(|c| {
