@@ -2,38 +2,49 @@
 //! the Frýba model (load vector, Newmark/HHT step, probe recording), for both solvers.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use btcs::integrators::{HhtAlpha, Integrator, Newmark, State, StepOptions};
 use btcs::model::ProbeRecorder;
 use btcs::model::linalg::SolverChoice;
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations made by this thread: the test harness's own threads (spawning the next
+    /// test, reporting the last) must not count against the stepping loop.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn count() {
+    // `try_with`: the thread-local may already be gone while a thread shuts down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
 
-/// The allocation counter is global: the tests take turns.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
-    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let text = include_str!("../examples/verification/fryba.toml")
         .replace("# undamped: no [structure.beams.damping]", "damping = { ratio = 0.02 }");
     let s = btcs::diagnostics::parse(&text, "f.toml", btcs::diagnostics::Format::Toml).unwrap();
@@ -44,13 +55,13 @@ fn stepping_allocates_nothing() {
             let options = StepOptions { solver: choice, ..StepOptions::default() };
             let mut stepper = scheme.prepare(&model, 1e-4, 0.0, State::at_rest(n), &options).unwrap();
             let mut recorder = ProbeRecorder::new(model.probes.clone(), 2000, 1);
-            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            let before = allocations();
             for k in 0..2000 {
                 stepper.step().unwrap();
                 let st = stepper.state();
                 recorder.record(&model.structure, k + 1, stepper.time(), &st.u, &st.v, &st.a);
             }
-            let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+            let during = allocations() - before;
             assert_eq!(during, 0, "{} with {choice:?}: {during} allocations in 2000 steps", scheme.label());
         }
     }
@@ -62,7 +73,6 @@ fn stepping_allocates_nothing() {
 /// allocates by design.)
 #[test]
 fn a_car_over_the_track_steps_without_allocating() {
-    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
     let text = format!(
         r#"speed = 80.0
@@ -94,14 +104,21 @@ fn a_car_over_the_track_steps_without_allocating() {
     let mut stepper =
         HhtAlpha { alpha: -0.05 }.prepare(&model, 1e-4, 0.0, initial, &StepOptions::default()).unwrap();
     let mut recorder = ProbeRecorder::new(model.probes.clone(), 1000, 1);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for k in 0..1000 {
         stepper.step().unwrap();
         let st = stepper.state();
         recorder.record(&model.structure, k + 1, stepper.time(), &st.u, &st.v, &st.a);
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert_eq!(stepper.subdivided_steps(), 0);
     assert!(stepper.refactorisations() == 0, "{} refactorisations", stepper.refactorisations());
     assert_eq!(during, 0, "{during} allocations in 1000 steps");
+}
+
+#[test]
+fn the_counter_sees_this_threads_allocations() {
+    let before = allocations();
+    let v = std::hint::black_box(vec![1u8; 64]);
+    assert!(allocations() > before && v.len() == 64);
 }

@@ -252,8 +252,6 @@ pub struct NewmarkStepper<'s> {
     nonlinear: bool,
     /// The point nonlinearities (wheel–rail contacts), solved exactly in each iteration.
     points: Option<PointSolver>,
-    /// `−(1+α) Σ Pⱼ bⱼ` of the last point solution.
-    point_rhs: Vec<f64>,
     /// The stepper of half this time step, made on the first step that needs it.
     half: Option<Box<NewmarkStepper<'s>>>,
     /// Halvings above this stepper (0 for the user's).
@@ -347,7 +345,6 @@ impl<'s> NewmarkStepper<'s> {
             refreshed: None,
             nonlinear,
             points: (system.point_count() > 0).then(|| PointSolver::new(system.point_count(), n)),
-            point_rhs: vec![0.0; if system.point_count() > 0 { n } else { 0 }],
             half: None,
             depth: 0,
             subdivided: 0,
@@ -652,25 +649,22 @@ impl NewmarkStepper<'_> {
                     self.iterations += 1;
                 }
                 Some(points) => {
-                    // a_free = S⁻¹r; the points' forces from their own small problem (their
-                    // compliance always from the base S, whose columns stay valid); then
-                    // a = S⁻¹(r − (1+α) Σ P b).
+                    // y = S⁻¹(r − (1+α) Σ P b) with the current point forces as pseudo-forces;
+                    // the points' own problem on their compliance W (from the base S, whose
+                    // columns stay valid) gives the new forces; a = y − (1+α) S⁻¹B ΔP, from
+                    // the pooled columns when few forces changed, else by one more solve.
+                    if k == 0 {
+                        points.begin_step(self.system, self.solver.as_mut(), t_next, &self.u_pred);
+                    }
+                    let before = points.column_solves;
                     self.work.copy_from_slice(&self.rhs);
+                    points.add_pseudo_forces(&mut self.rhs, 1.0 + a_hht);
                     match iteration {
                         Some(s) => s.solve_in_place(&mut self.rhs),
                         None => self.solver.solve_in_place(&mut self.rhs),
                     }
-                    points.locate(self.system, t_next, &self.u_pred);
-                    let before = points.column_solves;
-                    let solved = points.solve(
-                        self.system,
-                        self.solver.as_mut(),
-                        &self.rhs,
-                        bu,
-                        1.0 + a_hht,
-                        &mut self.point_rhs,
-                    );
-                    if let Err(i) = solved {
+                    self.iterations += 1;
+                    if let Err(i) = points.solve(self.system, &self.rhs, bu, 1.0 + a_hht) {
                         return Err(IntegrationError::NotConverged {
                             time: t_next,
                             step: self.steps + 1,
@@ -679,14 +673,18 @@ impl NewmarkStepper<'_> {
                             location: self.system.describe_point(i, t_next),
                         });
                     }
-                    for i in 0..n {
-                        self.rhs[i] = self.work[i] + self.point_rhs[i];
+                    let threshold = 0.1 * self.options.tolerance * f_scale;
+                    let exact = self.refreshed.is_none();
+                    if !(exact && points.correct(&mut self.rhs, 1.0 + a_hht, threshold)) {
+                        self.rhs.copy_from_slice(&self.work);
+                        points.add_pseudo_forces(&mut self.rhs, 1.0 + a_hht);
+                        match &mut self.refreshed {
+                            Some((s, _)) => s.solve_in_place(&mut self.rhs),
+                            None => self.solver.solve_in_place(&mut self.rhs),
+                        }
+                        self.iterations += 1;
                     }
-                    match &mut self.refreshed {
-                        Some((s, _)) => s.solve_in_place(&mut self.rhs),
-                        None => self.solver.solve_in_place(&mut self.rhs),
-                    }
-                    self.iterations += 2 + points.column_solves - before;
+                    self.iterations += points.column_solves - before;
                 }
             }
             std::mem::swap(&mut self.g_last, &mut self.g_iter);

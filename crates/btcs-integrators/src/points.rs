@@ -26,6 +26,10 @@ use btcs_model::linalg::LinearSolver;
 
 use crate::system::{MAX_POINT_TERMS, SecondOrderSystem};
 
+/// Most points whose force change is applied from the pooled columns (five axpys each)
+/// rather than by one more solve with S.
+const MAX_COLUMN_CORRECTIONS: usize = 4;
+
 /// Most Newton iterations of the point problem in one step.
 const MAX_NEWTON: usize = 60;
 
@@ -35,8 +39,12 @@ pub(crate) struct PointSolver {
     n: usize,
     terms: Vec<[(usize, f64); MAX_POINT_TERMS]>,
     len: Vec<usize>,
-    /// `bᵢᵀũ + sᵢ + βΔt² bᵢᵀa_free`.
+    /// `sᵢ + bᵢᵀũ`: the closure under the predictor.
+    delta_predicted: Vec<f64>,
+    /// The closure the points would have without their own forces.
     delta_free: Vec<f64>,
+    /// The forces the last `y` was solved with.
+    used: Vec<f64>,
     /// Current closure and force of each point.
     delta: Vec<f64>,
     force: Vec<f64>,
@@ -74,7 +82,9 @@ impl PointSolver {
             n,
             terms: vec![[(0, 0.0); MAX_POINT_TERMS]; count],
             len: vec![0; count],
+            delta_predicted: vec![0.0; count],
             delta_free: vec![0.0; count],
+            used: vec![0.0; count],
             delta: vec![0.0; count],
             force: vec![0.0; count],
             slope: vec![0.0; count],
@@ -94,17 +104,76 @@ impl PointSolver {
         }
     }
 
-    /// Reads every point's vector at time `t`.
-    pub(crate) fn locate(&mut self, system: &dyn SecondOrderSystem, t: f64, u_pred: &[f64]) {
-        for i in 0..self.count {
+    /// Starts a step: reads every point's vector at time `t` and its closure under the
+    /// predictor `ũ`, makes sure the pool holds the columns of every DOF the points touch
+    /// (solving with `solver`, the base matrix S, for the missing ones) and assembles W.
+    pub(crate) fn begin_step(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        solver: &mut dyn LinearSolver,
+        t: f64,
+        u_pred: &[f64],
+    ) {
+        let m = self.count;
+        for i in 0..m {
             let (len, s) = system.point_terms(i, t, &mut self.terms[i]);
             self.len[i] = len;
-            self.delta_free[i] = s + self.dot(i, u_pred);
+            self.delta_predicted[i] = s + self.dot(i, u_pred);
+        }
+        for j in 0..m {
+            for l in 0..self.len[j] {
+                let (dof, _) = self.terms[j][l];
+                self.column(dof, solver);
+            }
+        }
+        // W_ij = Σ_k Σ_l w_ik w_jl (S⁻¹)_{d_ik, d_jl}.
+        for i in 0..m {
+            for j in 0..m {
+                let mut w = 0.0;
+                for &(dj, wj) in &self.terms[j][..self.len[j]] {
+                    let col = &self.columns[self.slot_of[dj] * self.n..];
+                    w += wj * self.terms[i][..self.len[i]].iter().map(|&(di, wi)| wi * col[di]).sum::<f64>();
+                }
+                self.compliance[i * m + j] = w;
+            }
         }
     }
 
     fn dot(&self, i: usize, x: &[f64]) -> f64 {
         self.terms[i][..self.len[i]].iter().map(|&(d, w)| w * x[d]).sum()
+    }
+
+    /// Subtracts `c′ Σ Pⱼ bⱼ` with the current forces from `rhs`.
+    pub(crate) fn add_pseudo_forces(&self, rhs: &mut [f64], c_prime: f64) {
+        for j in 0..self.count {
+            let p = self.force[j];
+            if p != 0.0 {
+                for &(d, w) in &self.terms[j][..self.len[j]] {
+                    rhs[d] -= c_prime * p * w;
+                }
+            }
+        }
+    }
+
+    /// Corrects `a = y − c′ Σⱼ ΔPⱼ S⁻¹bⱼ` from the pooled columns for the points whose force
+    /// changed by more than `threshold` in the last [`solve`](Self::solve) (smaller changes are
+    /// left to the next iteration's pseudo-force). Returns `false`, doing nothing, when more
+    /// than a few changed: one more solve is then cheaper than the column updates.
+    pub(crate) fn correct(&self, a: &mut [f64], c_prime: f64, threshold: f64) -> bool {
+        let changed = (0..self.count).filter(|&j| (self.force[j] - self.used[j]).abs() > threshold);
+        if changed.clone().count() > MAX_COLUMN_CORRECTIONS {
+            return false;
+        }
+        for j in changed {
+            let dp = c_prime * (self.force[j] - self.used[j]);
+            for &(d, w) in &self.terms[j][..self.len[j]] {
+                let col = &self.columns[self.slot_of[d] * self.n..(self.slot_of[d] + 1) * self.n];
+                for (ai, ci) in a.iter_mut().zip(col) {
+                    *ai -= dp * w * ci;
+                }
+            }
+        }
+        true
     }
 
     /// The slot holding `S⁻¹ e_dof`, computing it (one solve) if it is not in the pool.
@@ -115,8 +184,8 @@ impl PointSolver {
             self.last_use[s] = self.clock;
             return s;
         }
-        // Least recently used slot; slots used in this step (stamp ≥ the step's start) are
-        // never evicted because the pool holds every point's DOFs at once.
+        // Least recently used slot; the ones of this step are never evicted because the
+        // pool holds every point's DOFs at once.
         let s = (0..self.dof_of.len()).min_by_key(|&s| self.last_use[s]).expect("a non-empty pool");
         if self.dof_of[s] != NONE {
             self.slot_of[self.dof_of[s]] = NONE;
@@ -132,44 +201,28 @@ impl PointSolver {
         s
     }
 
-    /// Solves the point problem for the free acceleration `a_free` (that is `S⁻¹r`) and writes
-    /// `−c′ Σ Pⱼ bⱼ` into `out` (to be added to `r` before the final solve). `bu` = βΔt²,
-    /// `c_prime` = 1 + α. Returns `Err(point)` when Newton's method fails.
+    /// Solves the point problem given `y`, the acceleration solved with the current forces as
+    /// pseudo-forces (`S y = r − c′ Σ Pⱼ bⱼ`): the new forces are in `self.force`, the ones
+    /// `y` used in `self.used`. `bu` = βΔt², `c_prime` = 1 + α. Returns `Err(point)` when
+    /// Newton's method fails.
     pub(crate) fn solve(
         &mut self,
         system: &dyn SecondOrderSystem,
-        solver: &mut dyn LinearSolver,
-        a_free: &[f64],
+        y: &[f64],
         bu: f64,
         c_prime: f64,
-        out: &mut [f64],
     ) -> Result<(), usize> {
         let m = self.count;
-        for i in 0..m {
-            self.delta_free[i] += bu * self.dot(i, a_free);
-        }
-        // W from the pooled columns: W_ij = Σ_k Σ_l w_ik w_jl (S⁻¹)_{d_ik, d_jl}.
-        for j in 0..m {
-            for l in 0..self.len[j] {
-                let (dof, _) = self.terms[j][l];
-                self.column(dof, solver);
-            }
-        }
-        for i in 0..m {
-            for j in 0..m {
-                let mut w = 0.0;
-                for &(dj, wj) in &self.terms[j][..self.len[j]] {
-                    let col = &self.columns[self.slot_of[dj] * self.n..];
-                    w += wj * self.terms[i][..self.len[i]].iter().map(|&(di, wi)| wi * col[di]).sum::<f64>();
-                }
-                self.compliance[i * m + j] = w;
-            }
-        }
         let c = c_prime * bu;
-        // Start from the last step's forces: δ = δ_free − c W P_last.
+        self.used.copy_from_slice(&self.force);
+        // δ_free: the closures with no point force, δ(y) + c W P_used.
         for i in 0..m {
-            let wp: f64 = (0..m).map(|j| self.compliance[i * m + j] * self.force[j]).sum();
-            self.delta[i] = self.delta_free[i] - c * wp;
+            let wp: f64 = (0..m).map(|j| self.compliance[i * m + j] * self.used[j]).sum();
+            self.delta_free[i] = self.delta_predicted[i] + bu * self.dot(i, y) + c * wp;
+        }
+        // Start from the forces y used: δ = δ(y).
+        for i in 0..m {
+            self.delta[i] = self.delta_predicted[i] + bu * self.dot(i, y);
         }
         let mut norm = self.residual_at(system, c, false);
         let scale = self.delta_free.iter().fold(1e-9f64, |s, d| s.max(d.abs()));
@@ -211,15 +264,6 @@ impl PointSolver {
         if !converged && norm > 1e-9 * scale {
             let worst = (0..m).max_by(|&a, &b| self.residual[a].abs().total_cmp(&self.residual[b].abs()));
             return Err(worst.unwrap_or(0));
-        }
-        out.iter_mut().for_each(|x| *x = 0.0);
-        for j in 0..m {
-            let p = self.force[j];
-            if p != 0.0 {
-                for &(d, w) in &self.terms[j][..self.len[j]] {
-                    out[d] -= c_prime * p * w;
-                }
-            }
         }
         Ok(())
     }
