@@ -39,7 +39,6 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
-
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 

@@ -203,13 +203,18 @@ fn chart<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws the figure `f` (which lays out its charts on the root area) as PNG and SVG.
+/// Lays out a figure's charts on a PNG root area.
+type PngDraw<'a> = &'a dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>;
+/// Lays out a figure's charts on an SVG root area.
+type SvgDraw<'a> = &'a dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>;
+
+/// Draws the figure (`f` and `g` lay out the same charts) as PNG and SVG.
 fn figure(
     dir: &Path,
     name: &str,
     size: (u32, u32),
-    f: &dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-    g: &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    f: PngDraw<'_>,
+    g: SvgDraw<'_>,
 ) -> Result<String, String> {
     let png = dir.join(format!("{name}.png"));
     {

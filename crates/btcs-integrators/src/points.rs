@@ -19,8 +19,11 @@
 //! through a unilateral law's switch between contact and lift-off, where a fixed-point
 //! (pseudo-force) iteration on `S` alone oscillates. `W` is assembled from the columns
 //! `S⁻¹eₖ` of the DOFs the points touch, kept in a fixed pool reused while a wheel stays on a
-//! rail element (and by the following wheels), so the step costs two solves with `S` plus one
-//! per DOF newly reached — no factorisation and, after construction, no allocation.
+//! rail element (and by the following wheels). In practice the stepper solves
+//! `S y = r − c′ B P_used` with the current forces as pseudo-forces, finds the new forces from
+//! the small problem, and corrects `a = y − c′ S⁻¹B ΔP` from the pooled columns when few forces
+//! changed (else by one more solve): one or two solves per iteration plus one per DOF newly
+//! reached — no factorisation and, after construction, no allocation.
 
 use btcs_model::linalg::LinearSolver;
 
@@ -289,17 +292,17 @@ impl PointSolver {
     fn residual_at(&mut self, system: &dyn SecondOrderSystem, c: f64, trial: bool) -> f64 {
         let m = self.count;
         let x = if trial { &self.trial } else { &self.delta };
-        for i in 0..m {
-            let (f, df) = system.point_law(i, x[i]);
+        for (i, &xi) in x.iter().enumerate() {
+            let (f, df) = system.point_law(i, xi);
             self.trial_force[i] = f;
             if !trial {
                 self.slope[i] = df;
             }
         }
         let mut norm = 0.0f64;
-        for i in 0..m {
+        for (i, &xi) in x.iter().enumerate() {
             let wp: f64 = (0..m).map(|j| self.compliance[i * m + j] * self.trial_force[j]).sum();
-            let r = x[i] - self.delta_free[i] + c * wp;
+            let r = xi - self.delta_free[i] + c * wp;
             if !trial {
                 self.residual[i] = r;
             }

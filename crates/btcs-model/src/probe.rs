@@ -256,7 +256,9 @@ impl CompiledProbe {
                         .zone
                         .ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
                     let window = spec.window.unwrap_or([0.0, f64::INFINITY]);
-                    if !(from < to) || !(window[0] <= window[1]) {
+                    if from.partial_cmp(&to) != Some(std::cmp::Ordering::Less)
+                        || window[0].partial_cmp(&window[1]).is_none_or(|o| o.is_gt())
+                    {
                         return Err(Issue::new(
                             path.key("zone"),
                             "the zone and the window must be increasing ranges",
