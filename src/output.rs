@@ -7,7 +7,7 @@
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
 //!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
 //!   "integrator", "solver", "iterations", "refactorisations", "subdivided_steps", "wall_s"},
-//!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest",
+//!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
 //!   "supports": [[x, γ, δ]], "sections": [[x, α]]}}`.
 //!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only

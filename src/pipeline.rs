@@ -74,6 +74,9 @@ pub struct Layout {
     pub zones: Vec<(String, f64, f64)>,
     /// The zone the bed criteria integrate over by default, m.
     pub zone_of_interest: Option<[f64; 2]>,
+    /// The passage window (the train inside that zone), s: the default time window of the
+    /// criteria.
+    pub passage: Option<[f64; 2]>,
     /// The controlling functions as built, at every support of the top layer: x (m), γ, and
     /// δ (the support's bay, m).
     pub supports: Vec<[f64; 3]>,
@@ -125,6 +128,7 @@ impl Layout {
                 .collect(),
             zones: btcs_model::track::zone_extents(&scenario.zones),
             zone_of_interest: scenario.model_spec().default_zone(),
+            passage: model.passage,
             supports,
             sections,
         }
@@ -200,7 +204,8 @@ impl Prepared<'_> {
             (stepper.iterations(), stepper.refactorisations(), stepper.subdivided_steps());
         let solver = stepper.solver_name().to_string();
         drop(stepper);
-        let response = recorder.recorder.into_response();
+        let mut response = recorder.recorder.into_response();
+        response.window = self.model.passage;
         let mut criteria = Vec::new();
         for c in &s.criteria {
             criteria.push(CriterionValue {

@@ -301,9 +301,15 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         // Rail-bed load under the wheels with mean and ±σ (figs. 7–9).
         let mut bed: Vec<Series> = Vec::new();
         let mut all = Vec::new();
+        // The statistics over the passage window, as the criteria take them.
+        let passage = &data.summary["layout"]["passage"];
+        let (t0, t1) =
+            (passage[0].as_f64().unwrap_or(f64::NEG_INFINITY), passage[1].as_f64().unwrap_or(f64::INFINITY));
         for j in 0..offsets.len() {
             if let Some(c) = data.channel(&format!("{name}.wheel{}.bed-load", j + 1)) {
-                all.extend(c.iter().map(|x| x * 1e-3));
+                all.extend(
+                    data.time.iter().zip(c).filter(|(t, _)| (t0..=t1).contains(*t)).map(|(_, x)| x * 1e-3),
+                );
                 bed.push(Series {
                     label: format!("under wheel {}", j + 1),
                     points: along(j, c, 1e-3),
@@ -324,7 +330,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             let title = format!("Rail-bed load under the wheels of {name} (max {max:.1} kN)");
             made.push((
                 stacked(dir, "bed-load", &[(title.clone(), "position of the wheel x (m)".into(), "rail-bed load per support (kN)".into(), bed, zones.clone())])?,
-                format!("{title}: the top layer's reaction at the support under each wheel, with the mean and ±σ over the wheels and the run."),
+                format!("{title}: the top layer's reaction at the support under each wheel, with the mean and ±σ over the wheels while the train is in the bridge zone."),
             ));
         }
         // Car-body accelerations against time with ±W_lim.

@@ -29,13 +29,14 @@ fn missing(criterion: &str, what: &str, response: &Response) -> CriterionError {
     }
 }
 
-/// Samples of `c` inside the time window (all of them without one).
+/// Samples of `c` inside the time window: the criterion's own, else the passage window of the
+/// response (the train inside the zone of interest), else all of them.
 fn windowed<'r>(
     response: &'r Response,
     c: &'r Channel,
     window: Option<[f64; 2]>,
 ) -> impl Iterator<Item = f64> + 'r {
-    let [t0, t1] = window.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+    let [t0, t1] = window.or(response.window).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
     response.time.iter().zip(&c.values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
 }
 
@@ -182,7 +183,7 @@ pub struct MinContactForce {
     /// Wheel (1-based); default every wheel.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wheel: Option<usize>,
-    /// Time window `[t_from, t_to]`, s; default the whole run.
+    /// Time window `[t_from, t_to]`, s; default the passage (the train in the bridge zone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<[f64; 2]>,
     /// Reported name; default `R_min`.
@@ -249,7 +250,7 @@ pub struct WheelUnloading {
     /// Vehicle; default every vehicle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
-    /// Time window, s; default the whole run.
+    /// Time window, s; default the passage (the train in the bridge zone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<[f64; 2]>,
     /// Reported name; default `dQ/Q`.
@@ -307,7 +308,7 @@ pub struct MaxBodyAcceleration {
     /// `true`: the body centres only; default also over the bogies.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub centre_only: bool,
-    /// Time window, s; default the whole run.
+    /// Time window, s; default the passage (the train in the bridge zone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<[f64; 2]>,
     /// Reported name; default `W_max`.
@@ -382,7 +383,7 @@ pub struct BedLoadUnderWheels {
     pub vehicle: String,
     /// Which statistic.
     pub statistic: LoadStatistic,
-    /// Time window, s; default the whole run.
+    /// Time window, s; default the passage (the train in the bridge zone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<[f64; 2]>,
     /// Reported name; default `<vehicle>.bed-load.<statistic>`.

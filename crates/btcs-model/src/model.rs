@@ -76,6 +76,9 @@ pub struct Model {
     pub self_weight: Option<Vec<f64>>,
     /// `true` when some connection law is nonlinear.
     pub nonlinear: bool,
+    /// From the first axle entering the zone of interest (the bridge zone with its
+    /// transitions) to the last leaving it, s; `None` without moving loads or vehicles.
+    pub passage: Option<[f64; 2]>,
 }
 
 impl ModelSpec<'_> {
@@ -375,7 +378,12 @@ impl ModelSpec<'_> {
             w
         });
         let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
-        Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear })
+        let moving = !loads.is_empty() || !structure.vehicles.is_empty();
+        let passage = self
+            .default_zone()
+            .filter(|_| moving && self.speed > 0.0)
+            .map(|zone| passage_window(&structure, &loads, self.speed, zone));
+        Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear, passage })
     }
 
     /// The zone the bed criteria integrate over by default: the bridge zone with its

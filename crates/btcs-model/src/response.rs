@@ -21,6 +21,10 @@ pub struct Response {
     pub time: Vec<f64>,
     /// One channel per probe, in scenario order.
     pub channels: Vec<Channel>,
+    /// The passage window `[t_from, t_to]`, s: from the first axle entering the zone of
+    /// interest to the last one leaving it (criteria without their own window use it);
+    /// `None` when nothing moves through a zone.
+    pub window: Option<[f64; 2]>,
 }
 
 impl Response {
@@ -56,7 +60,12 @@ impl ProbeRecorder {
             })
             .collect();
         let energy = vec![(f64::NAN, 0.0, 0.0); probes.len()];
-        Self { probes, every, response: Response { time: Vec::with_capacity(records), channels }, energy }
+        Self {
+            probes,
+            every,
+            response: Response { time: Vec::with_capacity(records), channels, window: None },
+            energy,
+        }
     }
 
     /// Sees step `step` (0 = initial state): integrates energy probes (every step, by the
