@@ -6,12 +6,19 @@
 //! evaluations. As in argmin, the loop that drives an optimiser, and what observes it
 //! (logging, progress, checkpoints), stay outside the optimiser.
 //!
-//! This crate holds the stage's vocabulary and extension points. The controlling functions
-//! γ(x), δ(x), α(x) become [`DesignVariable`]s in the layer that binds a scenario to a
-//! [`Problem`]; optimiser implementations (NSGA-II, a constrained local method) are plugins of
-//! [`Optimizer`] and come with the optimisation work item.
+//! This crate holds the stage's vocabulary and extension points, the ask/tell loop
+//! ([`executor`]), NSGA-II with constrained domination ([`nsga2`], on [`pareto`]'s sorting,
+//! crowding and hypervolume), a serialisable generator ([`rng`]) and standard test problems
+//! ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
+//! in the layer that binds a scenario to a [`Problem`].
 
 #![warn(missing_docs)]
+
+pub mod executor;
+pub mod nsga2;
+pub mod pareto;
+pub mod rng;
+pub mod test_problems;
 
 use serde::{Deserialize, Serialize};
 
@@ -109,9 +116,80 @@ impl Constraint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     /// Objective values, in the problem's order, as reported (not sign-flipped).
+    #[serde(with = "lossless::vec")]
     pub objectives: Vec<f64>,
     /// Constraint criterion values, in the problem's order.
+    #[serde(with = "lossless::vec")]
     pub constraints: Vec<f64>,
+}
+
+/// Serde for numbers that may be infinite or NaN (a failed evaluation, an extreme's crowding
+/// distance), which JSON has no literal for: finite values as numbers (exact round trip),
+/// others as the strings `"inf"`, `"-inf"`, `"nan"`. Checkpoints need every bit back.
+pub(crate) mod lossless {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Number(f64),
+        Text(String),
+    }
+
+    fn decode<E: serde::de::Error>(r: Repr) -> Result<f64, E> {
+        match r {
+            Repr::Number(x) => Ok(x),
+            Repr::Text(t) => match t.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                other => {
+                    Err(E::custom(format!("expected a number, \"inf\", \"-inf\" or \"nan\", got {other:?}")))
+                }
+            },
+        }
+    }
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else if x.is_nan() {
+            s.serialize_str("nan")
+        } else if *x > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        decode(Repr::deserialize(d)?)
+    }
+
+    /// The same for vectors.
+    pub mod vec {
+        use serde::ser::SerializeSeq;
+        use serde::{Deserialize, Deserializer, Serializer};
+
+        struct One(f64);
+        impl serde::Serialize for One {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                super::serialize(&self.0, s)
+            }
+        }
+
+        pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            let mut seq = s.serialize_seq(Some(v.len()))?;
+            for x in v {
+                seq.serialize_element(&One(*x))?;
+            }
+            seq.end()
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            Vec::<super::Repr>::deserialize(d)?.into_iter().map(super::decode).collect()
+        }
+    }
 }
 
 /// Why a design could not be evaluated.

@@ -1,0 +1,108 @@
+//! NSGA-II against pymoo's NSGA-II on ZDT1–3 and the constrained BNH, TNK, OSY (hypervolume
+//! after the same budget, median over five seeds, within 2 %: the numbers come from
+//! `bench/pymoo/nsga2_reference.py`, committed in `tests/data/pymoo_nsga2.json`); constrained
+//! domination invariants; a resumed run equals an uninterrupted one bit for bit.
+
+use btcs_opt::executor;
+use btcs_opt::nsga2::{Nsga2, Nsga2Settings};
+use btcs_opt::pareto::{Scored, constrained_dominates, hypervolume, non_dominated_fronts, pareto_dominates};
+use btcs_opt::test_problems::{TestProblem, Which};
+use proptest::prelude::*;
+
+fn final_hypervolume(
+    which: Which,
+    reference: &[f64],
+    population: usize,
+    generations: usize,
+    seed: u64,
+) -> f64 {
+    let problem = TestProblem::new(which);
+    let mut opt = Nsga2::new(Nsga2Settings { population, seed, ..Nsga2Settings::default() });
+    // The initial population plus `generations` generations, as pymoo's n_gen counts them.
+    executor::run(&mut opt, &problem, generations, |_, _, _| std::ops::ControlFlow::Continue(()));
+    let front: Vec<Vec<f64>> =
+        opt.front().iter().filter(|m| m.violation == 0.0).map(|m| m.minimised.clone()).collect();
+    hypervolume(&front, reference).unwrap()
+}
+
+#[test]
+fn hypervolume_matches_pymoo_on_the_test_problems() {
+    let reference: serde_json::Value =
+        serde_json::from_str(include_str!("data/pymoo_nsga2.json")).expect("committed pymoo figures");
+    for (key, which) in [
+        ("zdt1", Which::Zdt1),
+        ("zdt2", Which::Zdt2),
+        ("zdt3", Which::Zdt3),
+        ("bnh", Which::Bnh),
+        ("tnk", Which::Tnk),
+        ("osy", Which::Osy),
+    ] {
+        let r = &reference[key];
+        let point: Vec<f64> =
+            r["reference_point"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let (pop, gens) =
+            (r["population"].as_u64().unwrap() as usize, r["generations"].as_u64().unwrap() as usize);
+        let mut hv: Vec<f64> =
+            (1..=5).map(|seed| final_hypervolume(which, &point, pop, gens, seed)).collect();
+        hv.sort_by(f64::total_cmp);
+        let (ours, theirs) = (hv[2], r["median"].as_f64().unwrap());
+        let rel = (ours - theirs) / theirs;
+        println!("{key}: median hypervolume {ours:.6} vs pymoo {theirs:.6} ({:+.2} %)", 100.0 * rel);
+        assert!(rel.abs() < 0.02, "{key}: {ours} vs {theirs}");
+    }
+}
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let problem = TestProblem::new(Which::Osy);
+    let settings = Nsga2Settings { population: 40, seed: 9, ..Nsga2Settings::default() };
+    let mut straight = Nsga2::new(settings.clone());
+    executor::run(&mut straight, &problem, 12, |_, _, _| std::ops::ControlFlow::Continue(()));
+    // Stop after 5 rounds, keep only the serialised state, continue from it.
+    let mut first = Nsga2::new(settings);
+    executor::run(&mut first, &problem, 5, |_, _, _| std::ops::ControlFlow::Continue(()));
+    let checkpoint = serde_json::to_string(&first).unwrap();
+    drop(first);
+    let mut resumed: Nsga2 = serde_json::from_str(&checkpoint).unwrap();
+    executor::run(&mut resumed, &problem, 7, |_, _, _| std::ops::ControlFlow::Continue(()));
+    assert_eq!(serde_json::to_string(&resumed).unwrap(), serde_json::to_string(&straight).unwrap());
+    assert_eq!(resumed.generation, 11);
+}
+
+struct P(Vec<f64>, f64);
+impl Scored for P {
+    fn objectives(&self) -> &[f64] {
+        &self.0
+    }
+    fn violation(&self) -> f64 {
+        self.1
+    }
+}
+
+proptest! {
+    /// A feasible design is never dominated by an infeasible one, and the first front holds no
+    /// feasible design dominated by another feasible one.
+    #[test]
+    fn constrained_domination_invariants(points in prop::collection::vec((0.0..10.0f64, 0.0..10.0f64, prop::bool::ANY, 0.0..3.0f64), 2..60)) {
+        let pts: Vec<P> = points.iter().map(|&(a, b, feasible, v)| P(vec![a, b], if feasible { 0.0 } else { v + 1e-3 })).collect();
+        for a in &pts {
+            for b in &pts {
+                if a.1 > 0.0 && b.1 == 0.0 {
+                    prop_assert!(!constrained_dominates(a, b));
+                }
+            }
+        }
+        let fronts = non_dominated_fronts(&pts);
+        let first: Vec<&P> = fronts[0].iter().map(|&i| &pts[i]).collect();
+        for a in first.iter().filter(|p| p.1 == 0.0) {
+            for b in pts.iter().filter(|p| p.1 == 0.0) {
+                prop_assert!(!pareto_dominates(&b.0, &a.0));
+            }
+        }
+        // Any feasible design puts only feasible designs in the first front.
+        if pts.iter().any(|p| p.1 == 0.0) {
+            prop_assert!(first.iter().all(|p| p.1 == 0.0));
+        }
+        prop_assert_eq!(fronts.iter().map(Vec::len).sum::<usize>(), pts.len());
+    }
+}
