@@ -59,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             upper: None,
         })],
         output: OutputSpec::default(),
+        optimise: None,
     };
 
     let outcome = btcs::simulate(&scenario)?;

@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub mod diagnostics;
+pub mod optimise;
 pub mod output;
 pub mod pipeline;
 pub mod scenario;

@@ -69,6 +69,9 @@ pub struct Scenario {
     /// Output options.
     #[serde(default)]
     pub output: OutputSpec,
+    /// The optimisation study (`btcs optimise`): design variables, objectives, load cases.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimise: Option<crate::optimise::OptimiseSpec>,
 }
 
 /// Time integration settings.
@@ -195,6 +198,9 @@ impl Scenario {
         let root = KeyPath::root();
         let spec = self.model_spec();
         let mut v = spec.validate();
+        if let Some(o) = &self.optimise {
+            v.extend(o.validate(self, &root.key("optimise")));
+        }
         for (i, b) in self.structure.beams.iter().enumerate() {
             v.extend(b.validate(&root.key("structure").key("beams").index(i)));
         }

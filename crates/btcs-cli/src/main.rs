@@ -1,5 +1,6 @@
 //! `btcs` — the command line of the bridge–track–car system engine.
 
+mod optimise;
 mod plot;
 mod plugins;
 mod sweep;
@@ -77,6 +78,27 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Optimise the scenario's controlling functions (its [optimise] study) with NSGA-II:
+    /// DIR/pareto.csv, history.csv, compromise.csv, figures, before/after runs, report.md.
+    Optimise {
+        /// Scenario file with an [optimise] section.
+        file: PathBuf,
+        /// Output directory (holds the checkpoint).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Continue from DIR/checkpoint.json.
+        #[arg(long)]
+        resume: bool,
+        /// Stop after this many generations in this invocation (the checkpoint stays).
+        #[arg(long, value_name = "N")]
+        stop_after: Option<usize>,
+        /// Worker threads (default: one per core). Results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate a scenario file without running it.
     Check {
         /// Scenario file (TOML, or JSON by extension).
@@ -101,6 +123,14 @@ fn main() -> ExitCode {
             simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
+        Command::Optimise { file, out, resume, stop_after, jobs, quiet } => (|| {
+            let s = load(&file, &[])?;
+            let spec = s.optimise.clone().ok_or_else(|| {
+                vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]
+            })?;
+            optimise::optimise(&s, &spec, &out, resume, stop_after, jobs, quiet)
+                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+        })(),
         Command::Sweep { file, speeds, trains, out, jobs, quiet } => (|| {
             let s = load(&file, &[])?;
             let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;

@@ -269,3 +269,118 @@ fn simulate_with_plots_writes_the_figures_and_the_report() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(out.join("controls.png").exists());
 }
+
+/// A tiny study: a force train over a 30 m track, γ at three knots, two bed integrals as
+/// objectives, a deflection limit as constraint.
+const TINY_STUDY: &str = r#"title = "tiny study"
+speed = 50.0
+[track]
+rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+rail_element_length = 0.3
+sleeper_mass = 125.0
+ballast_mass = 531.4
+pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }
+ballast = { type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }
+subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+[[zones]]
+name = "a"
+length = 10.0
+[[zones]]
+name = "b"
+length = 10.0
+[[zones]]
+name = "c"
+length = 10.0
+[controls.gamma]
+knots = [10.0, 15.0, 20.0]
+values = [1.0, 1.0, 1.0]
+lower = 0.3
+upper = 3.0
+[[loads]]
+type = "moving-force"
+load = 8.0e4
+offsets = [0.0, 2.5]
+start = 5.0
+[[probes]]
+name = "w_mid"
+x = 15.0
+quantity = "displacement"
+[[criteria]]
+type = "bed-integral"
+measure = "load"
+[[criteria]]
+type = "bed-integral"
+measure = "deviation"
+target = 3.0e4
+[[criteria]]
+type = "probe-statistic"
+probe = "w_mid"
+statistic = "abs-max"
+upper = 2.0e-3
+[analysis]
+time_step = 2e-4
+duration = 0.3
+[optimise]
+variables = ["gamma"]
+objectives = [{ criterion = "d21" }, { criterion = "d23" }]
+population = 6
+generations = 3
+seed = 3
+"#;
+
+#[test]
+fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
+    let dir = scratch("optimise");
+    let file = dir.join("study.toml");
+    std::fs::write(&file, TINY_STUDY).unwrap();
+    let (a, b) = (dir.join("straight"), dir.join("resumed"));
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", a.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for f in [
+        "pareto.csv",
+        "history.csv",
+        "compromise.csv",
+        "report.md",
+        "pareto.png",
+        "history.svg",
+        "initial/summary.json",
+        "compromise/controls.png",
+    ] {
+        assert!(a.join(f).exists(), "{f} missing");
+    }
+    let history = std::fs::read_to_string(a.join("history.csv")).unwrap();
+    assert_eq!(history.lines().count(), 1 + 4, "{history}");
+    // Killed (stopped) after two generations, then resumed: the same result, bit for bit.
+    let o = btcs(&[
+        "optimise",
+        file.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--stop-after",
+        "2",
+        "-q",
+        "--jobs",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!b.join("pareto.csv").exists() && b.join("checkpoint.json").exists());
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "--resume", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for f in ["pareto.csv", "history.csv", "compromise.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(a.join(f)).unwrap(),
+            std::fs::read_to_string(b.join(f)).unwrap(),
+            "{f} differs after resume"
+        );
+    }
+    // A resume against a changed study is refused.
+    std::fs::write(&file, TINY_STUDY.replace("seed = 3", "seed = 4")).unwrap();
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "--resume", "-q"]);
+    assert!(!o.status.success() && text(&o.stderr).contains("another scenario"), "{}", text(&o.stderr));
+    // The pareto table lists variables, objectives, constraints and feasibility.
+    let pareto = std::fs::read_to_string(a.join("pareto.csv")).unwrap();
+    assert!(
+        pareto.starts_with("gamma[0],gamma[1],gamma[2],d21,d23,constraint_w_mid.abs-max,violation,feasible"),
+        "{pareto}"
+    );
+}

@@ -1,0 +1,479 @@
+//! `btcs optimise`: NSGA-II over a scenario's `[optimise]` study, evaluations in parallel,
+//! a checkpoint after every generation (so `--resume` continues a killed run and ends with the
+//! same result as an uninterrupted one), and the outputs: `pareto.csv`, `history.csv`, the
+//! compromise design's controlling functions, figures, runs of the initial and compromise
+//! designs with their own figures (before/after), and `report.md`.
+//!
+//! The loop is btcs-opt's executor; everything that observes it — progress, history,
+//! checkpoints — lives here, outside the algorithm.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use btcs::opt::nsga2::{Member, Nsga2, Nsga2Settings};
+use btcs::opt::{Problem, Sense, executor, pareto};
+use btcs::optimise::{OptimiseSpec, ScenarioProblem};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use plotters::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One generation's summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct HistoryRow {
+    generation: usize,
+    evaluations: usize,
+    feasible_fraction: f64,
+    /// Best value of each objective among the feasible designs of the population (as
+    /// reported); `None` without a feasible design.
+    best: Vec<Option<f64>>,
+    /// Constraint values of the design best in the first objective (or least infeasible).
+    best_constraints: Vec<f64>,
+    /// Hypervolume of the feasible first front (two objectives).
+    hypervolume: Option<f64>,
+}
+
+/// What a checkpoint holds.
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    /// FNV-1a of the scenario as parsed: a resume with another study is refused.
+    scenario_digest: u64,
+    optimizer: Nsga2,
+    history: Vec<HistoryRow>,
+    evaluations: usize,
+    /// Hypervolume reference point (minimisation form), fixed after the first generation.
+    reference: Option<Vec<f64>>,
+}
+
+fn digest(s: &btcs::Scenario) -> u64 {
+    let text = serde_json::to_string(s).unwrap_or_default();
+    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Writes `text` to `path` through a temporary file and a rename.
+fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
+    let tmp = path.with_extension(format!("partial-{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn feasible(m: &Member) -> bool {
+    m.violation == 0.0
+}
+
+fn history_row(
+    opt: &Nsga2,
+    problem: &ScenarioProblem,
+    evaluations: usize,
+    reference: &Option<Vec<f64>>,
+) -> HistoryRow {
+    let pop = &opt.population;
+    let ok: Vec<&Member> = pop.iter().filter(|m| feasible(m)).collect();
+    let best = (0..problem.objectives().len())
+        .map(|k| {
+            ok.iter()
+                .map(|m| m.minimised[k])
+                .min_by(f64::total_cmp)
+                .map(|v| if problem.objectives()[k].sense == Sense::Maximise { -v } else { v })
+        })
+        .collect();
+    let leader = ok
+        .iter()
+        .min_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]))
+        .copied()
+        .or_else(|| pop.iter().min_by(|a, b| a.violation.total_cmp(&b.violation)));
+    let front: Vec<Vec<f64>> =
+        pop.iter().filter(|m| m.rank == 0 && feasible(m)).map(|m| m.minimised.clone()).collect();
+    HistoryRow {
+        generation: opt.generation,
+        evaluations,
+        feasible_fraction: ok.len() as f64 / pop.len().max(1) as f64,
+        best,
+        best_constraints: leader.map(|m| m.evaluation.constraints.clone()).unwrap_or_default(),
+        hypervolume: reference.as_ref().and_then(|r| pareto::hypervolume(&front, r)),
+    }
+}
+
+/// The compromise: among the feasible first front, the design nearest to the ideal point
+/// with every objective scaled to [0, 1] over that front; the least infeasible design if none
+/// is feasible.
+fn compromise(opt: &Nsga2) -> &Member {
+    let front: Vec<&Member> = opt.population.iter().filter(|m| m.rank == 0 && feasible(m)).collect();
+    if front.is_empty() {
+        return opt
+            .population
+            .iter()
+            .min_by(|a, b| a.violation.total_cmp(&b.violation))
+            .expect("a population");
+    }
+    let m = front[0].minimised.len();
+    let lo: Vec<f64> =
+        (0..m).map(|k| front.iter().map(|p| p.minimised[k]).fold(f64::INFINITY, f64::min)).collect();
+    let hi: Vec<f64> =
+        (0..m).map(|k| front.iter().map(|p| p.minimised[k]).fold(f64::NEG_INFINITY, f64::max)).collect();
+    let dist = |p: &Member| -> f64 {
+        (0..m)
+            .map(|k| if hi[k] > lo[k] { ((p.minimised[k] - lo[k]) / (hi[k] - lo[k])).powi(2) } else { 0.0 })
+            .sum()
+    };
+    front.into_iter().min_by(|a, b| dist(a).total_cmp(&dist(b))).expect("non-empty")
+}
+
+/// Runs (or resumes) the study of `scenario` into `out`. `stop_after`: stop after that many
+/// generations in this invocation (what a kill does, tidily), leaving the checkpoint.
+pub fn optimise(
+    scenario: &btcs::Scenario,
+    spec: &OptimiseSpec,
+    out: &Path,
+    resume: bool,
+    stop_after: Option<usize>,
+    jobs: usize,
+    quiet: bool,
+) -> Result<(), String> {
+    let problem = ScenarioProblem::new(scenario, spec);
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let ckpt_path = out.join("checkpoint.json");
+    let mut state = if resume {
+        let text = std::fs::read_to_string(&ckpt_path)
+            .map_err(|e| format!("--resume: cannot read {}: {e}", ckpt_path.display()))?;
+        let c: Checkpoint =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", ckpt_path.display()))?;
+        if c.scenario_digest != digest(scenario) {
+            return Err(format!("--resume: {} belongs to another scenario or study", ckpt_path.display()));
+        }
+        c
+    } else {
+        Checkpoint {
+            scenario_digest: digest(scenario),
+            optimizer: Nsga2::new(Nsga2Settings {
+                population: spec.population,
+                seed: spec.seed,
+                ..Nsga2Settings::default()
+            }),
+            history: Vec::new(),
+            evaluations: 0,
+            reference: None,
+        }
+    };
+    let total_rounds = spec.generations + 1;
+    let done = |o: &Nsga2| if o.population.is_empty() { 0 } else { o.generation + 1 };
+    let bar = ProgressBar::with_draw_target(
+        Some(total_rounds as u64),
+        if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} generation {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(done(&state.optimizer) as u64);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
+    let mut this_run = 0;
+    while done(&state.optimizer) < total_rounds && stop_after.is_none_or(|k| this_run < k) {
+        let n = pool.install(|| executor::step(&mut state.optimizer, &problem));
+        state.evaluations += n;
+        this_run += 1;
+        if state.reference.is_none() && problem.objectives().len() == 2 {
+            // The worst objective values of the initial population, 10 % beyond.
+            let r: Vec<f64> = (0..2)
+                .map(|k| {
+                    let (lo, hi) = state
+                        .optimizer
+                        .population
+                        .iter()
+                        .map(|m| m.minimised[k])
+                        .filter(|v| v.is_finite())
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+                    hi + 0.1 * (hi - lo).max(hi.abs() * 1e-3).max(1e-12)
+                })
+                .collect();
+            state.reference = Some(r);
+        }
+        let row = history_row(&state.optimizer, &problem, state.evaluations, &state.reference);
+        bar.set_position(done(&state.optimizer) as u64);
+        bar.set_message(format!(
+            "{} evaluations, {:.0} % feasible, best {}",
+            row.evaluations,
+            100.0 * row.feasible_fraction,
+            row.best
+                .iter()
+                .zip(problem.objectives())
+                .map(|(b, o)| format!("{} {}", o.name, b.map_or("–".into(), |v| format!("{v:.4e}"))))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        state.history.push(row);
+        write_atomically(&ckpt_path, &serde_json::to_string(&state).map_err(|e| e.to_string())?)?;
+        write_atomically(&out.join("history.csv"), &history_csv(&state.history, &problem))?;
+    }
+    bar.finish_and_clear();
+    if done(&state.optimizer) < total_rounds {
+        if !quiet {
+            eprintln!("stopped after generation {}; continue with --resume", state.optimizer.generation);
+        }
+        return Ok(());
+    }
+    finish(scenario, &problem, &state, out, quiet)
+}
+
+fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
+    let mut s = String::from("generation,evaluations,feasible_fraction");
+    for o in problem.objectives() {
+        let _ = write!(s, ",best_{}", o.name);
+    }
+    for c in problem.constraints() {
+        let _ = write!(s, ",leader_{}", c.name);
+    }
+    s.push_str(",hypervolume\n");
+    for r in history {
+        let _ = write!(s, "{},{},{}", r.generation, r.evaluations, r.feasible_fraction);
+        for b in &r.best {
+            let _ = write!(s, ",{}", b.map_or(String::new(), |v| v.to_string()));
+        }
+        for c in &r.best_constraints {
+            let _ = write!(s, ",{c}");
+        }
+        let _ = writeln!(s, ",{}", r.hypervolume.map_or(String::new(), |v| v.to_string()));
+    }
+    s
+}
+
+fn finish(
+    scenario: &btcs::Scenario,
+    problem: &ScenarioProblem,
+    state: &Checkpoint,
+    out: &Path,
+    quiet: bool,
+) -> Result<(), String> {
+    let opt = &state.optimizer;
+    // pareto.csv: the first front, feasible or not.
+    let mut csv = String::new();
+    let header: Vec<String> = problem
+        .variables()
+        .iter()
+        .map(|v| v.name.clone())
+        .chain(problem.objectives().iter().map(|o| o.name.clone()))
+        .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
+        .chain(["violation".to_string(), "feasible".to_string()])
+        .collect();
+    let _ = writeln!(csv, "{}", header.join(","));
+    let mut front: Vec<&Member> = opt.population.iter().filter(|m| m.rank == 0).collect();
+    front.sort_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]));
+    for m in &front {
+        let cells: Vec<String> = m
+            .design
+            .iter()
+            .chain(&m.evaluation.objectives)
+            .chain(&m.evaluation.constraints)
+            .map(|v| v.to_string())
+            .chain([m.violation.to_string(), feasible(m).to_string()])
+            .collect();
+        let _ = writeln!(csv, "{}", cells.join(","));
+    }
+    write_atomically(&out.join("pareto.csv"), &csv)?;
+    let chosen = compromise(opt);
+    // The compromise's controlling functions: x, value per knot.
+    let best = problem.scenario_for(&chosen.design);
+    let mut funcs = String::from("function,x,value\n");
+    let mut ctl = best.controls.clone();
+    for name in ["gamma", "delta", "alpha"] {
+        if let Some(Some(c)) = ctl.by_name(name) {
+            for (x, v) in c.knots.iter().zip(&c.values) {
+                let _ = writeln!(funcs, "{name},{x},{v}");
+            }
+        }
+    }
+    write_atomically(&out.join("compromise.csv"), &funcs)?;
+    // Before and after: the scenario as written and the compromise, each with its figures.
+    let mut runs = Vec::new();
+    for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
+        let outcome = btcs::simulate(&s).map_err(|e| format!("{dir} design: {e}"))?;
+        let run_dir = out.join(dir);
+        btcs::output::write_run_with(&run_dir, &outcome, &s.title, |tmp| {
+            let data = crate::plot::RunData::from_outcome(&outcome, &s.title);
+            crate::plot::write_figures_and_report(&data, tmp, None).map(|_| ()).map_err(std::io::Error::other)
+        })
+        .map_err(|e| format!("{}: {e}", run_dir.display()))?;
+        runs.push((dir, outcome));
+    }
+    crate::plot::register_font();
+    let figs = figures(out, problem, opt, chosen, &state.history)?;
+    // report.md
+    let mut r = format!("# Optimisation: {}\n\n", scenario.title);
+    let _ = writeln!(
+        r,
+        "NSGA-II, population {}, {} generations, {} evaluations; {} designs in the first front, {} feasible. Outputs: `pareto.csv`, `history.csv`, `compromise.csv`, `initial/`, `compromise/`.\n",
+        opt.settings.population,
+        opt.generation,
+        state.evaluations,
+        front.len(),
+        front.iter().filter(|m| feasible(m)).count()
+    );
+    let _ = writeln!(
+        r,
+        "## Compromise design (nearest to the ideal point of the feasible front)\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
+    );
+    for c in &runs[0].1.criteria {
+        let after = runs[1].1.criteria.iter().find(|d| d.name == c.name).map_or(f64::NAN, |d| d.value);
+        let _ = writeln!(r, "| {} | {:.5e} | {:.5e} | {} |", c.name, c.value, after, c.unit);
+    }
+    let _ = writeln!(
+        r,
+        "\nConstraints of the compromise over every load case: {}.\n",
+        if feasible(chosen) { "all satisfied" } else { "**violated** (no feasible design found)" }
+    );
+    let _ = writeln!(
+        r,
+        "Controlling functions of the compromise (`compromise.csv`): {}.\n",
+        chosen
+            .design
+            .iter()
+            .zip(problem.variables())
+            .map(|(v, d)| format!("{} = {v:.4}", d.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(r, "## Figures\n");
+    for (file, caption) in figs {
+        let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
+    }
+    let _ = writeln!(r, "Before/after figures of each design: `initial/report.md`, `compromise/report.md`.");
+    write_atomically(&out.join("report.md"), &r)?;
+    if !quiet {
+        eprintln!("{} evaluations → {}", state.evaluations, out.display());
+    }
+    Ok(())
+}
+
+/// Pareto front (two objectives) and history figures.
+fn figures(
+    out: &Path,
+    problem: &ScenarioProblem,
+    opt: &Nsga2,
+    chosen: &Member,
+    history: &[HistoryRow],
+) -> Result<Vec<(String, String)>, String> {
+    let mut made = Vec::new();
+    let obj = problem.objectives();
+    if obj.len() >= 2 {
+        let sign = |k: usize| if obj[k].sense == Sense::Maximise { -1.0 } else { 1.0 };
+        let pts: Vec<(f64, f64, bool, bool)> = opt
+            .population
+            .iter()
+            .map(|m| (sign(0) * m.minimised[0], sign(1) * m.minimised[1], feasible(m), m.rank == 0))
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        let c = (sign(0) * chosen.minimised[0], sign(1) * chosen.minimised[1]);
+        let (png, svg) = (out.join("pareto.png"), out.join("pareto.svg"));
+        pareto_chart(
+            BitMapBackend::new(&png, (900, 640)).into_drawing_area(),
+            &pts,
+            c,
+            &obj[0].name,
+            &obj[1].name,
+        )?;
+        pareto_chart(
+            SVGBackend::new(&svg, (900, 640)).into_drawing_area(),
+            &pts,
+            c,
+            &obj[0].name,
+            &obj[1].name,
+        )?;
+        made.push(("pareto.png".into(), format!("Final population in ({}, {}): first front feasible (blue), other feasible (grey), infeasible (red), the compromise (black ring).", obj[0].name, obj[1].name)));
+    }
+    let size = (900, 300 * (obj.len() + 1) as u32);
+    let (png, svg) = (out.join("history.png"), out.join("history.svg"));
+    history_chart(BitMapBackend::new(&png, size).into_drawing_area(), history, problem)?;
+    history_chart(SVGBackend::new(&svg, size).into_drawing_area(), history, problem)?;
+    made.push(("history.png".into(), "Per generation: the best value of each objective among the feasible designs, and the feasible fraction of the population (seed fig. 6).".into()));
+    Ok(made)
+}
+
+fn pareto_chart<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    pts: &[(f64, f64, bool, bool)],
+    chosen: (f64, f64),
+    xn: &str,
+    yn: &str,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in pts {
+        (x0, x1, y0, y1) = (x0.min(p.0), x1.max(p.0), y0.min(p.1), y1.max(p.1));
+    }
+    let px = 0.05 * (x1 - x0).max(x0.abs() * 1e-3).max(1e-12);
+    let py = 0.05 * (y1 - y0).max(y0.abs() * 1e-3).max(1e-12);
+    let mut c = ChartBuilder::on(&root)
+        .caption("Final population and Pareto front", ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(90)
+        .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
+        .map_err(|err| err.to_string())?;
+    c.configure_mesh()
+        .x_desc(xn)
+        .y_desc(yn)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(|err| err.to_string())?;
+    let colour = |p: &(f64, f64, bool, bool)| {
+        if !p.2 {
+            RGBColor(214, 39, 40)
+        } else if p.3 {
+            RGBColor(31, 119, 180)
+        } else {
+            RGBColor(150, 150, 150)
+        }
+    };
+    c.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 5, colour(p).filled())))
+        .map_err(|err| err.to_string())?;
+    c.draw_series(std::iter::once(Circle::new(chosen, 10, BLACK.stroke_width(2))))
+        .map_err(|err| err.to_string())?;
+    root.present().map_err(|err| err.to_string())
+}
+
+fn history_chart<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    history: &[HistoryRow],
+    problem: &ScenarioProblem,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|err| err.to_string())?;
+    let n = problem.objectives().len();
+    let areas = root.split_evenly((n + 1, 1));
+    let g1 = history.last().map_or(1.0, |h| h.generation.max(1) as f64);
+    for (k, area) in areas.iter().enumerate() {
+        let (name, pts): (String, Vec<(f64, f64)>) = if k < n {
+            (
+                format!("best {}", problem.objectives()[k].name),
+                history.iter().filter_map(|h| h.best[k].map(|v| (h.generation as f64, v))).collect(),
+            )
+        } else {
+            (
+                "feasible fraction".into(),
+                history.iter().map(|h| (h.generation as f64, h.feasible_fraction)).collect(),
+            )
+        };
+        let (lo, hi) =
+            pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = 0.08 * (hi - lo).max(hi.abs() * 0.02).max(1e-12);
+        let mut c = ChartBuilder::on(area)
+            .caption(&name, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(90)
+            .build_cartesian_2d(0.0..g1, (lo - pad)..(hi + pad))
+            .map_err(|err| err.to_string())?;
+        c.configure_mesh()
+            .x_desc("generation")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|err| err.to_string())?;
+        c.draw_series(LineSeries::new(pts.iter().copied(), RGBColor(31, 119, 180).stroke_width(2)))
+            .map_err(|err| err.to_string())?;
+        c.draw_series(pts.iter().map(|p| Circle::new(*p, 3, RGBColor(31, 119, 180).filled())))
+            .map_err(|err| err.to_string())?;
+    }
+    root.present().map_err(|err| err.to_string())
+}
