@@ -206,6 +206,7 @@ impl Prepared<'_> {
         drop(stepper);
         let mut response = recorder.recorder.into_response();
         response.window = self.model.passage;
+        response.bridge_frequencies = self.model.bridge_frequencies.clone();
         let mut criteria = Vec::new();
         for c in &s.criteria {
             criteria.push(CriterionValue {

@@ -215,3 +215,32 @@ fn dynamic_amplification_of_frybas_moving_force() {
         assert!(e_static < 2e-3, "{e_static}");
     }
 }
+
+#[test]
+fn bridge_frequencies_and_the_en1990_cut_off() {
+    // Three 32 m simply supported spans in a row (E 3.45e10 Pa, I 5.4735 m⁴, 15 850 kg/m):
+    // each span repeats f₁ = π/(2L²)√(EI/m), 4f₁, 9f₁; the cut-off is max(30, 1.5 f₁, f₃) = 9f₁.
+    let text = r#"speed = 50.0
+        [[structure.beams]]
+        name = "bridge"
+        spans = [32.0, 32.0, 32.0]
+        continuous = false
+        element_length = 0.8
+        element = { type = "euler-bernoulli", youngs_modulus = 3.45e10, second_moment = 5.4735, mass_per_length = 15850.0 }
+        [[loads]]
+        type = "moving-force"
+        load = 1.0e5
+        [analysis]
+        time_step = 1e-3
+        duration = 1e-3"#;
+    let model = btcs::prepare(&parse(text)).unwrap().model;
+    let f1 = std::f64::consts::PI / (2.0 * 32.0f64.powi(2)) * (3.45e10 * 5.4735 / 15850.0f64).sqrt();
+    let f = &model.bridge_frequencies;
+    println!("bridge frequencies {f:?} Hz vs f1 = {f1:.4} Hz: 1, 4, 9 ×");
+    assert_eq!(f.len(), 3);
+    for (got, k) in f.iter().zip([1.0, 4.0, 9.0]) {
+        assert!((got - k * f1).abs() / (k * f1) < 5e-3, "{got} vs {}", k * f1);
+    }
+    let cut = btcs::criteria::passage::en1990_cutoff(f);
+    assert!((cut - f[2]).abs() < 1e-12 && cut > 30.0);
+}

@@ -241,6 +241,7 @@ mod tests {
     fn statistics_are_the_extremes_of_the_history() {
         let r = Response {
             window: None,
+            bridge_frequencies: vec![],
             time: vec![0.0, 1.0, 2.0, 3.0],
             channels: vec![Channel { name: "w".into(), unit: "m", values: vec![0.0, -3.0, 4.0, 1.0] }],
         };

@@ -452,7 +452,8 @@ register_plugin! {
 
 /// Peak deck vertical acceleration after a low-pass filter, m/s² — EN 1990 A2.4.4.2.1: the
 /// limit (3.5 m/s² ballasted, 5 m/s² direct fastening) applies to frequencies up to
-/// max(30 Hz, 1.5 f₁, f₃); set `cutoff` to that value for the bridge at hand (default 30 Hz).
+/// max(30 Hz, 1.5 f₁, f₃), which is the default `cutoff` (f₁, f₃ of the bare bridge beams from
+/// the model; 30 Hz without a bridge).
 /// The filter is a 4th-order Butterworth run forwards and backwards (zero phase; −6 dB at the
 /// cutoff).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -460,10 +461,10 @@ register_plugin! {
 pub struct DeckAcceleration {
     /// Acceleration probes on the deck (e.g. at each mid-span).
     pub probes: Vec<String>,
-    /// Cut-off frequency, Hz (default 30).
-    #[serde(default = "default_cutoff")]
+    /// Cut-off frequency, Hz; default max(30 Hz, 1.5 f₁, f₃) of the bridge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("exclusiveMinimum" = 0))]
-    pub cutoff: f64,
+    pub cutoff: Option<f64>,
     /// Reported name; default `deck_a_max`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
@@ -472,8 +473,11 @@ pub struct DeckAcceleration {
     pub upper: f64,
 }
 
-fn default_cutoff() -> f64 {
-    30.0
+/// EN 1990 A2.4.4.2.1's highest frequency to consider: max(30 Hz, 1.5 f₁, f₃).
+pub fn en1990_cutoff(frequencies: &[f64]) -> f64 {
+    let f1 = frequencies.first().copied().unwrap_or(0.0);
+    let f3 = frequencies.get(2).copied().unwrap_or(0.0);
+    30.0f64.max(1.5 * f1).max(f3)
 }
 
 fn deck_limit() -> f64 {
@@ -497,7 +501,8 @@ impl Criterion for DeckAcceleration {
         let mut peak = 0.0f64;
         for p in &self.probes {
             let c = response.channel(p).ok_or_else(|| missing(&self.name(), p, response))?;
-            let filtered = low_pass(&c.values, self.cutoff, fs);
+            let cutoff = self.cutoff.unwrap_or_else(|| en1990_cutoff(&response.bridge_frequencies));
+            let filtered = low_pass(&c.values, cutoff, fs);
             peak = filtered.iter().fold(peak, |m, x| m.max(x.abs()));
         }
         Ok(peak)
@@ -519,7 +524,7 @@ register_plugin! {
     name: "deck-acceleration",
     ty: DeckAcceleration,
     summary: "peak deck acceleration below a cut-off (EN 1990 A2: max(30 Hz, 1.5 f1, f3)), m/s² (limit ≤ 3.5)",
-    example: r#"{ type = "deck-acceleration", probes = ["deck_a_midspan2"], cutoff = 30.0 }"#,
+    example: r#"{ type = "deck-acceleration", probes = ["deck_a_midspan2"] }"#,
 }
 
 /// Dynamic amplification of a deflection: max |w(t) − w(0)| over the run divided by

@@ -79,6 +79,9 @@ pub struct Model {
     /// From the first axle entering the zone of interest (the bridge zone with its
     /// transitions) to the last leaving it, s; `None` without moving loads or vehicles.
     pub passage: Option<[f64; 2]>,
+    /// The three lowest distinct natural frequencies of the bridge (the bare deck beams: every
+    /// beam but the rail), Hz; empty without a bridge or if they cannot be computed.
+    pub bridge_frequencies: Vec<f64>,
 }
 
 impl ModelSpec<'_> {
@@ -383,7 +386,17 @@ impl ModelSpec<'_> {
             .default_zone()
             .filter(|_| moving && self.speed > 0.0)
             .map(|zone| passage_window(&structure, &loads, self.speed, zone));
-        Ok(Model { structure, loads, speed: self.speed, probes, self_weight, nonlinear, passage })
+        let bridge_frequencies = bridge_frequencies(&structure, self.track.is_some());
+        Ok(Model {
+            structure,
+            loads,
+            speed: self.speed,
+            probes,
+            self_weight,
+            nonlinear,
+            passage,
+            bridge_frequencies,
+        })
     }
 
     /// The zone the bed criteria integrate over by default: the bridge zone with its
@@ -427,6 +440,47 @@ impl ModelSpec<'_> {
         v.extend(self.structure.beams.iter().map(|b| (b.name.clone(), b.x0, b.x0 + b.total_length())));
         v
     }
+}
+
+/// The three lowest distinct natural frequencies of the bare bridge beams (each beam but the
+/// track's rail, alone on its supports), Hz. Simply supported spans in a row repeat each
+/// frequency once per span, so enough modes are computed and values within 2 % merged:
+/// three equal spans give f₁, 4f₁, 9f₁ as EN 1990 A2 means them.
+fn bridge_frequencies(structure: &StructuralModel, has_track: bool) -> Vec<f64> {
+    let mut all = Vec::new();
+    for b in structure.beams.iter().filter(|b| !(has_track && b.name == "rail")) {
+        let mut dofs: Vec<usize> = b.elements.iter().flat_map(|e| e.dofs.iter().flatten().copied()).collect();
+        dofs.sort_unstable();
+        dofs.dedup();
+        let mut local = vec![usize::MAX; structure.dim()];
+        for (i, &d) in dofs.iter().enumerate() {
+            local[d] = i;
+        }
+        let sub = |m: &crate::linalg::SparseMatrix| {
+            let e: Vec<(usize, usize, f64)> = crate::linalg::entries(m)
+                .filter(|&(i, j, _)| local[i] != usize::MAX && local[j] != usize::MAX)
+                .map(|(i, j, v)| (local[i], local[j], v))
+                .collect();
+            crate::linalg::sparse_from_triplets(dofs.len(), &e)
+        };
+        let (Ok(k), Ok(m)) = (sub(&structure.stiffness), sub(&structure.mass)) else { continue };
+        // Enough modes for three distinct values over up to nine repeated spans.
+        let count = 30.min(dofs.len());
+        if let Ok(modes) = crate::modes::lowest_modes(&k, &m, count) {
+            all.extend(
+                modes.omega_squared.iter().map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)),
+            );
+        }
+    }
+    all.sort_by(f64::total_cmp);
+    let mut distinct: Vec<f64> = Vec::new();
+    for f in all.into_iter().filter(|f| *f > 1e-3) {
+        if distinct.last().is_none_or(|l| f > 1.02 * l) {
+            distinct.push(f);
+        }
+    }
+    distinct.truncate(3);
+    distinct
 }
 
 /// A `static-displacement` probe: the influence line of the point (one static solve of the

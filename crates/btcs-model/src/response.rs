@@ -25,6 +25,9 @@ pub struct Response {
     /// interest to the last one leaving it (criteria without their own window use it);
     /// `None` when nothing moves through a zone.
     pub window: Option<[f64; 2]>,
+    /// The bridge's three lowest distinct natural frequencies, Hz (for the EN 1990 cut-off of
+    /// deck accelerations); empty without a bridge.
+    pub bridge_frequencies: Vec<f64>,
 }
 
 impl Response {
@@ -63,7 +66,12 @@ impl ProbeRecorder {
         Self {
             probes,
             every,
-            response: Response { time: Vec::with_capacity(records), channels, window: None },
+            response: Response {
+                time: Vec::with_capacity(records),
+                channels,
+                window: None,
+                bridge_frequencies: vec![],
+            },
             energy,
         }
     }
