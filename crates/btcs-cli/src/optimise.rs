@@ -309,7 +309,7 @@ fn finish(
     );
     let _ = writeln!(
         r,
-        "## Compromise design (nearest to the ideal point of the feasible front)\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
+        "## Compromise design (nearest to the ideal point of the feasible front)\n\nCriteria of the scenario as written (its own train, speed and irregularity) for the initial and the compromise design; the search used the worst value over the load cases (`pareto.csv`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
     );
     for c in &runs[0].1.criteria {
         let after = runs[1].1.criteria.iter().find(|d| d.name == c.name).map_or(f64::NAN, |d| d.value);
