@@ -203,58 +203,30 @@ fn chart<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Lays out a figure's charts on a PNG root area.
-type PngDraw<'a> = &'a dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>;
-/// Lays out a figure's charts on an SVG root area.
-type SvgDraw<'a> = &'a dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>;
-
-/// Draws the figure (`f` and `g` lay out the same charts) as PNG and SVG.
-fn figure(
-    dir: &Path,
-    name: &str,
-    size: (u32, u32),
-    f: PngDraw<'_>,
-    g: SvgDraw<'_>,
-) -> Result<String, String> {
-    let png = dir.join(format!("{name}.png"));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        f(&root)?;
-        root.present().map_err(|e| format!("{}: {e}", png.display()))?;
-    }
-    let svg = dir.join(format!("{name}.svg"));
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        g(&root)?;
-        root.present().map_err(|e| format!("{}: {e}", svg.display()))?;
-    }
-    Ok(format!("{name}.png"))
-}
-
 /// A figure with one chart per entry of `charts`, stacked.
 type ChartSpec = (String, String, String, Vec<Series>, Vec<f64>);
 
+/// Draws the stacked charts on one root area of any backend.
+fn draw_stacked<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    charts: &[ChartSpec],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    for (area, (t, xl, yl, s, g)) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
+        chart(area, t, xl, yl, s, g)?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// The figure `name` as PNG and SVG; returns the PNG's file name.
 fn stacked(dir: &Path, name: &str, charts: &[ChartSpec]) -> Result<String, String> {
-    let height = 420 * charts.len() as u32;
-    figure(
-        dir,
-        name,
-        (1100, height),
-        &|root| {
-            for (area, (t, xl, yl, s, g)) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
-                chart(area, t, xl, yl, s, g)?;
-            }
-            Ok(())
-        },
-        &|root| {
-            for (area, (t, xl, yl, s, g)) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
-                chart(area, t, xl, yl, s, g)?;
-            }
-            Ok(())
-        },
-    )
+    let size = (1100, 420 * charts.len() as u32);
+    let (png, svg) = (dir.join(format!("{name}.png")), dir.join(format!("{name}.svg")));
+    draw_stacked(BitMapBackend::new(&png, size).into_drawing_area(), charts)
+        .map_err(|e| format!("{}: {e}", png.display()))?;
+    draw_stacked(SVGBackend::new(&svg, size).into_drawing_area(), charts)
+        .map_err(|e| format!("{}: {e}", svg.display()))?;
+    Ok(format!("{name}.png"))
 }
 
 fn horizontal(label: &str, y: f64, x: (f64, f64), color: RGBColor) -> Series {
