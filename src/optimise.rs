@@ -43,6 +43,25 @@ pub struct OptimiseSpec {
     /// Random seed of the search (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// `nsga2` (default: the compromise set) or `pattern-search` (a constrained local
+    /// refinement of the design as written, `generations` = its iteration budget).
+    #[serde(default)]
+    pub algorithm: Algorithm,
+    /// Pattern search only: weights of a weighted sum of the objectives (in minimisation
+    /// form); default the first objective alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+}
+
+/// The search algorithm of a study.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// NSGA-II: the set of compromise designs.
+    #[default]
+    Nsga2,
+    /// Compass search with feasibility rules: one design refined.
+    PatternSearch,
 }
 
 fn default_population() -> usize {
@@ -154,6 +173,14 @@ impl OptimiseSpec {
                 ));
             }
         }
+        if let Some(w) = &self.weights {
+            if w.len() != self.objectives.len() {
+                v.push(Issue::new(
+                    path.key("weights"),
+                    format!("give one weight per objective ({})", self.objectives.len()),
+                ));
+            }
+        }
         if self.population < 4 || self.population % 2 == 1 {
             v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
         }
@@ -235,6 +262,18 @@ impl ScenarioProblem {
             }
         }
         Self { base: scenario.clone(), spec: spec.clone(), variables, slots, objectives, constraints }
+    }
+
+    /// The design vector of a scenario's controlling functions (the design as written).
+    pub fn design_of(&self, scenario: &Scenario) -> Vec<f64> {
+        let mut controls = scenario.controls.clone();
+        self.slots
+            .iter()
+            .map(|(name, k)| match controls.by_name(name) {
+                Some(Some(c)) => c.values[*k],
+                _ => f64::NAN,
+            })
+            .collect()
     }
 
     /// The scenario with the controlling functions of `design`.

@@ -92,6 +92,10 @@ enum Command {
         /// Stop after this many generations in this invocation (the checkpoint stays).
         #[arg(long, value_name = "N")]
         stop_after: Option<usize>,
+        /// Start from a controlling function in a CSV file (e.g. a compromise-gamma.csv), as
+        /// for `simulate`.
+        #[arg(long = "set", value_name = "NAME=FILE")]
+        set: Vec<String>,
         /// Worker threads (default: one per core). Results do not depend on it.
         #[arg(long, default_value_t = 0)]
         jobs: usize,
@@ -123,8 +127,8 @@ fn main() -> ExitCode {
             simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
-        Command::Optimise { file, out, resume, stop_after, jobs, quiet } => (|| {
-            let s = load(&file, &[])?;
+        Command::Optimise { file, out, resume, stop_after, set, jobs, quiet } => (|| {
+            let s = load(&file, &set)?;
             let spec = s.optimise.clone().ok_or_else(|| {
                 vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]
             })?;

@@ -11,7 +11,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use btcs::opt::nsga2::{Member, Nsga2, Nsga2Settings};
-use btcs::opt::{Problem, Sense, executor, pareto};
+use btcs::opt::pattern::{PatternSearch, PatternSettings};
+use btcs::opt::{Evaluation, Optimizer, Problem, Sense, executor, pareto};
+use btcs::optimise::Algorithm;
 use btcs::optimise::{OptimiseSpec, ScenarioProblem};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plotters::prelude::*;
@@ -32,13 +34,66 @@ struct HistoryRow {
     hypervolume: Option<f64>,
 }
 
+/// The search of a study, either algorithm, with what the observers need to know of it.
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "algorithm", rename_all = "kebab-case")]
+enum Search {
+    Nsga2(Nsga2),
+    PatternSearch(PatternSearch),
+}
+
+impl Search {
+    /// The designs the outputs describe: the population, or the incumbent.
+    fn members(&self) -> Vec<&Member> {
+        match self {
+            Search::Nsga2(o) => o.population.iter().collect(),
+            Search::PatternSearch(p) => p.incumbent.iter().collect(),
+        }
+    }
+    /// Generations (iterations) completed after the start.
+    fn generation(&self) -> usize {
+        match self {
+            Search::Nsga2(o) => o.generation,
+            Search::PatternSearch(p) => p.iteration,
+        }
+    }
+    /// Rounds of ask/tell done, the initial one included.
+    fn rounds(&self) -> usize {
+        if self.members().is_empty() { 0 } else { self.generation() + 1 }
+    }
+    fn label(&self) -> String {
+        match self {
+            Search::Nsga2(o) => format!("NSGA-II, population {}", o.settings.population),
+            Search::PatternSearch(p) => format!("pattern search, final step {:.2e}", p.step),
+        }
+    }
+}
+
+impl Optimizer for Search {
+    fn ask(&mut self, problem: &dyn Problem) -> Vec<Vec<f64>> {
+        match self {
+            Search::Nsga2(o) => o.ask(problem),
+            Search::PatternSearch(p) => p.ask(problem),
+        }
+    }
+    fn tell(&mut self, problem: &dyn Problem, designs: Vec<Vec<f64>>, evaluations: Vec<Evaluation>) {
+        match self {
+            Search::Nsga2(o) => o.tell(problem, designs, evaluations),
+            Search::PatternSearch(p) => p.tell(problem, designs, evaluations),
+        }
+    }
+}
+
 /// What a checkpoint holds.
 #[derive(Serialize, Deserialize)]
 struct Checkpoint {
     /// FNV-1a of the scenario as parsed: a resume with another study is refused.
     scenario_digest: u64,
-    optimizer: Nsga2,
+    optimizer: Search,
     history: Vec<HistoryRow>,
+    /// The search converged (pattern search: the step fell below its minimum).
+    #[serde(default)]
+    converged: bool,
     evaluations: usize,
     /// Hypervolume reference point (minimisation form), fixed after the first generation.
     reference: Option<Vec<f64>>,
@@ -61,13 +116,13 @@ fn feasible(m: &Member) -> bool {
 }
 
 fn history_row(
-    opt: &Nsga2,
+    opt: &Search,
     problem: &ScenarioProblem,
     evaluations: usize,
     reference: &Option<Vec<f64>>,
 ) -> HistoryRow {
-    let pop = &opt.population;
-    let ok: Vec<&Member> = pop.iter().filter(|m| feasible(m)).collect();
+    let pop = opt.members();
+    let ok: Vec<&Member> = pop.iter().copied().filter(|m| feasible(m)).collect();
     let best = (0..problem.objectives().len())
         .map(|k| {
             ok.iter()
@@ -80,11 +135,11 @@ fn history_row(
         .iter()
         .min_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]))
         .copied()
-        .or_else(|| pop.iter().min_by(|a, b| a.violation.total_cmp(&b.violation)));
+        .or_else(|| pop.iter().copied().min_by(|a, b| a.violation.total_cmp(&b.violation)));
     let front: Vec<Vec<f64>> =
         pop.iter().filter(|m| m.rank == 0 && feasible(m)).map(|m| m.minimised.clone()).collect();
     HistoryRow {
-        generation: opt.generation,
+        generation: opt.generation(),
         evaluations,
         feasible_fraction: ok.len() as f64 / pop.len().max(1) as f64,
         best,
@@ -96,14 +151,11 @@ fn history_row(
 /// The compromise: among the feasible first front, the design nearest to the ideal point
 /// with every objective scaled to [0, 1] over that front; the least infeasible design if none
 /// is feasible.
-fn compromise(opt: &Nsga2) -> &Member {
-    let front: Vec<&Member> = opt.population.iter().filter(|m| m.rank == 0 && feasible(m)).collect();
+fn compromise(opt: &Search) -> &Member {
+    let all = opt.members();
+    let front: Vec<&Member> = all.iter().copied().filter(|m| m.rank == 0 && feasible(m)).collect();
     if front.is_empty() {
-        return opt
-            .population
-            .iter()
-            .min_by(|a, b| a.violation.total_cmp(&b.violation))
-            .expect("a population");
+        return all.into_iter().min_by(|a, b| a.violation.total_cmp(&b.violation)).expect("a population");
     }
     let m = front[0].minimised.len();
     let lo: Vec<f64> =
@@ -144,18 +196,27 @@ pub fn optimise(
     } else {
         Checkpoint {
             scenario_digest: digest(scenario),
-            optimizer: Nsga2::new(Nsga2Settings {
-                population: spec.population,
-                seed: spec.seed,
-                ..Nsga2Settings::default()
-            }),
+            optimizer: match spec.algorithm {
+                Algorithm::Nsga2 => Search::Nsga2(Nsga2::new(Nsga2Settings {
+                    population: spec.population,
+                    seed: spec.seed,
+                    ..Nsga2Settings::default()
+                })),
+                // From the design as written (with any --set applied), refining it.
+                Algorithm::PatternSearch => Search::PatternSearch(PatternSearch::new(PatternSettings {
+                    start: Some(problem.design_of(scenario)),
+                    weights: spec.weights.clone(),
+                    ..PatternSettings::default()
+                })),
+            },
+            converged: false,
             history: Vec::new(),
             evaluations: 0,
             reference: None,
         }
     };
     let total_rounds = spec.generations + 1;
-    let done = |o: &Nsga2| if o.population.is_empty() { 0 } else { o.generation + 1 };
+    let done = |o: &Search| o.rounds();
     let bar = ProgressBar::with_draw_target(
         Some(total_rounds as u64),
         if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
@@ -167,8 +228,14 @@ pub fn optimise(
     bar.set_position(done(&state.optimizer) as u64);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
     let mut this_run = 0;
-    while done(&state.optimizer) < total_rounds && stop_after.is_none_or(|k| this_run < k) {
+    while !state.converged && done(&state.optimizer) < total_rounds && stop_after.is_none_or(|k| this_run < k)
+    {
         let n = pool.install(|| executor::step(&mut state.optimizer, &problem));
+        if n == 0 {
+            state.converged = true;
+            write_atomically(&ckpt_path, &serde_json::to_string(&state).map_err(|e| e.to_string())?)?;
+            break;
+        }
         state.evaluations += n;
         this_run += 1;
         if state.reference.is_none() && problem.objectives().len() == 2 {
@@ -177,8 +244,8 @@ pub fn optimise(
                 .map(|k| {
                     let (lo, hi) = state
                         .optimizer
-                        .population
-                        .iter()
+                        .members()
+                        .into_iter()
                         .map(|m| m.minimised[k])
                         .filter(|v| v.is_finite())
                         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
@@ -205,9 +272,9 @@ pub fn optimise(
         write_atomically(&out.join("history.csv"), &history_csv(&state.history, &problem))?;
     }
     bar.finish_and_clear();
-    if done(&state.optimizer) < total_rounds {
+    if !state.converged && done(&state.optimizer) < total_rounds {
         if !quiet {
-            eprintln!("stopped after generation {}; continue with --resume", state.optimizer.generation);
+            eprintln!("stopped after generation {}; continue with --resume", state.optimizer.generation());
         }
         return Ok(());
     }
@@ -255,7 +322,7 @@ fn finish(
         .chain(["violation".to_string(), "feasible".to_string()])
         .collect();
     let _ = writeln!(csv, "{}", header.join(","));
-    let mut front: Vec<&Member> = opt.population.iter().filter(|m| m.rank == 0).collect();
+    let mut front: Vec<&Member> = opt.members().into_iter().filter(|m| m.rank == 0).collect();
     front.sort_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]));
     for m in &front {
         let cells: Vec<String> = m
@@ -282,6 +349,13 @@ fn finish(
         }
     }
     write_atomically(&out.join("compromise.csv"), &funcs)?;
+    // One `x,value` file per function, ready for `--set NAME=FILE`.
+    for name in ["gamma", "delta", "alpha"] {
+        if let Some(Some(c)) = ctl.by_name(name) {
+            let rows: String = c.knots.iter().zip(&c.values).map(|(x, v)| format!("{x},{v}\n")).collect();
+            write_atomically(&out.join(format!("compromise-{name}.csv")), &rows)?;
+        }
+    }
     // Before and after: the scenario as written and the compromise, each with its figures.
     let mut runs = Vec::new();
     for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
@@ -300,9 +374,9 @@ fn finish(
     let mut r = format!("# Optimisation: {}\n\n", scenario.title);
     let _ = writeln!(
         r,
-        "NSGA-II, population {}, {} generations, {} evaluations; {} designs in the first front, {} feasible. Outputs: `pareto.csv`, `history.csv`, `compromise.csv`, `initial/`, `compromise/`.\n",
-        opt.settings.population,
-        opt.generation,
+        "{}, {} generations (iterations), {} evaluations; {} designs in the first front, {} feasible. Outputs: `pareto.csv`, `history.csv`, `compromise.csv`, `initial/`, `compromise/`.\n",
+        opt.label(),
+        opt.generation(),
         state.evaluations,
         front.len(),
         front.iter().filter(|m| feasible(m)).count()
@@ -347,7 +421,7 @@ fn finish(
 fn figures(
     out: &Path,
     problem: &ScenarioProblem,
-    opt: &Nsga2,
+    opt: &Search,
     chosen: &Member,
     history: &[HistoryRow],
 ) -> Result<Vec<(String, String)>, String> {
@@ -356,8 +430,8 @@ fn figures(
     if obj.len() >= 2 {
         let sign = |k: usize| if obj[k].sense == Sense::Maximise { -1.0 } else { 1.0 };
         let pts: Vec<(f64, f64, bool, bool)> = opt
-            .population
-            .iter()
+            .members()
+            .into_iter()
             .map(|m| (sign(0) * m.minimised[0], sign(1) * m.minimised[1], feasible(m), m.rank == 0))
             .filter(|p| p.0.is_finite() && p.1.is_finite())
             .collect();

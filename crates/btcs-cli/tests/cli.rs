@@ -384,3 +384,35 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
         "{pareto}"
     );
 }
+
+#[test]
+fn pattern_search_refines_the_nsga2_compromise() {
+    let dir = scratch("pattern");
+    let file = dir.join("study.toml");
+    std::fs::write(&file, TINY_STUDY).unwrap();
+    let nsga = dir.join("nsga");
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", nsga.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // The local method from the compromise, on d21 alone.
+    let local = TINY_STUDY
+        .replace("seed = 3", "seed = 3\nalgorithm = \"pattern-search\"")
+        .replace("generations = 3", "generations = 6");
+    std::fs::write(&file, local).unwrap();
+    let set = format!("gamma={}", nsga.join("compromise-gamma.csv").display());
+    let refined = dir.join("refined");
+    let o =
+        btcs(&["optimise", file.to_str().unwrap(), "--set", &set, "--out", refined.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let history = std::fs::read_to_string(refined.join("history.csv")).unwrap();
+    let d21: Vec<f64> =
+        history.lines().skip(1).map(|l| l.split(',').nth(3).unwrap().parse().unwrap()).collect();
+    println!("pattern search d21 per iteration: {d21:?}");
+    assert!(d21.len() >= 2 && d21.windows(2).all(|w| w[1] <= w[0]), "{d21:?}");
+    // It started from the compromise (its d21 as the compromise run reports it) and improved it.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(nsga.join("compromise/summary.json")).unwrap())
+            .unwrap();
+    let start = summary["criteria"]["d21"]["value"].as_f64().unwrap();
+    assert!((d21[0] - start).abs() <= 1e-9 * start, "{} vs {start}", d21[0]);
+    assert!(*d21.last().unwrap() < d21[0]);
+}

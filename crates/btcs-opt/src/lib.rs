@@ -17,6 +17,7 @@
 pub mod executor;
 pub mod nsga2;
 pub mod pareto;
+pub mod pattern;
 pub mod rng;
 pub mod test_problems;
 

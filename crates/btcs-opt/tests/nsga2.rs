@@ -106,3 +106,68 @@ proptest! {
         prop_assert_eq!(fronts.iter().map(Vec::len).sum::<usize>(), pts.len());
     }
 }
+
+/// min (x − 2)² + (y − 1)² subject to x ≤ 1.5, over [0, 3]²: the optimum is (1.5, 1), f = 0.25.
+struct Bowl(Vec<btcs_opt::DesignVariable>, Vec<btcs_opt::Objective>, Vec<btcs_opt::Constraint>);
+
+impl btcs_opt::Problem for Bowl {
+    fn variables(&self) -> &[btcs_opt::DesignVariable] {
+        &self.0
+    }
+    fn objectives(&self) -> &[btcs_opt::Objective] {
+        &self.1
+    }
+    fn constraints(&self) -> &[btcs_opt::Constraint] {
+        &self.2
+    }
+    fn evaluate(&self, x: &[f64]) -> Result<btcs_opt::Evaluation, btcs_opt::EvaluationError> {
+        Ok(btcs_opt::Evaluation {
+            objectives: vec![(x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2)],
+            constraints: vec![x[0]],
+        })
+    }
+}
+
+#[test]
+fn pattern_search_finds_a_constrained_optimum_and_never_worsens() {
+    use btcs_opt::pattern::{PatternSearch, PatternSettings};
+    use btcs_opt::{Constraint, DesignVariable, Domain, Objective, Sense};
+    let var = |n: &str| DesignVariable {
+        name: n.into(),
+        unit: "1".into(),
+        domain: Domain::Continuous { lower: 0.0, upper: 3.0 },
+    };
+    let problem = Bowl(
+        vec![var("x"), var("y")],
+        vec![Objective { name: "f".into(), sense: Sense::Minimise }],
+        vec![Constraint { name: "x".into(), limit: 1.5, lower_bound: false }],
+    );
+    // Start infeasible at (2.9, 0.1).
+    let mut ps = PatternSearch::new(PatternSettings {
+        start: Some(vec![2.9, 0.1]),
+        min_step: 1e-6,
+        ..PatternSettings::default()
+    });
+    let mut history: Vec<(f64, f64)> = Vec::new();
+    executor::run(&mut ps, &problem, 500, |p, _, _| {
+        let inc = p.incumbent.as_ref().unwrap();
+        history.push((inc.violation, inc.minimised[0]));
+        std::ops::ControlFlow::Continue(())
+    });
+    let inc = ps.incumbent.as_ref().unwrap();
+    println!(
+        "pattern search: {:?} f = {:.3e} after {} iterations",
+        inc.design, inc.minimised[0], ps.iteration
+    );
+    assert!(inc.violation == 0.0);
+    assert!((inc.design[0] - 1.5).abs() < 1e-5 && (inc.design[1] - 1.0).abs() < 1e-5, "{:?}", inc.design);
+    assert!((inc.minimised[0] - 0.25).abs() < 1e-5);
+    // The incumbent never gets worse: violation falls to 0, then the objective never rises.
+    for w in history.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        assert!(b.0 <= a.0 && (a.0 > 0.0 || b.1 <= a.1), "{a:?} → {b:?}");
+    }
+    // It resumes like NSGA-II: its whole state serialises.
+    let copy: PatternSearch = serde_json::from_str(&serde_json::to_string(&ps).unwrap()).unwrap();
+    assert_eq!(copy, ps);
+}
