@@ -71,6 +71,24 @@ pub struct Member {
     pub crowding: f64,
 }
 
+impl Member {
+    /// An evaluated design: objectives in minimisation form (a NaN counts as +∞, the worst)
+    /// and the total violation; unranked.
+    pub fn new(problem: &dyn Problem, genes: Vec<f64>, design: Vec<f64>, evaluation: Evaluation) -> Self {
+        let minimised = problem
+            .objectives()
+            .iter()
+            .zip(&evaluation.objectives)
+            .map(|(o, &v)| {
+                let v = if v.is_nan() { f64::INFINITY } else { v };
+                if o.sense == Sense::Maximise { -v } else { v }
+            })
+            .collect();
+        let violation = problem.violation(&evaluation);
+        Self { genes, design, evaluation, minimised, violation, rank: 0, crowding: 0.0 }
+    }
+}
+
 impl Scored for Member {
     fn objectives(&self) -> &[f64] {
         &self.minimised
@@ -223,20 +241,6 @@ impl Nsga2 {
         children
     }
 
-    fn member(problem: &dyn Problem, genes: Vec<f64>, design: Vec<f64>, evaluation: Evaluation) -> Member {
-        let minimised = problem
-            .objectives()
-            .iter()
-            .zip(&evaluation.objectives)
-            .map(|(o, &v)| {
-                let v = if v.is_nan() { f64::INFINITY } else { v };
-                if o.sense == Sense::Maximise { -v } else { v }
-            })
-            .collect();
-        let violation = problem.violation(&evaluation);
-        Member { genes, design, evaluation, minimised, violation, rank: 0, crowding: 0.0 }
-    }
-
     /// Ranks `members` and keeps the best `size` (fronts, then crowding).
     fn survive(members: Vec<Member>, size: usize) -> Vec<Member> {
         let fronts = non_dominated_fronts(&members);
@@ -298,7 +302,7 @@ impl Optimizer for Nsga2 {
             .into_iter()
             .zip(designs)
             .zip(evaluations)
-            .map(|((g, d), e)| Self::member(problem, g, d, e))
+            .map(|((g, d), e)| Member::new(problem, g, d, e))
             .collect();
         let first = self.population.is_empty();
         members.splice(0..0, std::mem::take(&mut self.population));

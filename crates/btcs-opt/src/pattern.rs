@@ -16,7 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::nsga2::Member;
-use crate::{Domain, Evaluation, Optimizer, Problem, Sense};
+use crate::{Domain, Evaluation, Optimizer, Problem};
 
 /// Settings of the pattern search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,20 +75,6 @@ impl PatternSearch {
             (false, false) => a.violation < b.violation,
             (true, true) => self.score(a) < self.score(b),
         }
-    }
-
-    fn member(problem: &dyn Problem, design: Vec<f64>, evaluation: Evaluation) -> Member {
-        let minimised = problem
-            .objectives()
-            .iter()
-            .zip(&evaluation.objectives)
-            .map(|(o, &v)| {
-                let v = if v.is_nan() { f64::INFINITY } else { v };
-                if o.sense == Sense::Maximise { -v } else { v }
-            })
-            .collect();
-        let violation = problem.violation(&evaluation);
-        Member { genes: design.clone(), design, evaluation, minimised, violation, rank: 0, crowding: 0.0 }
     }
 }
 
@@ -149,8 +135,11 @@ impl Optimizer for PatternSearch {
 
     fn tell(&mut self, problem: &dyn Problem, designs: Vec<Vec<f64>>, evaluations: Vec<Evaluation>) {
         self.pending.clear();
-        let members: Vec<Member> =
-            designs.into_iter().zip(evaluations).map(|(d, e)| Self::member(problem, d, e)).collect();
+        let members: Vec<Member> = designs
+            .into_iter()
+            .zip(evaluations)
+            .map(|(d, e)| Member::new(problem, d.clone(), d, e))
+            .collect();
         let mut best: Option<Member> = None;
         for m in members {
             if best.as_ref().is_none_or(|b| self.better(&m, b)) {
