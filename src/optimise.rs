@@ -51,6 +51,16 @@ pub struct OptimiseSpec {
     /// form); default the first objective alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<Vec<f64>>,
+    /// The "simplest" design reported beside the compromise is the feasible one of least total
+    /// variation whose every objective is within this fraction of the compromise's (default
+    /// 0.02).
+    #[serde(default = "default_simplest_within")]
+    #[schemars(extend("minimum" = 0))]
+    pub simplest_within: f64,
+}
+
+fn default_simplest_within() -> f64 {
+    0.02
 }
 
 /// The search algorithm of a study.

@@ -170,6 +170,21 @@ fn compromise(opt: &Search) -> &Member {
     front.into_iter().min_by(|a, b| dist(a).total_cmp(&dist(b))).expect("non-empty")
 }
 
+/// The simplest design near the compromise: among the feasible designs whose every objective
+/// (minimisation form) is within `within` (a fraction) of the compromise's, the one of least
+/// total variation of its knot values — a smoother, more buildable function that costs little
+/// (the seed's figures 10–11 compare the optimum with such a simplification).
+fn simplest<'a>(opt: &'a Search, problem: &ScenarioProblem, chosen: &'a Member, within: f64) -> &'a Member {
+    let near =
+        |m: &Member| m.minimised.iter().zip(&chosen.minimised).all(|(a, c)| *a <= c + within * c.abs());
+    opt.members()
+        .into_iter()
+        .filter(|m| feasible(m) && near(m))
+        .min_by(|a, b| problem.total_variation(&a.design).total_cmp(&problem.total_variation(&b.design)))
+        .filter(|m| problem.total_variation(&m.design) < problem.total_variation(&chosen.design))
+        .unwrap_or(chosen)
+}
+
 /// Runs (or resumes) the study of `scenario` into `out`. `stop_after`: stop after that many
 /// generations in this invocation (what a kill does, tidily), leaving the checkpoint.
 pub fn optimise(
@@ -278,7 +293,7 @@ pub fn optimise(
         }
         return Ok(());
     }
-    finish(scenario, &problem, &state, out, quiet)
+    finish(scenario, spec, &problem, &state, out, quiet)
 }
 
 fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
@@ -305,6 +320,7 @@ fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
 
 fn finish(
     scenario: &btcs::Scenario,
+    spec: &OptimiseSpec,
     problem: &ScenarioProblem,
     state: &Checkpoint,
     out: &Path,
@@ -405,6 +421,31 @@ fn finish(
             .collect::<Vec<_>>()
             .join(", ")
     );
+    let simple = simplest(opt, problem, chosen, spec.simplest_within);
+    let _ = writeln!(
+        r,
+        "Simplest design within {:.0} % of the compromise in every objective (least total variation of the knot values: {:.4} against the compromise's {:.4}; `simplest.csv`): {}.\n",
+        100.0 * spec.simplest_within,
+        problem.total_variation(&simple.design),
+        problem.total_variation(&chosen.design),
+        simple
+            .design
+            .iter()
+            .zip(problem.variables())
+            .map(|(v, d)| format!("{} = {v:.4}", d.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut simple_csv = String::from("function,x,value\n");
+    let mut simple_controls = problem.scenario_for(&simple.design).controls;
+    for name in ["gamma", "delta", "alpha"] {
+        if let Some(Some(c)) = simple_controls.by_name(name) {
+            for (x, v) in c.knots.iter().zip(&c.values) {
+                let _ = writeln!(simple_csv, "{name},{x},{v}");
+            }
+        }
+    }
+    write_atomically(&out.join("simplest.csv"), &simple_csv)?;
     let _ = writeln!(r, "## Figures\n");
     for (file, caption) in figs {
         let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");

@@ -350,6 +350,21 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
     }
     let history = std::fs::read_to_string(a.join("history.csv")).unwrap();
     assert_eq!(history.lines().count(), 1 + 4, "{history}");
+    // The simplest design is reported with its total variation, never above the compromise's.
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    let line = report.lines().find(|l| l.starts_with("Simplest design within 2 %")).expect("simplest line");
+    let nums: Vec<f64> = line
+        .split("variation of the knot values: ")
+        .nth(1)
+        .unwrap()
+        .split(" against the compromise's ")
+        .map(|t| t.split(';').next().unwrap().trim().parse().unwrap())
+        .collect();
+    assert!(nums[0] <= nums[1], "{line}");
+    assert_eq!(
+        std::fs::read_to_string(a.join("simplest.csv")).unwrap().lines().count(),
+        std::fs::read_to_string(a.join("compromise.csv")).unwrap().lines().count()
+    );
     // Killed (stopped) after two generations, then resumed: the same result, bit for bit.
     let o = btcs(&[
         "optimise",
