@@ -526,6 +526,8 @@ fn pareto_chart<DB: DrawingBackend>(
         .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
         .map_err(|err| err.to_string())?;
     c.configure_mesh()
+        .y_label_formatter(&crate::plot::tick)
+        .x_label_formatter(&crate::plot::tick)
         .x_desc(xn)
         .y_desc(yn)
         .label_style(("sans-serif", 14))
@@ -581,6 +583,8 @@ fn history_chart<DB: DrawingBackend>(
             .build_cartesian_2d(0.0..g1, (lo - pad)..(hi + pad))
             .map_err(|err| err.to_string())?;
         c.configure_mesh()
+            .y_label_formatter(&crate::plot::tick)
+            .x_label_formatter(&crate::plot::tick)
             .x_desc("generation")
             .label_style(("sans-serif", 13))
             .draw()

@@ -102,6 +102,18 @@ impl RunData {
     }
 }
 
+/// An axis tick label: plain for ordinary magnitudes, in powers of ten for large or small ones
+/// (a d21 of 9.5e9 N² s/m reads better than 9500000000.0).
+pub fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        // Ticks are round numbers; this drops the binary round-off (0.30000000000000004).
+        format!("{}", (v * 1e6).round() / 1e6)
+    }
+}
+
 /// One line of a chart.
 struct Series {
     label: String,
@@ -167,6 +179,8 @@ fn chart<DB: DrawingBackend>(
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     c.configure_mesh()
+        .y_label_formatter(&tick)
+        .x_label_formatter(&tick)
         .x_desc(x_label)
         .y_desc(y_label)
         .label_style(("sans-serif", 15))

@@ -273,6 +273,8 @@ impl Resonance<'_> {
             .build_cartesian_2d(x0..x1, self.y.0..self.y.1)
             .map_err(|e| format!("{e}"))?;
         c.configure_mesh()
+            .y_label_formatter(&crate::plot::tick)
+            .x_label_formatter(&crate::plot::tick)
             .x_desc("speed (km/h)")
             .y_desc(format!("{name} ({})", self.unit))
             .label_style(("sans-serif", 15))
@@ -281,7 +283,8 @@ impl Resonance<'_> {
             .draw()
             .map_err(|e| format!("{e}"))?;
         for (i, (t, pts)) in curves.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
+            // Skip the palette's red: the limits are red.
+            let color = Palette99::pick(i + 1).to_rgba();
             let s = c
                 .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
                 .map_err(|e| format!("{e}"))?;
