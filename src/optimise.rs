@@ -23,7 +23,9 @@ pub const TOTAL_VARIATION: &str = "total-variation";
 #[serde(deny_unknown_fields)]
 pub struct OptimiseSpec {
     /// Controlling functions whose knot values are the design variables: `gamma`, `delta`,
-    /// `alpha` (each needs `lower` and `upper`, or a `catalogue`).
+    /// `alpha` (each needs `lower` and `upper`, or a `catalogue`), every knot, or some knots
+    /// only — `gamma[1..5]` (knots 1 to 4) or `gamma[1,3]` — the others keep their values
+    /// (e.g. γ = 1 fixed at the ends of a transition).
     pub variables: Vec<String>,
     /// Objectives: names of the scenario's criteria (or `total-variation`).
     pub objectives: Vec<ObjectiveSpec>,
@@ -139,6 +141,20 @@ pub struct LoadCase {
     pub seed: Option<u64>,
 }
 
+/// `gamma`, `gamma[1..5]` or `gamma[1,3]` → the function's name and its knots (`None`: all).
+fn parse_variable(entry: &str) -> Result<(String, Option<Vec<usize>>), String> {
+    let Some((name, rest)) = entry.split_once('[') else { return Ok((entry.trim().to_string(), None)) };
+    let inner =
+        rest.strip_suffix(']').ok_or_else(|| format!("`{entry}`: expected NAME[i..j] or NAME[i,j,…]"))?;
+    let index =
+        |t: &str| t.trim().parse::<usize>().map_err(|_| format!("`{entry}`: `{t}` is not a knot index"));
+    let knots = match inner.split_once("..") {
+        Some((a, b)) => (index(a)?..index(b)?).collect(),
+        None => inner.split(',').map(index).collect::<Result<Vec<_>, _>>()?,
+    };
+    Ok((name.trim().to_string(), Some(knots)))
+}
+
 impl OptimiseSpec {
     /// Semantic checks against the scenario.
     pub fn validate(&self, scenario: &Scenario, path: &KeyPath) -> Vec<Issue> {
@@ -150,9 +166,16 @@ impl OptimiseSpec {
             ));
         }
         let mut controls = scenario.controls.clone();
-        for (i, name) in self.variables.iter().enumerate() {
+        for (i, entry) in self.variables.iter().enumerate() {
             let at = path.key("variables").index(i);
-            match controls.by_name(name) {
+            let (name, knots) = match parse_variable(entry) {
+                Ok(p) => p,
+                Err(e) => {
+                    v.push(Issue::new(at, e));
+                    continue;
+                }
+            };
+            match controls.by_name(&name) {
                 None => v.push(Issue::new(
                     at,
                     format!("unknown controlling function `{name}`; known: gamma, delta, alpha"),
@@ -162,7 +185,19 @@ impl OptimiseSpec {
                 }
                 Some(Some(c)) => {
                     if c.catalogue.is_none() && (c.lower.is_none() || c.upper.is_none()) {
-                        v.push(Issue::new(at, format!("[controls.{name}] needs `lower` and `upper` (or a `catalogue`) to be a design variable")));
+                        v.push(Issue::new(at.clone(), format!("[controls.{name}] needs `lower` and `upper` (or a `catalogue`) to be a design variable")));
+                    }
+                    let n = c.values.len();
+                    if let Some(k) = knots.as_ref().and_then(|k| k.iter().find(|&&k| k >= n)) {
+                        v.push(Issue::new(
+                            at,
+                            format!(
+                                "[controls.{name}] has {n} knots (0 … {}); no knot {k}",
+                                n.saturating_sub(1)
+                            ),
+                        ));
+                    } else if knots.as_ref().is_some_and(|k| k.is_empty()) {
+                        v.push(Issue::new(at, "the knot list is empty"));
                     }
                 }
             }
@@ -230,7 +265,9 @@ impl ScenarioProblem {
         let mut variables = Vec::new();
         let mut slots = Vec::new();
         let mut controls = scenario.controls.clone();
-        for name in &spec.variables {
+        for entry in &spec.variables {
+            let Ok((name, knots)) = parse_variable(entry) else { continue };
+            let name = &name;
             if let Some(Some(c)) = controls.by_name(name) {
                 let domain = match &c.catalogue {
                     Some(values) => {
@@ -243,7 +280,7 @@ impl ScenarioProblem {
                     }
                 };
                 let unit = if name == "delta" { "m" } else { "1" };
-                for k in 0..c.values.len() {
+                for k in knots.unwrap_or_else(|| (0..c.values.len()).collect()) {
                     variables.push(DesignVariable {
                         name: format!("{name}[{k}]"),
                         unit: unit.into(),
@@ -335,15 +372,17 @@ impl ScenarioProblem {
             .collect()
     }
 
-    /// Σ|vₖ₊₁ − vₖ| over each function's knot values in `design`.
+    /// Σ|vₖ₊₁ − vₖ| over each optimised function's knot values with `design` applied.
     pub fn total_variation(&self, design: &[f64]) -> f64 {
-        let mut tv = 0.0;
-        for w in self.slots.iter().zip(design).collect::<Vec<_>>().windows(2) {
-            if w[0].0.0 == w[1].0.0 {
-                tv += (w[1].1 - w[0].1).abs();
-            }
-        }
-        tv
+        // Over every knot of each optimised function, the fixed ones included.
+        let mut controls = self.scenario_for(design).controls;
+        let mut names: Vec<&str> = self.slots.iter().map(|(n, _)| n.as_str()).collect();
+        names.dedup();
+        names
+            .into_iter()
+            .filter_map(|n| controls.by_name(n).and_then(|c| c.as_ref().map(|c| c.values.clone())))
+            .map(|v| v.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
+            .sum()
     }
 }
 

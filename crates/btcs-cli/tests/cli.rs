@@ -431,3 +431,28 @@ fn pattern_search_refines_the_nsga2_compromise() {
     assert!((d21[0] - start).abs() <= 1e-9 * start, "{} vs {start}", d21[0]);
     assert!(*d21.last().unwrap() < d21[0]);
 }
+
+#[test]
+fn optimise_can_free_some_knots_only() {
+    let dir = scratch("knots");
+    let file = dir.join("study.toml");
+    std::fs::write(
+        &file,
+        TINY_STUDY
+            .replace("variables = [\"gamma\"]", "variables = [\"gamma[0,2]\"]")
+            .replace("generations = 3", "generations = 1"),
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let pareto = std::fs::read_to_string(out.join("pareto.csv")).unwrap();
+    assert!(pareto.starts_with("gamma[0],gamma[2],d21"), "{pareto}");
+    let middle = std::fs::read_to_string(out.join("compromise-gamma.csv")).unwrap();
+    assert_eq!(middle.lines().nth(1), Some("15,1"), "{middle}");
+    // A knot that does not exist is a located error.
+    std::fs::write(&file, TINY_STUDY.replace("variables = [\"gamma\"]", "variables = [\"gamma[1..9]\"]"))
+        .unwrap();
+    let o = btcs(&["check", file.to_str().unwrap()]);
+    assert!(!o.status.success() && text(&o.stderr).contains("has 3 knots"), "{}", text(&o.stderr));
+}
