@@ -355,21 +355,11 @@ fn finish(
     let chosen = compromise(opt);
     // The compromise's controlling functions: x, value per knot.
     let best = problem.scenario_for(&chosen.design);
-    let mut funcs = String::from("function,x,value\n");
-    let mut ctl = best.controls.clone();
-    for name in ["gamma", "delta", "alpha"] {
-        if let Some(Some(c)) = ctl.by_name(name) {
-            for (x, v) in c.knots.iter().zip(&c.values) {
-                let _ = writeln!(funcs, "{name},{x},{v}");
-            }
-        }
-    }
-    write_atomically(&out.join("compromise.csv"), &funcs)?;
+    write_atomically(&out.join("compromise.csv"), &functions_csv(&best, None))?;
     // One `x,value` file per function, ready for `--set NAME=FILE`.
     for name in ["gamma", "delta", "alpha"] {
-        if let Some(Some(c)) = ctl.by_name(name) {
-            let rows: String = c.knots.iter().zip(&c.values).map(|(x, v)| format!("{x},{v}\n")).collect();
-            write_atomically(&out.join(format!("compromise-{name}.csv")), &rows)?;
+        if best.controls.clone().by_name(name).is_some_and(|c| c.is_some()) {
+            write_atomically(&out.join(format!("compromise-{name}.csv")), &functions_csv(&best, Some(name)))?;
         }
     }
     // Before and after: the scenario as written and the compromise, each with its figures.
@@ -413,13 +403,7 @@ fn finish(
     let _ = writeln!(
         r,
         "Controlling functions of the compromise (`compromise.csv`): {}.\n",
-        chosen
-            .design
-            .iter()
-            .zip(problem.variables())
-            .map(|(v, d)| format!("{} = {v:.4}", d.name))
-            .collect::<Vec<_>>()
-            .join(", ")
+        design_list(problem, &chosen.design)
     );
     let simple = simplest(opt, problem, chosen, spec.simplest_within);
     let _ = writeln!(
@@ -428,24 +412,9 @@ fn finish(
         100.0 * spec.simplest_within,
         problem.total_variation(&simple.design),
         problem.total_variation(&chosen.design),
-        simple
-            .design
-            .iter()
-            .zip(problem.variables())
-            .map(|(v, d)| format!("{} = {v:.4}", d.name))
-            .collect::<Vec<_>>()
-            .join(", ")
+        design_list(problem, &simple.design)
     );
-    let mut simple_csv = String::from("function,x,value\n");
-    let mut simple_controls = problem.scenario_for(&simple.design).controls;
-    for name in ["gamma", "delta", "alpha"] {
-        if let Some(Some(c)) = simple_controls.by_name(name) {
-            for (x, v) in c.knots.iter().zip(&c.values) {
-                let _ = writeln!(simple_csv, "{name},{x},{v}");
-            }
-        }
-    }
-    write_atomically(&out.join("simplest.csv"), &simple_csv)?;
+    write_atomically(&out.join("simplest.csv"), &functions_csv(&problem.scenario_for(&simple.design), None))?;
     let _ = writeln!(r, "## Figures\n");
     for (file, caption) in figs {
         let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
@@ -456,6 +425,34 @@ fn finish(
         eprintln!("{} evaluations → {}", state.evaluations, out.display());
     }
     Ok(())
+}
+
+/// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,
+/// or, for one `function`, plain `x,value` rows (the form `--set NAME=FILE` reads).
+fn functions_csv(scenario: &btcs::Scenario, function: Option<&str>) -> String {
+    let mut controls = scenario.controls.clone();
+    let mut csv = if function.is_none() { String::from("function,x,value\n") } else { String::new() };
+    for name in ["gamma", "delta", "alpha"].into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
+        if let Some(Some(c)) = controls.by_name(name) {
+            for (x, v) in c.knots.iter().zip(&c.values) {
+                let _ = match function {
+                    None => writeln!(csv, "{name},{x},{v}"),
+                    Some(_) => writeln!(csv, "{x},{v}"),
+                };
+            }
+        }
+    }
+    csv
+}
+
+/// `gamma[1] = 0.4394, …` for a report.
+fn design_list(problem: &ScenarioProblem, design: &[f64]) -> String {
+    design
+        .iter()
+        .zip(problem.variables())
+        .map(|(v, d)| format!("{} = {v:.4}", d.name))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Pareto front (two objectives) and history figures.
