@@ -21,25 +21,16 @@ struct WheelPoint {
 
 impl StructuralModel {
     fn wheel_point(&self, v: usize, j: usize, t: f64, u: &[f64]) -> Option<WheelPoint> {
-        let contact = self.contact.as_ref()?;
-        let veh = &self.vehicles[v];
-        let (dof, offset) = veh.wheels[j];
-        let x = veh.start + veh.speed * t - offset;
-        let mut p = WheelPoint { penetration: 0.0, rail: [(0, 0.0); 4], len: 0 };
-        let mut w_rail = 0.0;
-        let b = &self.beams[veh.beam];
-        if let Some((ei, xi)) = b.locate(x) {
-            let e = &b.elements[ei];
-            let n = b.element.displacement_weights(xi, e.length);
-            for (d, w) in e.dofs.iter().zip(n) {
-                if let Some(d) = d {
-                    p.rail[p.len] = (*d, w);
-                    p.len += 1;
-                    w_rail += w * u[*d];
-                }
-            }
-        }
-        p.penetration = w_rail + contact.irregularity.elevation(x) - u[dof];
+        self.contact.as_ref()?;
+        // The closure's terms: the wheel (−1) first, then the rail under it.
+        let mut terms = [(0usize, 0.0f64); 5];
+        let (len, r) = self.wheel_terms(v, j, t, &mut terms);
+        let mut p = WheelPoint {
+            penetration: r + terms[..len].iter().map(|&(d, w)| w * u[d]).sum::<f64>(),
+            rail: [(0, 0.0); 4],
+            len: len - 1,
+        };
+        p.rail[..len - 1].copy_from_slice(&terms[1..len]);
         Some(p)
     }
 
