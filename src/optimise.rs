@@ -35,6 +35,12 @@ pub struct OptimiseSpec {
     /// Load cases; default one, the scenario as written.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cases: Vec<LoadCase>,
+    /// Check cases: run on the design as written and on the chosen design only, after the
+    /// search, and reported with their constraints — e.g. a lighter train on a design found
+    /// for a heavy one (the seed checks the CRH380 on the track optimised for its
+    /// "perspective" train). They cost two runs each, not one per evaluation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub checks: Vec<LoadCase>,
     /// NSGA-II population (even, default 16).
     #[serde(default = "default_population")]
     #[schemars(extend("minimum" = 4))]
@@ -229,18 +235,15 @@ impl OptimiseSpec {
         if self.population < 4 || self.population % 2 == 1 {
             v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
         }
-        for (i, c) in self.cases.iter().enumerate() {
-            if let Some(t) = &c.train {
-                if btcs_model::trains::find(t).is_none() {
-                    v.push(Issue::new(
-                        path.key("cases").index(i).key("train"),
-                        format!("unknown train `{t}` (see `btcs trains`)"),
-                    ));
-                } else if scenario.train.is_none() {
-                    v.push(Issue::new(
-                        path.key("cases").index(i).key("train"),
-                        "the scenario has no [train] to replace",
-                    ));
+        for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
+            for (i, c) in cases.iter().enumerate() {
+                if let Some(t) = &c.train {
+                    let at = path.key(list).index(i).key("train");
+                    if btcs_model::trains::find(t).is_none() {
+                        v.push(Issue::new(at, format!("unknown train `{t}` (see `btcs trains`)")));
+                    } else if scenario.train.is_none() {
+                        v.push(Issue::new(at, "the scenario has no [train] to replace"));
+                    }
                 }
             }
         }
@@ -340,36 +343,12 @@ impl ScenarioProblem {
         if self.spec.cases.is_empty() {
             return Ok(vec![("case1".into(), s)]);
         }
-        self.spec
-            .cases
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let mut sc = s.clone();
-                if let Some(t) = &c.train {
-                    if let Some(tr) = sc.train.as_mut() {
-                        tr.name = t.clone();
-                    }
-                }
-                if let Some(v) = c.speed {
-                    if let Some(d) = sc.analysis.duration.as_mut() {
-                        *d *= s.speed / v;
-                    }
-                    sc.speed = v;
-                }
-                if let Some(seed) = c.seed {
-                    // A `random` irregularity's seed, through its serialised form.
-                    let mut value = serde_json::to_value(&sc.contact.irregularity)
-                        .map_err(|e| EvaluationError(e.to_string()))?;
-                    if value.get("type").and_then(|t| t.as_str()) == Some("random") {
-                        value["seed"] = seed.into();
-                        sc.contact.irregularity =
-                            serde_json::from_value(value).map_err(|e| EvaluationError(e.to_string()))?;
-                    }
-                }
-                Ok((c.name.clone().unwrap_or_else(|| format!("case{}", i + 1)), sc))
-            })
-            .collect()
+        apply_cases(&s, &self.spec.cases, "case")
+    }
+
+    /// The check cases' scenarios for `design` (see [`OptimiseSpec::checks`]).
+    pub fn checks_for(&self, design: &[f64]) -> Result<Vec<(String, Scenario)>, EvaluationError> {
+        apply_cases(&self.scenario_for(design), &self.spec.checks, "check")
     }
 
     /// Σ|vₖ₊₁ − vₖ| over each optimised function's knot values with `design` applied.
@@ -435,4 +414,41 @@ impl Problem for ScenarioProblem {
             .collect();
         Ok(Evaluation { objectives, constraints })
     }
+}
+
+/// `scenario` under each load case of `cases`, named by the case or `<prefix><i>`.
+fn apply_cases(
+    scenario: &Scenario,
+    cases: &[LoadCase],
+    prefix: &str,
+) -> Result<Vec<(String, Scenario)>, EvaluationError> {
+    cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let mut sc = scenario.clone();
+            if let Some(t) = &c.train {
+                if let Some(tr) = sc.train.as_mut() {
+                    tr.name = t.clone();
+                }
+            }
+            if let Some(v) = c.speed {
+                if let Some(d) = sc.analysis.duration.as_mut() {
+                    *d *= scenario.speed / v;
+                }
+                sc.speed = v;
+            }
+            if let Some(seed) = c.seed {
+                // A `random` irregularity's seed, through its serialised form.
+                let mut value = serde_json::to_value(&sc.contact.irregularity)
+                    .map_err(|e| EvaluationError(e.to_string()))?;
+                if value.get("type").and_then(|t| t.as_str()) == Some("random") {
+                    value["seed"] = seed.into();
+                    sc.contact.irregularity =
+                        serde_json::from_value(value).map_err(|e| EvaluationError(e.to_string()))?;
+                }
+            }
+            Ok((c.name.clone().unwrap_or_else(|| format!("{prefix}{}", i + 1)), sc))
+        })
+        .collect()
 }

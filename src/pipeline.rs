@@ -3,7 +3,7 @@
 use btcs_criteria::CriterionError;
 use btcs_integrators::model_system::ModelRecorder;
 use btcs_integrators::{IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor};
-use btcs_model::error::{Issue, ModelError};
+use btcs_model::error::{Issue, KeyPath, ModelError};
 use btcs_model::{Model, ProbeRecorder, Response};
 use serde::Serialize;
 
@@ -172,6 +172,12 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
     let dt = scenario.analysis.time_step;
     let duration =
         scenario.analysis.duration.unwrap_or_else(|| model.exit_time() + scenario.analysis.free_vibration);
+    if let Some(message) = model.wheels_off_rail(duration) {
+        return Err(RunError::Invalid(vec![Issue::new(
+            KeyPath::root().key("analysis").key("duration"),
+            message,
+        )]));
+    }
     let steps = (duration / dt - 1e-9).ceil().max(0.0) as usize;
     Ok(Prepared { scenario, model, steps, duration, started })
 }

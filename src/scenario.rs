@@ -81,8 +81,9 @@ pub struct AnalysisSpec {
     /// Time step Δt, s.
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub time_step: f64,
-    /// Simulated time from t = 0, s. Default: until the last axle has left its beam, plus
-    /// `free_vibration`.
+    /// Simulated time from t = 0, s. Default: until the last axle of every moving load has
+    /// left its beam and the leading wheel of every vehicle has reached the end of its rail,
+    /// plus `free_vibration`. A wheel may not cross an end of its rail during the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
     /// Free-vibration time added after the last axle has left, s (used when `duration` is

@@ -29,3 +29,26 @@ fn unstable_explicit_like_scheme_is_refused_before_running() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_train_running_off_the_end_of_its_track_is_refused() {
+    // The bundled study's train, run 0.3 s longer than its leading wheel has rail: beyond the
+    // rail's end a wheel would drop onto rigid rail — an artificial step and a meaningless
+    // impact (the first try of the study gave contact forces of 8 MN that way). The run must be
+    // refused before it starts, naming the wheel, where and when it leaves.
+    let text = include_str!("../examples/paper/bridge-zone-optimise.toml")
+        .replace("duration = 1.14 ", "duration = 1.6 ");
+    let s = common::parse(&text);
+    let err = match btcs::prepare(&s) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a wheel crossing the rail's end must be refused"),
+    };
+    assert!(err.contains("`analysis.duration`"), "{err}");
+    assert!(
+        err.contains("wheel 1 of vehicle `car1` crosses the end of its rail (x = 196.000 m) at t = 1.2690 s"),
+        "{err}"
+    );
+    // Within the rail it runs.
+    let ok = common::parse(include_str!("../examples/paper/bridge-zone-optimise.toml"));
+    assert!(btcs::prepare(&ok).is_ok());
+}

@@ -362,17 +362,22 @@ fn finish(
             write_atomically(&out.join(format!("compromise-{name}.csv")), &functions_csv(&best, Some(name)))?;
         }
     }
-    // Before and after: the scenario as written and the compromise, each with its figures.
+    // Before and after: the scenario as written and the compromise, each with its figures;
+    // then the same pair for every check case.
     let mut runs = Vec::new();
     for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
-        let outcome = btcs::simulate(&s).map_err(|e| format!("{dir} design: {e}"))?;
-        let run_dir = out.join(dir);
-        btcs::output::write_run_with(&run_dir, &outcome, &s.title, |tmp| {
-            let data = crate::plot::RunData::from_outcome(&outcome, &s.title);
-            crate::plot::write_figures_and_report(&data, tmp, None).map(|_| ()).map_err(std::io::Error::other)
-        })
-        .map_err(|e| format!("{}: {e}", run_dir.display()))?;
-        runs.push((dir, outcome));
+        runs.push((dir.to_string(), full_run(&s, &out.join(dir))?));
+    }
+    let initial_checks = problem.checks_for(&problem.design_of(scenario)).map_err(|e| e.to_string())?;
+    let chosen_checks = problem.checks_for(&chosen.design).map_err(|e| e.to_string())?;
+    let mut checks = Vec::new();
+    for ((name, before), (_, after)) in initial_checks.iter().zip(&chosen_checks) {
+        let dir = out.join("checks").join(name);
+        checks.push((
+            name.clone(),
+            full_run(before, &dir.join("initial"))?,
+            full_run(after, &dir.join("compromise"))?,
+        ));
     }
     crate::plot::register_font();
     let figs = figures(out, problem, opt, chosen, &state.history)?;
@@ -391,15 +396,15 @@ fn finish(
         r,
         "## Compromise design (nearest to the ideal point of the feasible front)\n\nCriteria of the scenario as written (its own train, speed and irregularity) for the initial and the compromise design; the search used the worst value over the load cases (`pareto.csv`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
     );
-    for c in &runs[0].1.criteria {
-        let after = runs[1].1.criteria.iter().find(|d| d.name == c.name).map_or(f64::NAN, |d| d.value);
-        let _ = writeln!(r, "| {} | {:.5e} | {:.5e} | {} |", c.name, c.value, after, c.unit);
-    }
+    criteria_table(&mut r, &runs[0].1, &runs[1].1);
     let _ = writeln!(
         r,
         "\nConstraints of the compromise over every load case: {}.\n",
         if feasible(chosen) { "all satisfied" } else { "**violated** (no feasible design found)" }
     );
+    if let (Some(before), Some(after)) = (constraint_verdicts(&runs[0].1), constraint_verdicts(&runs[1].1)) {
+        let _ = writeln!(r, "Scenario as written — initial design: {before}; compromise: {after}.\n");
+    }
     let _ = writeln!(
         r,
         "Controlling functions of the compromise (`compromise.csv`): {}.\n",
@@ -415,6 +420,18 @@ fn finish(
         design_list(problem, &simple.design)
     );
     write_atomically(&out.join("simplest.csv"), &functions_csv(&problem.scenario_for(&simple.design), None))?;
+    for (name, before, after) in &checks {
+        let _ = writeln!(
+            r,
+            "## Check `{name}`\n\nRun on the initial and the compromise design after the search, not used by it (`checks/{name}/`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
+        );
+        criteria_table(&mut r, before, after);
+        let _ = writeln!(
+            r,
+            "\nConstraints on the compromise: {}.\n",
+            constraint_verdicts(after).unwrap_or_else(|| "none defined".into())
+        );
+    }
     let _ = writeln!(r, "## Figures\n");
     for (file, caption) in figs {
         let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
@@ -425,6 +442,41 @@ fn finish(
         eprintln!("{} evaluations → {}", state.evaluations, out.display());
     }
     Ok(())
+}
+
+/// Simulates `scenario` and writes its run, with figures and report, atomically to `dir`.
+fn full_run(scenario: &btcs::Scenario, dir: &Path) -> Result<btcs::Outcome, String> {
+    let outcome = btcs::simulate(scenario).map_err(|e| format!("{}: {e}", dir.display()))?;
+    btcs::output::write_run_with(dir, &outcome, &scenario.title, |tmp| {
+        let data = crate::plot::RunData::from_outcome(&outcome, &scenario.title);
+        crate::plot::write_figures_and_report(&data, tmp, None).map(|_| ()).map_err(std::io::Error::other)
+    })
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(outcome)
+}
+
+/// Rows `| criterion | before | after | unit |` of two runs of the same criteria.
+fn criteria_table(r: &mut String, before: &btcs::Outcome, after: &btcs::Outcome) {
+    for c in &before.criteria {
+        let value = after.criteria.iter().find(|d| d.name == c.name).map_or(f64::NAN, |d| d.value);
+        let _ = writeln!(r, "| {} | {:.5e} | {:.5e} | {} |", c.name, c.value, value, c.unit);
+    }
+}
+
+/// `R_min 3.1e4 ≥ 2.38e4 pass, …` for every limited criterion of a run; `None` without limits.
+fn constraint_verdicts(outcome: &btcs::Outcome) -> Option<String> {
+    let list: Vec<String> = outcome
+        .criteria
+        .iter()
+        .flat_map(|c| {
+            c.limits.check(c.value).into_iter().map(move |k| {
+                let op = if k.kind == "lower" { "≥" } else { "≤" };
+                let verdict = if k.pass { "pass" } else { "**fail**" };
+                format!("{} {:.4e} {op} {:.4e} {verdict}", c.name, c.value, k.limit)
+            })
+        })
+        .collect();
+    (!list.is_empty()).then(|| list.join(", "))
 }
 
 /// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,

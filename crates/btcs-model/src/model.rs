@@ -577,14 +577,11 @@ impl Model {
         }
     }
 
-    /// Time at which the last axle of every load and the last wheel of every vehicle have left
-    /// the end of their beam, s.
+    /// Time at which the last axle of every load has left the end of its beam, and the
+    /// leading wheel of every vehicle has reached the end of its (a wheel has no rail beyond
+    /// it), s.
     pub fn exit_time(&self) -> f64 {
-        let vehicles = self.structure.vehicles.iter().map(|v| {
-            let b = &self.structure.beams[v.beam];
-            let last = v.wheels.iter().map(|w| w.1).fold(0.0, f64::max);
-            (b.x0 + b.length - v.start + last) / self.speed
-        });
+        let vehicles = self.structure.vehicles.iter().map(|v| self.on_rail_until(v));
         self.loads
             .iter()
             .map(|bl| {
@@ -594,5 +591,38 @@ impl Model {
             })
             .chain(vehicles)
             .fold(0.0, f64::max)
+    }
+
+    /// Last time at which every wheel of `vehicle` is on its beam, s: when its leading wheel
+    /// reaches the beam's end.
+    fn on_rail_until(&self, vehicle: &crate::assembly::MountedVehicle) -> f64 {
+        let b = &self.structure.beams[vehicle.beam];
+        let first = vehicle.wheels.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+        (b.x0 + b.length - vehicle.start + first) / vehicle.speed
+    }
+
+    /// Why a run of `duration` seconds cannot be modelled: a wheel that crosses an end of its
+    /// beam during the run. Off its beam a wheel runs on rigid rail (the verification cases'
+    /// "rigid rail" is a vehicle whose beam lies far away), so a wheel running off the track's
+    /// end would drop onto rigid rail from the deflected one — an artificial step of the size
+    /// of the track's deflection, and a meaningless impact. `None` when no wheel crosses.
+    pub fn wheels_off_rail(&self, duration: f64) -> Option<String> {
+        for v in &self.structure.vehicles {
+            let b = &self.structure.beams[v.beam];
+            for (j, &(_, offset)) in v.wheels.iter().enumerate() {
+                let (from, to) = (v.start - offset, v.start - offset + v.speed * duration);
+                for end in [b.x0, b.x0 + b.length] {
+                    if from < end - 1e-9 && to > end + 1e-9 {
+                        let t = (end - from) / v.speed;
+                        return Some(format!(
+                            "wheel {} of vehicle `{}` crosses the end of its rail (x = {end:.3} m) at t = {t:.4} s, before the run ends at {duration:.4} s: beyond it the wheel would drop onto rigid rail; shorten the duration or lengthen the zones",
+                            j + 1,
+                            v.name
+                        ));
+                    }
+                }
+            }
+        }
+        None
     }
 }
