@@ -48,9 +48,15 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(factorise(&eff, choice).unwrap()))
         });
         let mut solver = factorise(&eff, choice).unwrap();
-        let mut rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        // A fresh right-hand side each time: solving in place over and over would drive the
+        // vector towards under- or overflow, and subnormal arithmetic is many times slower.
+        let fresh: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let mut rhs = fresh.clone();
         g.bench_function(BenchmarkId::new("solve_only", name), |b| {
-            b.iter(|| solver.solve_in_place(black_box(&mut rhs)))
+            b.iter(|| {
+                rhs.copy_from_slice(&fresh);
+                solver.solve_in_place(black_box(&mut rhs))
+            })
         });
         let options = StepOptions { solver: choice, ..StepOptions::default() };
         let mut stepper =
@@ -63,5 +69,10 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotters backend needs system fonts, which a bare CI image lacks.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

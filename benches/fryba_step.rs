@@ -49,9 +49,13 @@ fn bench(c: &mut Criterion) {
             ])
             .unwrap();
             let mut solver = factorise(&eff, choice).unwrap();
-            let mut rhs: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+            // A fresh right-hand side each time (repeated in-place solves drift towards
+            // subnormal numbers, whose arithmetic is many times slower).
+            let fresh: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+            let mut rhs = fresh.clone();
             g.bench_function(BenchmarkId::new("solve_only", &label), |b| {
                 b.iter(|| {
+                    rhs.copy_from_slice(&fresh);
                     solver.solve_in_place(black_box(&mut rhs));
                 })
             });
@@ -60,5 +64,10 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotters backend needs system fonts, which a bare CI image lacks.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

@@ -138,13 +138,50 @@ pub fn factorise(a: &SparseMatrix, choice: SolverChoice) -> Result<Box<dyn Linea
 /// Banded LDLᵀ factor of a symmetric positive definite matrix.
 ///
 /// Storage: row `i` holds `L[i][i−b..i]` in `lower[i·b ..(i+1)·b]` (left-padded with zeros for
-/// the first rows), `d[i]` the pivot. Factorisation costs `O(n b²)`, a solve `O(n b)`.
+/// the first rows), `1/d[i]` the reciprocal pivot. Factorisation costs `O(n b²)`, a solve `O(n b)`.
 #[derive(Debug, Clone)]
 pub struct BandedLdlt {
     n: usize,
     b: usize,
     lower: Vec<f64>,
-    d: Vec<f64>,
+    /// `upper[i·b + k] = L[i+1+k][i]`: the rows of Lᵀ (zero-padded at the end).
+    upper: Vec<f64>,
+    /// Reciprocal pivots 1/d[i].
+    d_inv: Vec<f64>,
+}
+
+/// `Σ_{k<B−1} row[k]·x[k]` (all but the last term) over four accumulators.
+#[inline(always)]
+fn fixed_dot_but_last<const B: usize>(row: &[f64; B], x: &[f64; B]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    for k in 0..B - 1 {
+        acc[k % 4] += row[k] * x[k];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// `Σ_{k≥1} row[k]·x[k]` (all but the first term) over four accumulators.
+#[inline(always)]
+fn fixed_dot_but_first<const B: usize>(row: &[f64; B], x: &[f64; B]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    for k in 1..B {
+        acc[k % 4] += row[k] * x[k];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// `Σ row[k]·x[k]` over four accumulators (the two slices have the same length).
+#[inline]
+fn band_dot(row: &[f64], x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (rc, xc) = (row.chunks_exact(4), x.chunks_exact(4));
+    let tail: f64 = rc.remainder().iter().zip(xc.remainder()).map(|(r, x)| r * x).sum();
+    for (r, x) in rc.zip(xc) {
+        for l in 0..4 {
+            acc[l] += r[l] * x[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 impl BandedLdlt {
@@ -189,12 +226,70 @@ impl BandedLdlt {
             }
             d[i] = s;
         }
-        Ok(Self { n, b, lower, d })
+        let d_inv = d.iter().map(|x| 1.0 / x).collect();
+        // Lᵀ by rows, so that the backward sweep reads contiguous memory too.
+        let mut upper = vec![0.0; n * b];
+        for i in 0..n {
+            for k in 0..b.min(n - 1 - i) {
+                let j = i + 1 + k;
+                upper[i * b + k] = lower[j * b + (i + b - j)];
+            }
+        }
+        Ok(Self { n, b, lower, upper, d_inv })
     }
 
     /// Half band width of the factor.
     pub fn half_bandwidth(&self) -> usize {
         self.b
+    }
+
+    /// Both sweeps in row form, any band width: `L y = x`, then `D Lᵀ x = y` from the copy of
+    /// Lᵀ's rows, so both read contiguous memory.
+    fn solve_any(&self, x: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        for i in 0..n {
+            let j0 = i.saturating_sub(b);
+            x[i] -= band_dot(&self.lower[i * b + (j0 + b - i)..(i + 1) * b], &x[j0..i]);
+        }
+        for i in (0..n).rev() {
+            let m = b.min(n - 1 - i);
+            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * b..i * b + m], &x[i + 1..i + 1 + m]);
+        }
+    }
+
+    /// [`Self::solve_any`] for a band width `B` fixed at compile time: the full rows (all but
+    /// the first and last `B`) as fixed-size dot products over four accumulators, so that
+    /// only the newest x is on the critical path from one row to the next.
+    fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
+        let n = self.n;
+        if n <= 2 * B {
+            return self.solve_any(x);
+        }
+        for i in 0..B {
+            x[i] -= band_dot(&self.lower[i * B + (B - i)..(i + 1) * B], &x[..i]);
+        }
+        // The newest x is carried in a register: only its one multiply-add is on the path from
+        // row to row; the older terms are summed while it is computed.
+        let mut prev = x[B - 1];
+        for i in B..n {
+            let row: &[f64; B] = self.lower[i * B..(i + 1) * B].try_into().expect("B entries");
+            let xs: &[f64; B] = x[i - B..i].try_into().expect("B entries");
+            let older = fixed_dot_but_last(row, xs);
+            prev = (x[i] - older) - row[B - 1] * prev;
+            x[i] = prev;
+        }
+        for i in (n - B..n).rev() {
+            let m = n - 1 - i;
+            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * B..i * B + m], &x[i + 1..]);
+        }
+        let mut next = x[n - B];
+        for i in (0..n - B).rev() {
+            let row: &[f64; B] = self.upper[i * B..(i + 1) * B].try_into().expect("B entries");
+            let xs: &[f64; B] = x[i + 1..i + 1 + B].try_into().expect("B entries");
+            let older = fixed_dot_but_first(row, xs);
+            next = (x[i] * self.d_inv[i] - older) - row[0] * next;
+            x[i] = next;
+        }
     }
 }
 
@@ -204,27 +299,18 @@ impl LinearSolver for BandedLdlt {
     }
 
     fn solve_in_place(&mut self, x: &mut [f64]) {
-        let (n, b) = (self.n, self.b);
-        for i in 0..n {
-            let j0 = i.saturating_sub(b);
-            let row = &self.lower[i * b..(i + 1) * b];
-            let mut s = x[i];
-            for j in j0..i {
-                s -= row[j + b - i] * x[j];
-            }
-            x[i] = s;
+        // The common half band widths get a kernel with the width known at compile time:
+        // the per-row work is only b multiply-adds, so loop and bounds-check overhead would
+        // otherwise cost as much as the arithmetic (measured: BENCHMARKS.md, "banded solve").
+        macro_rules! fixed {
+            ($($w:literal)*) => {
+                match self.b {
+                    $($w => self.solve_fixed::<$w>(x),)*
+                    _ => self.solve_any(x),
+                }
+            };
         }
-        for (xi, di) in x.iter_mut().zip(&self.d) {
-            *xi /= di;
-        }
-        for i in (0..n).rev() {
-            let xi = x[i];
-            let j0 = i.saturating_sub(b);
-            let row = &self.lower[i * b..(i + 1) * b];
-            for j in j0..i {
-                x[j] -= row[j + b - i] * xi;
-            }
-        }
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
     }
 
     fn name(&self) -> &'static str {
@@ -314,7 +400,9 @@ mod tests {
 
     #[test]
     fn both_solvers_solve() {
-        for &(n, b) in &[(1, 0), (7, 1), (50, 3), (200, 9)] {
+        for &(n, b) in
+            &[(1, 0), (7, 1), (50, 3), (200, 9), (15, 10), (21, 10), (300, 10), (40, 16), (120, 20)]
+        {
             let a = spd(n, b);
             let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let mut rhs = vec![0.0; n];

@@ -98,32 +98,56 @@ pub fn crowding_distance<T: Scored>(points: &[T], front: &[usize]) -> Vec<f64> {
     d
 }
 
-/// Hypervolume dominated by `points` (minimisation) up to `reference`, for two objectives
-/// (exact, by a sweep); points not dominating the reference are ignored. `None` for other
-/// objective counts.
+/// Hypervolume dominated by `points` (minimisation) up to `reference`, exact, for any number
+/// of objectives; points not strictly dominating the reference are ignored. Two objectives by
+/// a sweep; more by slicing (While et al.'s HSO, 2006): sorted by the first objective, each
+/// slab between consecutive first-objective values holds the (d−1)-dimensional hypervolume of
+/// the points before it. Exponential in the objective count, fine for the few objectives and
+/// the population-sized fronts it is used on. `None` for fewer than two objectives or points
+/// of another length.
 pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> Option<f64> {
-    if reference.len() != 2 {
+    let d = reference.len();
+    if d < 2 || points.iter().any(|x| x.len() != d) {
         return None;
     }
-    let mut p: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|x| x.len() == 2 && x[0] < reference[0] && x[1] < reference[1])
-        .map(|x| (x[0], x[1]))
-        .collect();
-    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let inside: Vec<&[f64]> =
+        points.iter().filter(|x| x.iter().zip(reference).all(|(a, r)| a < r)).map(|x| x.as_slice()).collect();
+    Some(slice_volume(inside, reference))
+}
+
+fn slice_volume(mut p: Vec<&[f64]>, reference: &[f64]) -> f64 {
+    if p.is_empty() {
+        return 0.0;
+    }
+    p.sort_by(|a, b| {
+        a[0].total_cmp(&b[0]).then_with(|| {
+            a[1..].iter().zip(&b[1..]).fold(std::cmp::Ordering::Equal, |o, (x, y)| o.then(x.total_cmp(y)))
+        })
+    });
+    if reference.len() == 2 {
+        // Sweep in f1: each point improving f2 adds the strip up to the next such point.
+        let mut volume = 0.0;
+        let mut front: Vec<(f64, f64)> = Vec::new();
+        for x in &p {
+            if front.last().is_none_or(|l| x[1] < l.1) {
+                front.push((x[0], x[1]));
+            }
+        }
+        for (i, &(f1, f2)) in front.iter().enumerate() {
+            let right = front.get(i + 1).map_or(reference[0], |q| q.0);
+            volume += (right - f1) * (reference[1] - f2);
+        }
+        return volume;
+    }
     let mut volume = 0.0;
-    // Sweep in f1: each non-dominated point adds the strip up to the next point's f1.
-    let mut front: Vec<(f64, f64)> = Vec::new();
-    for &(f1, f2) in &p {
-        if front.last().is_none_or(|l| f2 < l.1) {
-            front.push((f1, f2));
+    for i in 0..p.len() {
+        let right = p.get(i + 1).map_or(reference[0], |q| q[0]);
+        if right > p[i][0] {
+            let slab: Vec<&[f64]> = p[..=i].iter().map(|x| &x[1..]).collect();
+            volume += (right - p[i][0]) * slice_volume(slab, &reference[1..]);
         }
     }
-    for (i, &(f1, f2)) in front.iter().enumerate() {
-        let right = front.get(i + 1).map_or(reference[0], |q| q.0);
-        volume += (right - f1) * (reference[1] - f2);
-    }
-    Some(volume)
+    volume
 }
 
 #[cfg(test)]
@@ -157,5 +181,27 @@ mod tests {
         let hv = hypervolume(&[vec![1.0, 4.0], vec![2.0, 2.0], vec![4.0, 1.0], vec![3.0, 3.0]], &[5.0, 5.0]);
         // Strips: [1,2)×(5−4) + [2,4)×(5−2) + [4,5)×(5−1) = 1 + 6 + 4.
         assert_eq!(hv, Some(11.0));
+    }
+
+    #[test]
+    fn hypervolume_in_three_objectives() {
+        let r = [1.0, 1.0, 1.0];
+        // One point: a box.
+        assert_eq!(hypervolume(&[vec![0.5, 0.5, 0.5]], &r), Some(0.125));
+        // Two overlapping boxes, by inclusion–exclusion |A| + |B| − |A ∩ B|: A = [0,1)×[.5,1)×[.5,1)
+        // from (0, .5, .5), B = [.5,1)×[0,1)×[0,1) from (.5, 0, 0), A ∩ B = [.5,1)×[.5,1)×[.5,1):
+        // 0.25 + 0.5 − 0.125.
+        let hv = hypervolume(&[vec![0.0, 0.5, 0.5], vec![0.5, 0.0, 0.0]], &r).unwrap();
+        assert!((hv - 0.625).abs() < 1e-15, "{hv}");
+        // A dominated point adds nothing; one outside the reference is ignored.
+        let same = hypervolume(
+            &[vec![0.0, 0.5, 0.5], vec![0.5, 0.0, 0.0], vec![0.6, 0.6, 0.6], vec![0.1, 2.0, 0.0]],
+            &r,
+        );
+        assert_eq!(same, Some(hv));
+        // A three-point staircase:
+        let hv = hypervolume(&[vec![0.0, 0.0, 0.5], vec![0.0, 0.5, 0.0], vec![0.5, 0.0, 0.0]], &r).unwrap();
+        // Union of three boxes of 0.5 each; pairwise intersections 0.25 each; triple 0.125.
+        assert!((hv - (1.5 - 0.75 + 0.125)).abs() < 1e-15, "{hv}");
     }
 }

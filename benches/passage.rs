@@ -1,0 +1,94 @@
+//! Full runs with vehicles on Hertz contact over the nonlinear rail bed, against the floor
+//! "steps × one solve with the factorised effective matrix" of the same model, measured in
+//! the same run.
+//!
+//! - `paper_study_passage`: one passage of the bundled study's scenario
+//!   (`examples/paper/bridge-zone-optimise.toml`: 2 heavy cars, 400 km/h, 196 m zone, Δt =
+//!   2e-4 s, 5 700 steps), static start and criteria included: what one evaluation of the
+//!   optimisation costs.
+//! - `crh8_window`: the first 0.1 s (1 000 steps) of the 8-car CRH passage
+//!   (`examples/train/crh-bridge-400.toml`, 6 406 DOF), with the fastening friction
+//!   regularised as written (v₀ = 0.01 m/s) and with v₀ = 0.05 m/s.
+//! - `*_solve_only`: one forward/backward solve with the factorised HHT effective matrix of
+//!   the same model (banded LDLᵀ).
+//!
+//! `cargo bench --bench passage`; figures in BENCHMARKS.md. Each run prints its DOF, steps,
+//! solves and refactorisations per step.
+
+use std::hint::black_box;
+
+use btcs::integrators::SecondOrderSystem;
+use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+fn parse(text: &str, name: &str) -> btcs::Scenario {
+    btcs::diagnostics::parse(text, name, btcs::diagnostics::Format::Toml).unwrap()
+}
+
+/// One solve with the HHT-α (α = −0.05) effective matrix of `s`'s model, banded.
+fn solve_only(c: &mut Criterion, group: &str, s: &btcs::Scenario) {
+    let model = btcs::prepare(s).unwrap().model;
+    let (dt, alpha) = (s.analysis.time_step, -0.05);
+    let (beta, gamma) = ((1.0 - alpha) * (1.0 - alpha) / 4.0, 0.5 - alpha);
+    let eff = linear_combination(&[
+        (1.0, model.mass()),
+        ((1.0 + alpha) * gamma * dt, model.damping()),
+        ((1.0 + alpha) * beta * dt * dt, model.stiffness()),
+    ])
+    .unwrap();
+    let mut solver = factorise(&eff, SolverChoice::Banded).unwrap();
+    // A fresh right-hand side each time (repeated in-place solves drift towards subnormals).
+    let fresh: Vec<f64> = (0..model.dim()).map(|i| (i as f64).sin()).collect();
+    let mut rhs = fresh.clone();
+    c.benchmark_group(group).sample_size(50).bench_function("solve_only", |b| {
+        b.iter(|| {
+            rhs.copy_from_slice(&fresh);
+            solver.solve_in_place(black_box(&mut rhs))
+        })
+    });
+}
+
+fn report(name: &str, s: &btcs::Scenario) {
+    let r = btcs::simulate(s).unwrap().run;
+    eprintln!(
+        "{name}: {} DOF, {} steps, {:.1} solves/step, {:.3} refactorisations/step, {} halved steps, {:.3} s",
+        r.dofs,
+        r.steps,
+        r.iterations as f64 / r.steps as f64,
+        r.refactorisations as f64 / r.steps as f64,
+        r.subdivided_steps,
+        r.wall_s
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let study = parse(include_str!("../examples/paper/bridge-zone-optimise.toml"), "study.toml");
+    report("paper_study_passage", &study);
+    c.benchmark_group("paper_study")
+        .sample_size(10)
+        .bench_function("passage", |b| b.iter(|| black_box(btcs::simulate(&study).unwrap().criteria.len())));
+    solve_only(c, "paper_study", &study);
+
+    let crh =
+        include_str!("../examples/train/crh-bridge-400.toml").replace("duration = 3.6 ", "duration = 0.1 ");
+    let as_written = parse(&crh, "crh.toml");
+    let softer = parse(
+        &crh.replace("friction = 5.0e3 }", "friction = 5.0e3, regularisation_velocity = 0.05 }"),
+        "crh.toml",
+    );
+    for (name, s) in [("v0_0.01", &as_written), ("v0_0.05", &softer)] {
+        report(&format!("crh8_window_{name}"), s);
+        c.benchmark_group("crh8_window")
+            .sample_size(10)
+            .bench_function(name, |b| b.iter(|| black_box(btcs::simulate(s).unwrap().criteria.len())));
+    }
+    solve_only(c, "crh8_window", &as_written);
+}
+
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotters backend needs system fonts, which a bare CI image lacks.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
+criterion_main!(benches);
