@@ -193,6 +193,7 @@ impl Prepared<'_> {
             solver: s.analysis.solver,
             tolerance: s.analysis.tolerance,
             max_iterations: s.analysis.max_iterations,
+            local_correction: s.analysis.local_correction,
         };
         let mut initial = State::at_rest(n);
         if s.analysis.static_initialisation && (self.model.self_weight.is_some() || self.model.nonlinear) {
@@ -212,7 +213,9 @@ impl Prepared<'_> {
         drop(stepper);
         let mut response = recorder.recorder.into_response();
         response.window = self.model.passage;
-        response.bridge_frequencies = self.model.bridge_frequencies.clone();
+        if s.criteria.iter().any(|c| c.needs_bridge_frequencies()) {
+            response.bridge_frequencies = self.model.bridge_frequencies().to_vec();
+        }
         let mut criteria = Vec::new();
         for c in &s.criteria {
             criteria.push(CriterionValue {

@@ -112,6 +112,11 @@ pub struct AnalysisSpec {
     /// unloaded state anyway.
     #[serde(default = "yes")]
     pub static_initialisation: bool,
+    /// Correct each nonlinear bed connection locally on its own compliance in every
+    /// iteration (docs/time-integration.md); default `true`. The converged steps are the
+    /// same; `false` gives the plain pseudo-force iteration, for comparison.
+    #[serde(default = "yes")]
+    pub local_correction: bool,
 }
 
 fn default_tolerance() -> f64 {
@@ -136,6 +141,7 @@ impl AnalysisSpec {
             tolerance: default_tolerance(),
             max_iterations: default_iterations(),
             static_initialisation: true,
+            local_correction: true,
         }
     }
 }

@@ -235,7 +235,7 @@ fn bridge_frequencies_and_the_en1990_cut_off() {
         duration = 1e-3"#;
     let model = btcs::prepare(&parse(text)).unwrap().model;
     let f1 = std::f64::consts::PI / (2.0 * 32.0f64.powi(2)) * (3.45e10 * 5.4735 / 15850.0f64).sqrt();
-    let f = &model.bridge_frequencies;
+    let f = model.bridge_frequencies();
     println!("bridge frequencies {f:?} Hz vs f1 = {f1:.4} Hz: 1, 4, 9 ×");
     assert_eq!(f.len(), 3);
     for (got, k) in f.iter().zip([1.0, 4.0, 9.0]) {

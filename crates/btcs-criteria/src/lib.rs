@@ -60,6 +60,12 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
     fn limits(&self) -> Limits {
         Limits::default()
     }
+    /// `true` when [`evaluate`](Self::evaluate) reads `Response::bridge_frequencies` (an
+    /// eigenvalue problem of the bridge, computed only when some criterion asks). Default:
+    /// no.
+    fn needs_bridge_frequencies(&self) -> bool {
+        false
+    }
 }
 
 /// Inequality limits on a criterion's value: `lower ≤ value ≤ upper`.

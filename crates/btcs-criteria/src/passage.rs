@@ -507,6 +507,9 @@ impl Criterion for DeckAcceleration {
         }
         Ok(peak)
     }
+    fn needs_bridge_frequencies(&self) -> bool {
+        self.cutoff.is_none()
+    }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: Some(self.upper) }
     }

@@ -27,6 +27,7 @@
 
 pub mod error;
 pub mod executor;
+mod local;
 pub mod model_system;
 pub mod newmark;
 mod points;

@@ -7,7 +7,7 @@ use btcs_model::linalg::SparseMatrix;
 use btcs_model::{Model, ProbeRecorder};
 
 use crate::executor::Observer;
-use crate::system::{MAX_POINT_TERMS, SecondOrderSystem, State};
+use crate::system::{MAX_FIELD_TERMS, MAX_POINT_TERMS, SecondOrderSystem, State};
 
 impl SecondOrderSystem for Model {
     fn dim(&self) -> usize {
@@ -61,6 +61,20 @@ impl SecondOrderSystem for Model {
     }
     fn field_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
         self.structure.connections.tangent_corrections(u, v, out);
+    }
+    fn field_point_count(&self) -> usize {
+        self.nonlinear_connections.len()
+    }
+    fn field_point_terms(&self, i: usize, terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize {
+        let own = self.structure.connections.terms_of(self.nonlinear_connections[i]);
+        if own.len() > MAX_FIELD_TERMS {
+            return 0;
+        }
+        terms[..own.len()].copy_from_slice(own);
+        own.len()
+    }
+    fn field_point_law(&self, i: usize, closure: f64, rate: f64) -> (f64, f64, f64) {
+        self.structure.connections.departure(self.nonlinear_connections[i], closure, rate)
     }
     fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
         self.structure.place_vehicles_on_profile(t, u);

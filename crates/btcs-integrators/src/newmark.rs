@@ -26,6 +26,7 @@ use dyn_clone::DynClone;
 use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
+use crate::local::LocalCorrection;
 use crate::points::PointSolver;
 use crate::system::{SecondOrderSystem, State, add_point_forces};
 
@@ -39,11 +40,14 @@ pub struct StepOptions {
     pub tolerance: f64,
     /// Iterations allowed per step before the run stops with an error.
     pub max_iterations: usize,
+    /// Correct each field nonlinearity (bed connection) locally on its own compliance in
+    /// every iteration (`local.rs`): same converged step, fewer iterations. Default true.
+    pub local_correction: bool,
 }
 
 impl Default for StepOptions {
     fn default() -> Self {
-        Self { solver: SolverChoice::Auto, tolerance: 1e-6, max_iterations: 50 }
+        Self { solver: SolverChoice::Auto, tolerance: 1e-6, max_iterations: 50, local_correction: true }
     }
 }
 
@@ -252,6 +256,8 @@ pub struct NewmarkStepper<'s> {
     nonlinear: bool,
     /// The point nonlinearities (wheel–rail contacts), solved exactly in each iteration.
     points: Option<PointSolver>,
+    /// The field points (bed connections), corrected locally in each iteration.
+    local: Option<LocalCorrection>,
     /// The stepper of half this time step, made on the first step that needs it.
     half: Option<Box<NewmarkStepper<'s>>>,
     /// Halvings above this stepper (0 for the user's).
@@ -311,8 +317,13 @@ impl<'s> NewmarkStepper<'s> {
         let c2 = (1.0 + alpha) * beta * dt * dt;
         let s =
             linear_combination(&[(1.0, system.mass()), (c1, system.damping()), (c2, system.stiffness())])?;
-        let solver = factorise(&s, choice)?;
+        let mut solver = factorise(&s, choice)?;
         let nonlinear = system.has_nonlinear_forces();
+        let local = if nonlinear && options.local_correction {
+            LocalCorrection::new(system, solver.as_mut())
+        } else {
+            None
+        };
 
         // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀ − g(u₀, v₀).
         let mut f_now = vec![0.0; n];
@@ -345,6 +356,7 @@ impl<'s> NewmarkStepper<'s> {
             refreshed: None,
             nonlinear,
             points: (system.point_count() > 0).then(|| PointSolver::new(system.point_count(), n)),
+            local,
             half: None,
             depth: 0,
             subdivided: 0,
@@ -556,6 +568,8 @@ impl NewmarkStepper<'_> {
     fn iterate_nonlinear(&mut self, t_next: f64) -> Result<(), IntegrationError> {
         let (dt, a_hht, beta, gamma) = (self.dt, self.alpha, self.beta, self.gamma);
         let (bu, gv) = (beta * dt * dt, gamma * dt);
+        // A point force's reach into its own closure and rate per unit compliance.
+        let (c_d, c_r) = ((1.0 + a_hht) * bu, (1.0 + a_hht) * gv);
         let n = self.rhs.len();
         self.rhs_lin.copy_from_slice(&self.rhs);
         self.a_iter.copy_from_slice(&self.state.a);
@@ -576,6 +590,11 @@ impl NewmarkStepper<'_> {
             if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
                 // Every layer is back on its reference branch: S itself is exact again.
                 self.refreshed = None;
+            }
+            if k == 0 && self.refreshed.is_none() {
+                if let Some(local) = &mut self.local {
+                    local.start(self.system, &self.u_iter, &self.v_iter);
+                }
             }
             if k > 0 {
                 let (mut change, mut worst, mut g_max) = (0.0f64, 0usize, 0.0f64);
@@ -628,6 +647,13 @@ impl NewmarkStepper<'_> {
                     relaxation = (2.0 * relaxation).min(1.0);
                 }
                 last_change = change;
+            }
+            // Each bed force made consistent with its own effect on its closure (the compliances
+            // are those of S: not with a refreshed matrix).
+            if k > 0 && self.refreshed.is_none() {
+                if let Some(local) = &mut self.local {
+                    local.correct(self.system, &self.u_iter, &self.v_iter, c_d, c_r, &mut self.g_iter);
+                }
             }
             // r = r_lin − (1+α) g + α gₙ (+ ΔS a when the matrix was refreshed)
             for i in 0..n {
@@ -693,6 +719,9 @@ impl NewmarkStepper<'_> {
             } else {
                 for (a, &new) in self.a_iter.iter_mut().zip(self.rhs.iter()) {
                     *a += relaxation * (new - *a);
+                }
+                if let Some(local) = &mut self.local {
+                    local.relax(relaxation);
                 }
             }
             if !self.a_iter.iter().sum::<f64>().is_finite() {

@@ -11,6 +11,10 @@ use btcs_model::linalg::SparseMatrix;
 /// element under it need five).
 pub const MAX_POINT_TERMS: usize = 5;
 
+/// Most entries of a field point's vector `bᵢ` (a connection between a rail element and a
+/// deck element reads four DOFs of each).
+pub const MAX_FIELD_TERMS: usize = 8;
+
 /// A linear second-order system with a time-dependent load.
 pub trait SecondOrderSystem {
     /// Number of degrees of freedom.
@@ -76,6 +80,24 @@ pub trait SecondOrderSystem {
     /// [`nonlinear_tangent`](Self::nonlinear_tangent) without the point nonlinearities.
     fn field_tangent(&self, t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
         self.nonlinear_tangent(t, u, v, out)
+    }
+
+    /// Number of *field points*: the field forces of
+    /// [`add_field_forces`](Self::add_field_forces) written as `Σᵢ hᵢ(δᵢ, δ̇ᵢ) bᵢ` along fixed
+    /// vectors `bᵢ`, with `δᵢ = bᵢᵀu` and `hᵢ` a layer's departure from the linear reference in
+    /// K and C (the rail bed's nonlinear connections). A stepper may then correct each force
+    /// locally on its own compliance (see `local.rs`). Default: none.
+    fn field_point_count(&self) -> usize {
+        0
+    }
+    /// Field point `i`: writes `bᵢ` as `(dof, weight)` into `terms` and returns the count (0:
+    /// this point cannot be corrected locally). Must not allocate.
+    fn field_point_terms(&self, _i: usize, _terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize {
+        0
+    }
+    /// `(hᵢ, ∂hᵢ/∂δ, ∂hᵢ/∂δ̇)` of field point `i` at closure δ and rate δ̇.
+    fn field_point_law(&self, _i: usize, _closure: f64, _rate: f64) -> (f64, f64, f64) {
+        (0.0, 0.0, 0.0)
     }
 
     /// Tangent triplets to use in the first iteration of the static start, when the state is

@@ -122,6 +122,23 @@ impl ConnectionSet {
         })
     }
 
+    /// Indices of the connections whose law is nonlinear.
+    pub fn nonlinear_indices(&self) -> Vec<usize> {
+        (0..self.len()).filter(|&c| !self.laws[self.items[c].law].is_linear()).collect()
+    }
+
+    /// Connection `c`'s departure from its linear reference at closure δ and rate δ̇, with
+    /// its derivatives: `weight · (r − k₀δ − c₀δ̇, k_t − k₀, c_t − c₀)`.
+    #[inline]
+    pub fn departure(&self, c: usize, closure: f64, rate: f64) -> (f64, f64, f64) {
+        let it = &self.items[c];
+        let law = &self.laws[it.law];
+        let (k0, c0) = law.reference(it.gamma);
+        let r = law.reaction(closure, rate, it.gamma);
+        let w = it.weight;
+        (w * (r.force - k0 * closure - c0 * rate), w * (r.stiffness - k0), w * (r.damping - c0))
+    }
+
     /// Adds the pseudo-forces `Σ weight · (r − k₀δ − c₀δ̇) · w` of the nonlinear connections
     /// to `out`. Allocation-free.
     pub fn add_pseudo_forces(&self, u: &[f64], v: &[f64], out: &mut [f64]) {

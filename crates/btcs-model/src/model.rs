@@ -79,9 +79,13 @@ pub struct Model {
     /// From the first axle entering the zone of interest (the bridge zone with its
     /// transitions) to the last leaving it, s; `None` without moving loads or vehicles.
     pub passage: Option<[f64; 2]>,
-    /// The three lowest distinct natural frequencies of the bridge (the bare deck beams: every
-    /// beam but the rail), Hz; empty without a bridge or if they cannot be computed.
-    pub bridge_frequencies: Vec<f64>,
+    /// The three lowest distinct natural frequencies of the bridge, computed on first use
+    /// ([`Model::bridge_frequencies`]).
+    bridge_frequencies: std::sync::OnceLock<Vec<f64>>,
+    /// Indices of the structure's nonlinear connections (the integrator's field points).
+    pub nonlinear_connections: Vec<usize>,
+    /// Whether the rail is a generated track (then it is not part of the bridge).
+    has_track: bool,
 }
 
 impl ModelSpec<'_> {
@@ -386,8 +390,9 @@ impl ModelSpec<'_> {
             .default_zone()
             .filter(|_| moving && self.speed > 0.0)
             .map(|zone| passage_window(&structure, &loads, self.speed, zone));
-        let bridge_frequencies = bridge_frequencies(&structure, self.track.is_some());
+        let nonlinear_connections = structure.connections.nonlinear_indices();
         Ok(Model {
+            nonlinear_connections,
             structure,
             loads,
             speed: self.speed,
@@ -395,7 +400,8 @@ impl ModelSpec<'_> {
             self_weight,
             nonlinear,
             passage,
-            bridge_frequencies,
+            bridge_frequencies: std::sync::OnceLock::new(),
+            has_track: self.track.is_some(),
         })
     }
 
@@ -557,6 +563,14 @@ fn passage_window(structure: &StructuralModel, loads: &[BoundLoad], speed: f64, 
 }
 
 impl Model {
+    /// The three lowest distinct natural frequencies of the bridge (the bare deck beams: every
+    /// beam but a track's rail), Hz; empty without a bridge or if they cannot be computed.
+    /// An eigenvalue problem per beam, solved on the first call only: a run whose criteria
+    /// do not need them (see `Criterion::needs_bridge_frequencies`) never pays for it.
+    pub fn bridge_frequencies(&self) -> &[f64] {
+        self.bridge_frequencies.get_or_init(|| bridge_frequencies(&self.structure, self.has_track))
+    }
+
     /// Writes the external load vector at time `t` into `f` (overwriting it): self-weight
     /// plus the moving loads. Allocation-free.
     pub fn external_force(&self, t: f64, f: &mut [f64]) {
