@@ -368,16 +368,23 @@ fn finish(
     for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
         runs.push((dir.to_string(), full_run(&s, &out.join(dir))?));
     }
-    let initial_checks = problem.checks_for(&problem.design_of(scenario)).map_err(|e| e.to_string())?;
-    let chosen_checks = problem.checks_for(&chosen.design).map_err(|e| e.to_string())?;
-    let mut checks = Vec::new();
-    for ((name, before), (_, after)) in initial_checks.iter().zip(&chosen_checks) {
-        let dir = out.join("checks").join(name);
-        checks.push((
-            name.clone(),
-            full_run(before, &dir.join("initial"))?,
-            full_run(after, &dir.join("compromise"))?,
-        ));
+    // Every load case that is not the scenario as written, and every check case.
+    let initial = problem.design_of(scenario);
+    let mut pairs = Vec::new();
+    for (kind, before, after) in [
+        ("cases", problem.distinct_cases_for(&initial), problem.distinct_cases_for(&chosen.design)),
+        ("checks", problem.checks_for(&initial), problem.checks_for(&chosen.design)),
+    ] {
+        let (before, after) = (before.map_err(|e| e.to_string())?, after.map_err(|e| e.to_string())?);
+        for ((name, b), (_, a)) in before.iter().zip(&after) {
+            let dir = out.join(kind).join(name);
+            pairs.push((
+                kind,
+                name.clone(),
+                full_run(b, &dir.join("initial"))?,
+                full_run(a, &dir.join("compromise"))?,
+            ));
+        }
     }
     crate::plot::register_font();
     let figs = figures(out, problem, opt, chosen, &state.history)?;
@@ -420,11 +427,17 @@ fn finish(
         design_list(problem, &simple.design)
     );
     write_atomically(&out.join("simplest.csv"), &functions_csv(&problem.scenario_for(&simple.design), None))?;
-    for (name, before, after) in &checks {
-        let _ = writeln!(
-            r,
-            "## Check `{name}`\n\nRun on the initial and the compromise design after the search, not used by it (`checks/{name}/`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
-        );
+    for (kind, name, before, after) in &pairs {
+        let heading = if *kind == "cases" {
+            format!(
+                "## Load case `{name}`\n\nOne of the cases the search held every constraint in (`cases/{name}/`)."
+            )
+        } else {
+            format!(
+                "## Check `{name}`\n\nRun on the initial and the compromise design after the search, not used by it (`checks/{name}/`)."
+            )
+        };
+        let _ = writeln!(r, "{heading}\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|");
         criteria_table(&mut r, before, after);
         let _ = writeln!(
             r,

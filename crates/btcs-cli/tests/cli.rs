@@ -456,3 +456,36 @@ fn optimise_can_free_some_knots_only() {
     let o = btcs(&["check", file.to_str().unwrap()]);
     assert!(!o.status.success() && text(&o.stderr).contains("has 3 knots"), "{}", text(&o.stderr));
 }
+
+#[test]
+fn load_cases_and_checks_are_run_on_the_initial_and_chosen_designs() {
+    let dir = scratch("checks");
+    let file = dir.join("study.toml");
+    std::fs::write(
+        &file,
+        TINY_STUDY.replace("generations = 3", "generations = 1").replace(
+            "seed = 3",
+            "seed = 3\ncases = [{ name = \"as-written\" }, { name = \"fast\", speed = 60.0 }]\nchecks = [{ name = \"slow\", speed = 40.0 }]",
+        ),
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Load case `fast`"), "{report}");
+    assert!(report.contains("## Check `slow`"), "{report}");
+    // The case that replaces nothing is the scenario as written: no second copy of it.
+    assert!(!out.join("cases/as-written").exists());
+    for run in
+        ["cases/fast/initial", "cases/fast/compromise", "checks/slow/initial", "checks/slow/compromise"]
+    {
+        let summary = std::fs::read_to_string(out.join(run).join("summary.json")).unwrap();
+        assert!(summary.contains("\"d21\""), "{run}: {summary}");
+    }
+    // A check runs at its own speed: the force train takes 50/40 as long as written.
+    let slow: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("checks/slow/initial/summary.json")).unwrap())
+            .unwrap();
+    assert!((slow["run"]["duration"].as_f64().unwrap() - 0.3 * 50.0 / 40.0).abs() < 1e-9, "{}", slow["run"]);
+}

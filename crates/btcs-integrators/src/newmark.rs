@@ -19,6 +19,7 @@ use std::fmt::Debug;
 use btcs_model::error::{Issue, KeyPath};
 use btcs_model::linalg::{
     LinearSolver, SolverChoice, SparseMatrix, factorise, linear_combination, mul_vec, mul_vec_add,
+    sym_mul_vec_add,
 };
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
@@ -457,12 +458,12 @@ impl Stepper for NewmarkStepper<'_> {
             for i in 0..st.u.len() {
                 self.work[i] = (1.0 + a_hht) * self.v_pred[i] - a_hht * st.v[i];
             }
-            mul_vec_add(self.system.damping(), &self.work, -1.0, &mut self.rhs);
+            sym_mul_vec_add(self.system.damping(), &self.work, -1.0, &mut self.rhs);
         }
         for i in 0..st.u.len() {
             self.work[i] = (1.0 + a_hht) * self.u_pred[i] - a_hht * st.u[i];
         }
-        mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs);
+        sym_mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs);
         if self.nonlinear {
             match self.iterate_nonlinear(t_next) {
                 Ok(()) => {}

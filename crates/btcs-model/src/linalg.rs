@@ -65,6 +65,21 @@ pub fn mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
     }
 }
 
+/// `y += s · A x` for a **symmetric** `A` (both triangles stored), read column by column as
+/// `yⱼ += s · Σᵢ Aᵢⱼ xᵢ`: a gather per entry of y instead of a scatter into it, so no entry
+/// waits for the previous column's update (about twice as fast as [`mul_vec_add`] on the
+/// track's band matrices). Allocation-free.
+pub fn sym_mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
+    let col_ptr = a.symbolic().col_ptr();
+    let row_idx = a.symbolic().row_idx();
+    let val = a.val();
+    for (j, yj) in y.iter_mut().enumerate() {
+        let (start, end) = (col_ptr[j], col_ptr[j + 1]);
+        let dot: f64 = row_idx[start..end].iter().zip(&val[start..end]).map(|(&i, &v)| v * x[i]).sum();
+        *yj += s * dot;
+    }
+}
+
 /// `xᵀ A x` for a symmetric `A` (energies). Allocation-free.
 pub fn quadratic_form(a: &SparseMatrix, x: &[f64]) -> f64 {
     let col_ptr = a.symbolic().col_ptr();
@@ -415,6 +430,17 @@ mod tests {
                 assert!(err < 1e-12, "{} n={n} b={b} err={err}", s.name());
             }
         }
+    }
+
+    #[test]
+    fn symmetric_product_equals_the_general_one() {
+        let a = spd(60, 4);
+        let x: Vec<f64> = (0..60).map(|i| (i as f64 * 0.7).cos()).collect();
+        let (mut y1, mut y2) = (vec![1.0; 60], vec![1.0; 60]);
+        mul_vec_add(&a, &x, -0.5, &mut y1);
+        sym_mul_vec_add(&a, &x, -0.5, &mut y2);
+        let err = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-13, "{err}");
     }
 
     #[test]
