@@ -21,21 +21,26 @@ fn same_passage_with_and_without_the_local_correction() {
     let (plain, local) = (run(false), run(true));
     // Tolerance: the iteration stops when the forces change by less than 1e-6 of the largest
     // force; the histories may differ by a few times that, relative to their range.
+    let mut largest = (0.0f64, String::new());
     for (a, b) in plain.response.channels.iter().zip(&local.response.channels) {
         assert_eq!(a.name, b.name);
         let range = a.values.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
         let worst = a.values.iter().zip(&b.values).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         assert!(worst <= 1e-4 * range, "{}: {worst:e} against a range of {range:e}", a.name);
+        if worst / range > largest.0 {
+            largest = (worst / range, a.name.clone());
+        }
     }
+    let mut criteria = 0.0f64;
     for (a, b) in plain.criteria.iter().zip(&local.criteria) {
-        assert!(
-            (a.value - b.value).abs() <= 1e-4 * a.value.abs().max(1e-12),
-            "{}: {} against {}",
-            a.name,
-            a.value,
-            b.value
-        );
+        let rel = (a.value - b.value).abs() / a.value.abs().max(1e-12);
+        assert!(rel <= 1e-4, "{}: {} against {}", a.name, a.value, b.value);
+        criteria = criteria.max(rel);
     }
+    eprintln!(
+        "largest history difference {:.1e} of its range ({}), criteria {criteria:.1e}",
+        largest.0, largest.1
+    );
     // What it is for: fewer solves, and no refactorisation where the plain iteration needs some.
     let per_step = |o: &btcs::Outcome| o.run.iterations as f64 / o.run.steps as f64;
     eprintln!(

@@ -66,12 +66,9 @@ fn stepping_allocates_nothing() {
     }
 }
 
-/// A 10-DOF car on unilateral Hertz contact over a discrete track: the contact's exact point
-/// solution and its column pool run without allocating. (The bed here is linear: a nonlinear
-/// bed's tangent refresh, when its pseudo-force iteration contracts slowly, refactorises and
-/// allocates by design.)
-#[test]
-fn a_car_over_the_track_steps_without_allocating() {
+/// Steps a car over a 60 m track with the given pad and ballast laws for 1000 steps and
+/// asserts: no refactorisation, no halved step, no allocation.
+fn car_over_track_allocates_nothing(pad: &str, ballast: &str) {
     let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
     let text = format!(
         r#"speed = 80.0
@@ -81,8 +78,8 @@ fn a_car_over_the_track_steps_without_allocating() {
         rail_element_length = 0.3
         sleeper_mass = 125.0
         ballast_mass = 531.4
-        pad = {{ type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }}
-        ballast = {{ type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }}
+        pad = {pad}
+        ballast = {ballast}
         subgrade = {{ type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }}
         [[zones]]
         name = "embankment"
@@ -113,6 +110,27 @@ fn a_car_over_the_track_steps_without_allocating() {
     assert_eq!(stepper.subdivided_steps(), 0);
     assert!(stepper.refactorisations() == 0, "{} refactorisations", stepper.refactorisations());
     assert_eq!(during, 0, "{during} allocations in 1000 steps");
+}
+
+/// A 10-DOF car on unilateral Hertz contact over a discrete track: the contact's exact point
+/// solution and its column pool run without allocating (a linear bed: no field forces).
+#[test]
+fn a_car_over_the_track_steps_without_allocating() {
+    car_over_track_allocates_nothing(
+        r#"{ type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }"#,
+        r#"{ type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }"#,
+    );
+}
+
+/// The seed's nonlinear bed — pads that lift onto their fastening's friction (v₀ = 0.01 m/s),
+/// tensionless ballast — under the same car: with the local correction of the bed's forces
+/// the iteration needs no refactorisation, so it allocates nothing either.
+#[test]
+fn a_car_over_the_nonlinear_bed_steps_without_allocating() {
+    car_over_track_allocates_nothing(
+        r#"{ type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }"#,
+        r#"{ type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }"#,
+    );
 }
 
 #[test]
