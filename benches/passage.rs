@@ -11,6 +11,8 @@
 //!   regularised as written (v₀ = 0.01 m/s) and with v₀ = 0.05 m/s.
 //! - `*_solve_only`: one forward/backward solve with the factorised HHT effective matrix of
 //!   the same model (banded LDLᵀ).
+//! - `crh8_passage`: the whole 8-car passage (36 000 steps), only with
+//!   `BTCS_BENCH_FULL_PASSAGE=1` set (ten samples of about a minute each).
 //!
 //! `cargo bench --bench passage`; figures in BENCHMARKS.md. Each run prints its DOF, steps,
 //! solves and refactorisations per step.
@@ -83,6 +85,15 @@ fn bench(c: &mut Criterion) {
             .bench_function(name, |b| b.iter(|| black_box(btcs::simulate(s).unwrap().criteria.len())));
     }
     solve_only(c, "crh8_window", &as_written);
+
+    // The whole 8-car passage (36 000 steps, about a minute a run, ten samples): opt-in.
+    if std::env::var_os("BTCS_BENCH_FULL_PASSAGE").is_some() {
+        let full = parse(include_str!("../examples/train/crh-bridge-400.toml"), "crh.toml");
+        report("crh8_passage", &full);
+        c.benchmark_group("crh8_passage").sample_size(10).bench_function("v0_0.01", |b| {
+            b.iter(|| black_box(btcs::simulate(&full).unwrap().criteria.len()))
+        });
+    }
 }
 
 criterion_group! {

@@ -114,8 +114,8 @@ impl LocalCorrection {
                 continue;
             }
             let (d0, r0) = self.closure(i, u, v);
-            let (plain, _, _) = system.field_point_law(i, d0, r0);
-            let p = self.solve_point(system, i, d0, r0, c_d, c_r).unwrap_or(plain);
+            let (solved, plain) = self.solve_point(system, i, d0, r0, c_d, c_r);
+            let p = solved.unwrap_or(plain);
             if p != plain {
                 for &(k, w) in &self.terms[i][..self.len[i]] {
                     g[k] += (p - plain) * w;
@@ -126,8 +126,9 @@ impl LocalCorrection {
     }
 
     /// Newton's method on `F(p) = p − h(δ(p), δ̇(p))`, increasing in p wherever the layer's
-    /// full tangent is non-negative, with halving of steps that do not reduce |F|. `None`
-    /// if it does not settle (the plain force is used then).
+    /// full tangent is non-negative, with halving of steps that do not reduce |F|. Returns the
+    /// root (`None` if it does not settle: the plain force is used then) and the plain force
+    /// `h(δ⁰, δ̇⁰)`, read off the first evaluation at `p_used`.
     fn solve_point(
         &self,
         system: &dyn SecondOrderSystem,
@@ -136,7 +137,7 @@ impl LocalCorrection {
         r0: f64,
         c_d: f64,
         c_r: f64,
-    ) -> Option<f64> {
+    ) -> (Option<f64>, f64) {
         let (w, p_used) = (self.compliance[i], self.used[i]);
         let eval = |p: f64| {
             let shift = w * (p_used - p);
@@ -145,14 +146,15 @@ impl LocalCorrection {
         };
         let mut p = p_used;
         let (mut f, mut df) = eval(p);
+        let plain = p_used - f;
         // Settled to round-off of the forces involved (N; the floor keeps idle points cheap).
         let tolerance = |p: f64| 1e-10 * p.abs().max(p_used.abs()) + 1e-9;
         for _ in 0..MAX_SCALAR_NEWTON {
             if f.abs() <= tolerance(p) {
-                return Some(p);
+                return (Some(p), plain);
             }
             if !(df > 0.0 && df.is_finite()) {
-                return None;
+                return (None, plain);
             }
             let mut step = -f / df;
             let mut accepted = false;
@@ -167,9 +169,9 @@ impl LocalCorrection {
                 step *= 0.5;
             }
             if !accepted {
-                return (f.abs() <= 1e3 * tolerance(p)).then_some(p);
+                return ((f.abs() <= 1e3 * tolerance(p)).then_some(p), plain);
             }
         }
-        (f.abs() <= 1e3 * tolerance(p)).then_some(p)
+        ((f.abs() <= 1e3 * tolerance(p)).then_some(p), plain)
     }
 }
