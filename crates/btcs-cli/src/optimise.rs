@@ -387,7 +387,9 @@ fn finish(
         }
     }
     crate::plot::register_font();
-    let figs = figures(out, problem, opt, chosen, &state.history)?;
+    let units: Vec<(String, String)> =
+        runs[0].1.criteria.iter().map(|c| (c.name.clone(), c.unit.clone())).collect();
+    let figs = figures(out, problem, opt, chosen, &state.history, &units)?;
     // report.md
     let mut r = format!("# Optimisation: {}\n\n", scenario.title);
     let _ = writeln!(
@@ -527,6 +529,7 @@ fn figures(
     opt: &Search,
     chosen: &Member,
     history: &[HistoryRow],
+    units: &[(String, String)],
 ) -> Result<Vec<(String, String)>, String> {
     let mut made = Vec::new();
     let obj = problem.objectives();
@@ -556,11 +559,11 @@ fn figures(
         )?;
         made.push(("pareto.png".into(), format!("Final population in ({}, {}): first front feasible (blue), other feasible (grey), infeasible (red), the compromise (black ring).", obj[0].name, obj[1].name)));
     }
-    let size = (900, 300 * (obj.len() + 1) as u32);
+    let size = (900, 260 * (obj.len() + problem.constraints().len() + 1) as u32);
     let (png, svg) = (out.join("history.png"), out.join("history.svg"));
-    history_chart(BitMapBackend::new(&png, size).into_drawing_area(), history, problem)?;
-    history_chart(SVGBackend::new(&svg, size).into_drawing_area(), history, problem)?;
-    made.push(("history.png".into(), "Per generation: the best value of each objective among the feasible designs, and the feasible fraction of the population (seed fig. 6).".into()));
+    history_chart(BitMapBackend::new(&png, size).into_drawing_area(), history, problem, units)?;
+    history_chart(SVGBackend::new(&svg, size).into_drawing_area(), history, problem, units)?;
+    made.push(("history.png".into(), "Per generation: the best value of each objective among the feasible designs, each constraint's value for the leading design (the best feasible one in the first objective, else the least infeasible) against its limit (dashed), and the feasible fraction of the population (seed fig. 6).".into()));
     Ok(made)
 }
 
@@ -616,29 +619,53 @@ fn history_chart<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     history: &[HistoryRow],
     problem: &ScenarioProblem,
+    units: &[(String, String)],
 ) -> Result<(), String> {
+    // "name (unit)" for a criterion with a unit other than 1.
+    let with_unit = |name: &str| match units.iter().find(|(n, _)| n == name) {
+        Some((_, u)) if !u.is_empty() && u != "1" => format!("{name} ({u})"),
+        _ => name.to_string(),
+    };
     root.fill(&WHITE).map_err(|err| err.to_string())?;
-    let n = problem.objectives().len();
-    let areas = root.split_evenly((n + 1, 1));
+    // Panels: each objective's best feasible value, each constraint's value for the leading
+    // design with its limit, the feasible fraction.
+    type Panel = (String, Vec<(f64, f64)>, Option<f64>);
+    let mut panels: Vec<Panel> = Vec::new();
+    for (k, o) in problem.objectives().iter().enumerate() {
+        let pts = history.iter().filter_map(|h| h.best[k].map(|v| (h.generation as f64, v))).collect();
+        panels.push((format!("best {}", with_unit(&o.name)), pts, None));
+    }
+    for (k, c) in problem.constraints().iter().enumerate() {
+        let pts = history
+            .iter()
+            .filter_map(|h| h.best_constraints.get(k).map(|&v| (h.generation as f64, v)))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        let op = if c.lower_bound { "≥" } else { "≤" };
+        let unit = units.iter().find(|(n, _)| n == &c.name).map_or("", |(_, u)| u.as_str());
+        panels.push((
+            format!("{} of the leading design ({op} {} {unit})", c.name, crate::plot::tick(&c.limit)),
+            pts,
+            Some(c.limit),
+        ));
+    }
+    panels.push((
+        "feasible fraction".into(),
+        history.iter().map(|h| (h.generation as f64, h.feasible_fraction)).collect(),
+        None,
+    ));
+    let areas = root.split_evenly((panels.len(), 1));
     let g1 = history.last().map_or(1.0, |h| h.generation.max(1) as f64);
-    for (k, area) in areas.iter().enumerate() {
-        let (name, pts): (String, Vec<(f64, f64)>) = if k < n {
-            (
-                format!("best {}", problem.objectives()[k].name),
-                history.iter().filter_map(|h| h.best[k].map(|v| (h.generation as f64, v))).collect(),
-            )
-        } else {
-            (
-                "feasible fraction".into(),
-                history.iter().map(|h| (h.generation as f64, h.feasible_fraction)).collect(),
-            )
-        };
-        let (lo, hi) =
-            pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    for (area, (name, pts, limit)) in areas.iter().zip(&panels) {
+        let (lo, hi) = pts
+            .iter()
+            .map(|p| p.1)
+            .chain(*limit)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
         let pad = 0.08 * (hi - lo).max(hi.abs() * 0.02).max(1e-12);
         let mut c = ChartBuilder::on(area)
-            .caption(&name, ("sans-serif", 18))
+            .caption(name, ("sans-serif", 18))
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(90)
@@ -651,6 +678,11 @@ fn history_chart<DB: DrawingBackend>(
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|err| err.to_string())?;
+        if let Some(l) = limit {
+            let red = RGBColor(214, 39, 40);
+            c.draw_series(DashedLineSeries::new([(0.0, *l), (g1, *l)], 8, 5, red.stroke_width(2)))
+                .map_err(|err| err.to_string())?;
+        }
         c.draw_series(LineSeries::new(pts.iter().copied(), RGBColor(31, 119, 180).stroke_width(2)))
             .map_err(|err| err.to_string())?;
         c.draw_series(pts.iter().map(|p| Circle::new(*p, 3, RGBColor(31, 119, 180).filled())))
