@@ -44,6 +44,9 @@ pub(crate) struct LocalCorrection {
     pub(crate) used: Vec<f64>,
     /// Their forces before that (for relaxed updates).
     previous: Vec<f64>,
+    /// Every field point has its vector: the points' forces are then all of the field
+    /// forces, and [`Self::evaluate`] can stand in for `add_field_forces`.
+    pub(crate) complete: bool,
 }
 
 impl LocalCorrection {
@@ -71,7 +74,8 @@ impl LocalCorrection {
             solver.solve_in_place(&mut x);
             compliance[i] = terms[i][..len[i]].iter().map(|&(d, w)| w * x[d]).sum();
         }
-        Some(Self { terms, len, compliance, used: vec![0.0; count], previous: vec![0.0; count] })
+        let complete = len.iter().all(|&l| l > 0);
+        Some(Self { terms, len, compliance, used: vec![0.0; count], previous: vec![0.0; count], complete })
     }
 
     fn closure(&self, i: usize, u: &[f64], v: &[f64]) -> (f64, f64) {
@@ -79,13 +83,63 @@ impl LocalCorrection {
     }
 
     /// Records the forces at the iterate `(u, v)` as the ones used (the first iteration of a
-    /// step, which has no solve behind it yet).
-    pub(crate) fn start(&mut self, system: &dyn SecondOrderSystem, u: &[f64], v: &[f64]) {
+    /// step, which has no solve behind it yet); for a complete set also writes their sum, the
+    /// field forces, into `g` (overwritten) and returns `true`.
+    pub(crate) fn start(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        u: &[f64],
+        v: &[f64],
+        mut g: Option<&mut [f64]>,
+    ) -> bool {
+        let write = self.complete && g.is_some();
+        if let Some(g) = g.as_deref_mut().filter(|_| write) {
+            g.iter_mut().for_each(|x| *x = 0.0);
+        }
         for i in 0..self.used.len() {
             let (d, r) = self.closure(i, u, v);
-            self.used[i] = if self.len[i] > 0 { system.field_point_law(i, d, r).0 } else { 0.0 };
+            let p = if self.len[i] > 0 { system.field_point_law(i, d, r).0 } else { 0.0 };
+            self.used[i] = p;
+            if let Some(g) = g.as_deref_mut().filter(|_| write && p != 0.0) {
+                for &(k, w) in &self.terms[i][..self.len[i]] {
+                    g[k] += p * w;
+                }
+            }
         }
         self.previous.copy_from_slice(&self.used);
+        write
+    }
+
+    /// For a complete set, both in one pass over the points: the field forces at the iterate
+    /// into `exact` (what `add_field_forces` gives) and the locally corrected ones into
+    /// `corrected`, which become the used ones. Both are overwritten. Allocation-free.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn evaluate(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        u: &[f64],
+        v: &[f64],
+        c_d: f64,
+        c_r: f64,
+        exact: &mut [f64],
+        corrected: &mut [f64],
+    ) {
+        debug_assert!(self.complete);
+        exact.iter_mut().for_each(|x| *x = 0.0);
+        corrected.iter_mut().for_each(|x| *x = 0.0);
+        self.previous.copy_from_slice(&self.used);
+        for i in 0..self.used.len() {
+            let (d0, r0) = self.closure(i, u, v);
+            let (solved, plain) = self.solve_point(system, i, d0, r0, c_d, c_r);
+            let p = solved.unwrap_or(plain);
+            if plain != 0.0 || p != 0.0 {
+                for &(k, w) in &self.terms[i][..self.len[i]] {
+                    exact[k] += plain * w;
+                    corrected[k] += p * w;
+                }
+            }
+            self.used[i] = p;
+        }
     }
 
     /// The iterate was relaxed: `a ← a_old + ρ (a_new − a_old)`; the forces it stands for

@@ -269,6 +269,8 @@ pub struct NewmarkStepper<'s> {
     g_now: Vec<f64>,
     g_iter: Vec<f64>,
     g_last: Vec<f64>,
+    /// The locally corrected field forces of the current iterate.
+    g_corrected: Vec<f64>,
     rhs_lin: Vec<f64>,
     a_iter: Vec<f64>,
     u_iter: Vec<f64>,
@@ -366,6 +368,7 @@ impl<'s> NewmarkStepper<'s> {
             g_now,
             g_iter: vec![0.0; n],
             g_last: vec![0.0; n],
+            g_corrected: vec![0.0; n],
             rhs_lin: vec![0.0; n],
             a_iter: vec![0.0; n],
             u_iter: vec![0.0; n],
@@ -586,15 +589,32 @@ impl NewmarkStepper<'_> {
                 self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
                 self.v_iter[i] = self.v_pred[i] + gv * self.a_iter[i];
             }
-            self.g_iter.iter_mut().for_each(|x| *x = 0.0);
-            self.system.add_field_forces(t_next, &self.u_iter, &self.v_iter, &mut self.g_iter);
-            if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
-                // Every layer is back on its reference branch: S itself is exact again.
-                self.refreshed = None;
-            }
-            if k == 0 && self.refreshed.is_none() {
-                if let Some(local) = &mut self.local {
-                    local.start(self.system, &self.u_iter, &self.v_iter);
+            // The field forces at the iterate. With the local correction on S and every bed
+            // connection a field point, they come out of the correction's own pass over the
+            // points (with the corrected forces beside them), else from the system.
+            let local_pass = self.refreshed.is_none() && self.local.as_ref().is_some_and(|l| l.complete);
+            let mut corrected = false;
+            match (&mut self.local, local_pass, k) {
+                (Some(local), true, 0) => {
+                    local.start(self.system, &self.u_iter, &self.v_iter, Some(&mut self.g_iter));
+                }
+                (Some(local), true, _) => {
+                    let (u, v) = (&self.u_iter, &self.v_iter);
+                    local.evaluate(self.system, u, v, c_d, c_r, &mut self.g_iter, &mut self.g_corrected);
+                    corrected = true;
+                }
+                _ => {
+                    self.g_iter.iter_mut().for_each(|x| *x = 0.0);
+                    self.system.add_field_forces(t_next, &self.u_iter, &self.v_iter, &mut self.g_iter);
+                    if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
+                        // Every layer is back on its reference branch: S itself is exact again.
+                        self.refreshed = None;
+                    }
+                    if k == 0 && self.refreshed.is_none() {
+                        if let Some(local) = &mut self.local {
+                            local.start(self.system, &self.u_iter, &self.v_iter, None);
+                        }
+                    }
                 }
             }
             if k > 0 {
@@ -652,7 +672,9 @@ impl NewmarkStepper<'_> {
             // Each bed force made consistent with its own effect on its closure (the compliances
             // are those of S: not with a refreshed matrix).
             if k > 0 && self.refreshed.is_none() {
-                if let Some(local) = &mut self.local {
+                if corrected {
+                    std::mem::swap(&mut self.g_iter, &mut self.g_corrected);
+                } else if let Some(local) = &mut self.local {
                     local.correct(self.system, &self.u_iter, &self.v_iter, c_d, c_r, &mut self.g_iter);
                 }
             }
