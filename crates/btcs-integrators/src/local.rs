@@ -83,31 +83,38 @@ impl LocalCorrection {
     }
 
     /// Records the forces at the iterate `(u, v)` as the ones used (the first iteration of a
-    /// step, which has no solve behind it yet); for a complete set also writes their sum, the
-    /// field forces, into `g` (overwritten) and returns `true`.
+    /// step, which has no solve behind it yet); for a complete set and a given `g`, also
+    /// writes their sum, the field forces, into `g` (overwritten).
     pub(crate) fn start(
         &mut self,
         system: &dyn SecondOrderSystem,
         u: &[f64],
         v: &[f64],
-        mut g: Option<&mut [f64]>,
-    ) -> bool {
-        let write = self.complete && g.is_some();
-        if let Some(g) = g.as_deref_mut().filter(|_| write) {
+        g: Option<&mut [f64]>,
+    ) {
+        let mut g = g.filter(|_| self.complete);
+        if let Some(g) = g.as_deref_mut() {
             g.iter_mut().for_each(|x| *x = 0.0);
         }
         for i in 0..self.used.len() {
             let (d, r) = self.closure(i, u, v);
             let p = if self.len[i] > 0 { system.field_point_law(i, d, r).0 } else { 0.0 };
             self.used[i] = p;
-            if let Some(g) = g.as_deref_mut().filter(|_| write && p != 0.0) {
+            if let Some(g) = g.as_deref_mut().filter(|_| p != 0.0) {
                 for &(k, w) in &self.terms[i][..self.len[i]] {
                     g[k] += p * w;
                 }
             }
         }
         self.previous.copy_from_slice(&self.used);
-        write
+    }
+
+    /// The iterate was relaxed: `a ← a_old + ρ (a_new − a_old)`; the forces it stands for
+    /// are blended alike (the step is linear in them).
+    pub(crate) fn relax(&mut self, rho: f64) {
+        for (u, p) in self.used.iter_mut().zip(&self.previous) {
+            *u = p + rho * (*u - p);
+        }
     }
 
     /// For a complete set, both in one pass over the points: the field forces at the iterate
@@ -127,32 +134,19 @@ impl LocalCorrection {
         debug_assert!(self.complete);
         exact.iter_mut().for_each(|x| *x = 0.0);
         corrected.iter_mut().for_each(|x| *x = 0.0);
-        self.previous.copy_from_slice(&self.used);
-        for i in 0..self.used.len() {
-            let (d0, r0) = self.closure(i, u, v);
-            let (solved, plain) = self.solve_point(system, i, d0, r0, c_d, c_r);
-            let p = solved.unwrap_or(plain);
+        self.each_corrected(system, u, v, c_d, c_r, |terms, plain, p| {
             if plain != 0.0 || p != 0.0 {
-                for &(k, w) in &self.terms[i][..self.len[i]] {
+                for &(k, w) in terms {
                     exact[k] += plain * w;
                     corrected[k] += p * w;
                 }
             }
-            self.used[i] = p;
-        }
+        });
     }
 
-    /// The iterate was relaxed: `a ← a_old + ρ (a_new − a_old)`; the forces it stands for
-    /// are blended alike (the step is linear in them).
-    pub(crate) fn relax(&mut self, rho: f64) {
-        for (u, p) in self.used.iter_mut().zip(&self.previous) {
-            *u = p + rho * (*u - p);
-        }
-    }
-
-    /// Replaces `g` (the field forces at the iterate `(u, v)`, which was solved with the
-    /// forces `used`) by the locally corrected ones, and makes them the used ones. Points
-    /// without a vector keep their plain force in `g`. Allocation-free.
+    /// Replaces in `g` (the field forces at the iterate `(u, v)`, which was solved with the
+    /// forces `used`) each point's plain force by its locally corrected one, and makes those
+    /// the used ones; points without a vector keep their plain force. Allocation-free.
     pub(crate) fn correct(
         &mut self,
         system: &dyn SecondOrderSystem,
@@ -162,6 +156,27 @@ impl LocalCorrection {
         c_r: f64,
         g: &mut [f64],
     ) {
+        self.each_corrected(system, u, v, c_d, c_r, |terms, plain, p| {
+            if p != plain {
+                for &(k, w) in terms {
+                    g[k] += (p - plain) * w;
+                }
+            }
+        });
+    }
+
+    /// The one pass both use: for every point with a vector, its plain force at the iterate
+    /// and its corrected force, handed to `emit` with the point's vector; the corrected force
+    /// becomes the used one.
+    fn each_corrected(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        u: &[f64],
+        v: &[f64],
+        c_d: f64,
+        c_r: f64,
+        mut emit: impl FnMut(&[(usize, f64)], f64, f64),
+    ) {
         self.previous.copy_from_slice(&self.used);
         for i in 0..self.used.len() {
             if self.len[i] == 0 {
@@ -170,11 +185,7 @@ impl LocalCorrection {
             let (d0, r0) = self.closure(i, u, v);
             let (solved, plain) = self.solve_point(system, i, d0, r0, c_d, c_r);
             let p = solved.unwrap_or(plain);
-            if p != plain {
-                for &(k, w) in &self.terms[i][..self.len[i]] {
-                    g[k] += (p - plain) * w;
-                }
-            }
+            emit(&self.terms[i][..self.len[i]], plain, p);
             self.used[i] = p;
         }
     }
