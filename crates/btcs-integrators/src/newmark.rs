@@ -589,6 +589,11 @@ impl NewmarkStepper<'_> {
                 self.u_iter[i] = self.u_pred[i] + bu * self.a_iter[i];
                 self.v_iter[i] = self.v_pred[i] + gv * self.a_iter[i];
             }
+            if k == 0 && self.local.is_some() {
+                // A refreshed matrix was the last resort of an earlier step; the local
+                // correction, which works on S, is this step's way through the bed again.
+                self.refreshed = None;
+            }
             // The field forces at the iterate. With the local correction on S and every bed
             // connection a field point, they come out of the correction's own pass over the
             // points (with the corrected forces beside them), else from the system.
