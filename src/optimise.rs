@@ -349,18 +349,17 @@ impl ScenarioProblem {
     /// The load cases that differ from the scenario as written (a case that replaces nothing
     /// is the scenario itself), for `design`.
     pub fn distinct_cases_for(&self, design: &[f64]) -> Result<Vec<(String, Scenario)>, EvaluationError> {
-        let distinct: Vec<LoadCase> = self
-            .spec
-            .cases
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.train.is_some() || c.speed.is_some() || c.seed.is_some())
-            .map(|(i, c)| LoadCase {
-                name: Some(c.name.clone().unwrap_or_else(|| format!("case{}", i + 1))),
-                ..c.clone()
-            })
-            .collect();
-        apply_cases(&self.scenario_for(design), &distinct, "case")
+        if self.spec.cases.is_empty() {
+            return Ok(Vec::new());
+        }
+        let replaces =
+            self.spec.cases.iter().map(|c| c.train.is_some() || c.speed.is_some() || c.seed.is_some());
+        Ok(self
+            .cases_for(design)?
+            .into_iter()
+            .zip(replaces)
+            .filter_map(|(case, r)| r.then_some(case))
+            .collect())
     }
 
     /// The check cases' scenarios for `design` (see [`OptimiseSpec::checks`]).

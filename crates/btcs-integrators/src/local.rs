@@ -83,16 +83,16 @@ impl LocalCorrection {
     }
 
     /// Records the forces at the iterate `(u, v)` as the ones used (the first iteration of a
-    /// step, which has no solve behind it yet); for a complete set and a given `g`, also
-    /// writes their sum, the field forces, into `g` (overwritten).
+    /// step, which has no solve behind it yet); given `g` (a complete set only), also writes
+    /// their sum, the field forces, into it (overwritten).
     pub(crate) fn start(
         &mut self,
         system: &dyn SecondOrderSystem,
         u: &[f64],
         v: &[f64],
-        g: Option<&mut [f64]>,
+        mut g: Option<&mut [f64]>,
     ) {
-        let mut g = g.filter(|_| self.complete);
+        debug_assert!(g.is_none() || self.complete);
         if let Some(g) = g.as_deref_mut() {
             g.iter_mut().for_each(|x| *x = 0.0);
         }

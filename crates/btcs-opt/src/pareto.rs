@@ -119,11 +119,9 @@ fn slice_volume(mut p: Vec<&[f64]>, reference: &[f64]) -> f64 {
     if p.is_empty() {
         return 0.0;
     }
-    p.sort_by(|a, b| {
-        a[0].total_cmp(&b[0]).then_with(|| {
-            a[1..].iter().zip(&b[1..]).fold(std::cmp::Ordering::Equal, |o, (x, y)| o.then(x.total_cmp(y)))
-        })
-    });
+    // By the first objective (the slicing order); ties by the second, so that the 2-D sweep
+    // meets the better of two points with equal f1 first.
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     if reference.len() == 2 {
         // Sweep in f1: each point improving f2 adds the strip up to the next such point.
         let mut volume = 0.0;
