@@ -6,7 +6,8 @@
 //!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "constraints": {NAME: {"criterion",
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
 //!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
-//!   "integrator", "solver", "iterations", "refactorisations", "subdivided_steps", "wall_s"},
+//!   "integrator", "solver", "iterations", "column_solves", "active_points", "refactorisations",
+//!   "subdivided_steps", "wall_s"},
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
 //!   "supports": [[x, γ, δ]], "sections": [[x, α]]}}`.
 //!

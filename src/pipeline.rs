@@ -41,8 +41,15 @@ pub struct RunInfo {
     pub integrator: String,
     /// Linear solver used for the effective matrix.
     pub solver: String,
-    /// Linear solves (nonlinear iterations) over the run.
+    /// Linear solves over the run: one per step for a linear system; with nonlinear forces
+    /// those of the nonlinear solver, the compliance columns included.
     pub iterations: usize,
+    /// Of those, the solves that computed compliance columns (once per DOF a contact or an
+    /// active bed connection touches).
+    pub column_solves: usize,
+    /// Nonlinear points (contacts and active bed connections) solved together, on average
+    /// per step (0 with the pseudo-force iteration or without nonlinear forces).
+    pub active_points: f64,
     /// Refactorisations of the iteration matrix with the current tangent.
     pub refactorisations: usize,
     /// Steps taken in halves because their nonlinear iteration did not converge.
@@ -194,6 +201,8 @@ impl Prepared<'_> {
             tolerance: s.analysis.tolerance,
             max_iterations: s.analysis.max_iterations,
             local_correction: s.analysis.local_correction,
+            nonlinear: s.analysis.nonlinear_solver,
+            ..StepOptions::default()
         };
         let mut initial = State::at_rest(n);
         if s.analysis.static_initialisation && (self.model.self_weight.is_some() || self.model.nonlinear) {
@@ -207,8 +216,7 @@ impl Prepared<'_> {
             let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
-        let (iterations, refactorisations, subdivided_steps) =
-            (stepper.iterations(), stepper.refactorisations(), stepper.subdivided_steps());
+        let step_stats = stepper.stats();
         let solver = stepper.solver_name().to_string();
         drop(stepper);
         let mut response = recorder.recorder.into_response();
@@ -236,9 +244,11 @@ impl Prepared<'_> {
                 duration: self.duration,
                 integrator: s.analysis.integrator.label(),
                 solver,
-                iterations,
-                refactorisations,
-                subdivided_steps,
+                iterations: step_stats.solves,
+                column_solves: step_stats.column_solves,
+                active_points: step_stats.active_points as f64 / step_stats.steps.max(1) as f64,
+                refactorisations: step_stats.refactorisations,
+                subdivided_steps: step_stats.subdivided_steps,
                 wall_s: self.started.elapsed().as_secs_f64(),
             },
         })

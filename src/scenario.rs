@@ -6,7 +6,7 @@
 //! description there carries its SI unit.
 
 use btcs_criteria::Criterion;
-use btcs_integrators::{Integrator, Newmark};
+use btcs_integrators::{Integrator, Newmark, NonlinearSolverChoice};
 use btcs_model::error::{Issue, KeyPath, require_positive};
 use btcs_model::linalg::SolverChoice;
 use btcs_model::{ControlsSpec, Load, ModelSpec, ProbeSpec, StructureSpec, TrackSpec, ZoneSpec};
@@ -117,6 +117,13 @@ pub struct AnalysisSpec {
     /// same; `false` gives the plain pseudo-force iteration, for comparison.
     #[serde(default = "yes")]
     pub local_correction: bool,
+    /// How the nonlinear equation of each step is solved: `active-set` (default; the
+    /// contacts and the bed connections off their linear reference solved together on their
+    /// exact compliance, then one solve for the state) or `pseudo-force` (the iteration on
+    /// the effective matrix, with `local_correction`). Same converged steps
+    /// (docs/time-integration.md).
+    #[serde(default)]
+    pub nonlinear_solver: NonlinearSolverChoice,
 }
 
 fn default_tolerance() -> f64 {
@@ -142,6 +149,7 @@ impl AnalysisSpec {
             max_iterations: default_iterations(),
             static_initialisation: true,
             local_correction: true,
+            nonlinear_solver: NonlinearSolverChoice::ActiveSet,
         }
     }
 }

@@ -159,3 +159,182 @@ proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Generalised-α (Chung & Hulbert 1993) and the one stepper behind the whole family.
+// ---------------------------------------------------------------------------------------
+
+use btcs::integrators::{GeneralisedAlpha, ImplicitScheme, ImplicitStepper};
+
+/// The amplification matrix of one step on `ü + ω² u = 0`, read off the stepper itself in
+/// the scaled state `(u, Δt u̇, Δt² ü)`: column k is the step from the k-th unit state.
+fn amplification(scheme: ImplicitScheme, omega_dt: f64) -> nalgebra::Matrix3<f64> {
+    let dt = 1.0;
+    let ls = LinearSystem {
+        mass: sparse_from_triplets(1, &[(0, 0, 1.0)]).unwrap(),
+        damping: sparse_from_triplets(1, &[]).unwrap(),
+        stiffness: sparse_from_triplets(1, &[(0, 0, omega_dt * omega_dt)]).unwrap(),
+        load: None,
+    };
+    let mut s =
+        ImplicitStepper::new(&ls, dt, 0.0, State::at_rest(1), scheme, &StepOptions::default()).unwrap();
+    let mut a = nalgebra::Matrix3::zeros();
+    for k in 0..3 {
+        let mut x = [0.0; 3];
+        x[k] = 1.0;
+        s.restart_from(0.0, State { u: vec![x[0]], v: vec![x[1] / dt], a: vec![x[2] / (dt * dt)] }).unwrap();
+        btcs::integrators::Stepper::step(&mut s).unwrap();
+        let st = btcs::integrators::Stepper::state(&s);
+        a[(0, k)] = st.u[0];
+        a[(1, k)] = st.v[0] * dt;
+        a[(2, k)] = st.a[0] * dt * dt;
+    }
+    a
+}
+
+fn spectral_radius(a: nalgebra::Matrix3<f64>) -> f64 {
+    a.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max)
+}
+
+/// The characteristic polynomial `λ³ − I₁λ² + I₂λ − I₃` of an amplification matrix, as its
+/// invariants `(I₁, I₂, I₃)` (trace, sum of principal minors, determinant): well-conditioned
+/// functions of the matrix, unlike the eigenvalues of a multiple root.
+fn invariants(a: nalgebra::Matrix3<f64>) -> [f64; 3] {
+    let minor = |i: usize, j: usize| a[(i, i)] * a[(j, j)] - a[(i, j)] * a[(j, i)];
+    [a.trace(), minor(0, 1) + minor(0, 2) + minor(1, 2), a.determinant()]
+}
+
+/// The defining property of generalised-α: at ωΔt → ∞ all three roots of its amplification
+/// matrix meet at −ρ∞ (Chung & Hulbert's choice of α_m, α_f), so its spectral radius there is
+/// the ρ∞ it is set by. A triple root's eigenvalues are numerically ill-conditioned (a
+/// perturbation ε moves them by ε^⅓), so the characteristic polynomial is compared with
+/// (λ + ρ∞)³ instead, coefficient by coefficient within 1e-6, at ωΔt = 1e6 (the limit is
+/// reached to O((ωΔt)⁻²)). At finite ωΔt the spectral radius never exceeds 1
+/// (unconditional stability; 1e-9 allows for the eigenvalue round-off near the unit circle).
+#[test]
+fn generalised_alpha_has_the_spectral_radius_it_is_set_by() {
+    for rho in [0.0, 0.25, 0.5, 0.8, 0.9, 1.0] {
+        let scheme = GeneralisedAlpha { rho_inf: rho }.scheme();
+        let [i1, i2, i3] = invariants(amplification(scheme, 1e6));
+        let expected = [-3.0 * rho, 3.0 * rho * rho, -rho * rho * rho];
+        for (got, want) in [i1, i2, i3].iter().zip(expected) {
+            assert!(
+                (got - want).abs() < 1e-6,
+                "ρ∞ = {rho}: invariants {:?}, expected {expected:?}",
+                [i1, i2, i3]
+            );
+        }
+        for log_wdt in [-2.0, -1.0, 0.0, 0.5, 1.0, 2.0, 3.0] {
+            let r = spectral_radius(amplification(scheme, 10f64.powf(log_wdt)));
+            assert!(r <= 1.0 + 1e-9, "ρ∞ = {rho}, ωΔt = 1e{log_wdt}: spectral radius {r}");
+        }
+    }
+    // HHT-α read the same way: its spectral radius at ωΔt → ∞ is (1 + α)/(1 − α), 0.9/1.1
+    // for α = −0.1 (a double root, better conditioned: read at ωΔt = 1e9).
+    let r = spectral_radius(amplification(ImplicitScheme::hht(-0.1), 1e9));
+    assert!((r - 0.9 / 1.1).abs() < 1e-6, "HHT α = −0.1: {r}");
+}
+
+/// An independent dense implementation of the generalised-α equations (Chung & Hulbert
+/// 1993, eqs. 2–6, solved for a_{n+1} with nalgebra's LU), with damping and a load: the
+/// engine's sparse stepper must agree with it to round-off for Newmark, HHT-α and
+/// generalised-α alike.
+#[allow(clippy::too_many_arguments)]
+fn dense_reference(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    f: &dyn Fn(f64) -> DVector<f64>,
+    s: ImplicitScheme,
+    dt: f64,
+    u0: &DVector<f64>,
+    steps: usize,
+) -> Vec<DVector<f64>> {
+    let (am, af, b, g) = (s.alpha_m, s.alpha_f, s.beta, s.gamma);
+    let a0 = m.clone().lu().solve(&(f(0.0) - c * DVector::zeros(u0.len()) - k * u0)).unwrap();
+    let (mut u, mut v, mut a) = (u0.clone(), DVector::zeros(u0.len()), a0);
+    let lhs = m * (1.0 - am) + c * ((1.0 - af) * g * dt) + k * ((1.0 - af) * b * dt * dt);
+    let lu = lhs.lu();
+    let mut out = Vec::new();
+    for n in 0..steps {
+        let (t0, t1) = (n as f64 * dt, (n + 1) as f64 * dt);
+        let up = &u + &v * dt + &a * ((0.5 - b) * dt * dt);
+        let vp = &v + &a * ((1.0 - g) * dt);
+        let rhs = f(t1) * (1.0 - af) + f(t0) * af
+            - m * &a * am
+            - c * (&vp * (1.0 - af) + &v * af)
+            - k * (&up * (1.0 - af) + &u * af);
+        let a1 = lu.solve(&rhs).unwrap();
+        u = up + &a1 * (b * dt * dt);
+        v = vp + &a1 * (g * dt);
+        a = a1;
+        out.push(u.clone());
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    /// Newmark, HHT-α and generalised-α, damped and loaded: the stepper against the dense
+    /// reference above, to 1e-12 of the largest displacement over 500 steps.
+    #[test]
+    fn the_stepper_solves_the_family_equations(sys in random_system(), rho in 0.0..1.0f64, alpha in -0.3..0.0f64, log_wdt in -2.0..1.0f64) {
+        let n = sys.m.nrows();
+        let c = &sys.m * 0.3 + &sys.k * 0.002;
+        let dt = 10f64.powf(log_wdt) / sys.omega_max();
+        let ls = LinearSystem {
+            mass: sparse(&sys.m),
+            damping: sparse(&c),
+            stiffness: sparse(&sys.k),
+            load: Some(Box::new(move |t: f64, out: &mut [f64]| {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = (1.0 + i as f64) * (3.0 * t + i as f64).sin();
+                }
+            })),
+        };
+        let f = |t: f64| DVector::from_fn(n, |i, _| (1.0 + i as f64) * (3.0 * t + i as f64).sin());
+        for scheme in [ImplicitScheme::newmark(0.25, 0.5), ImplicitScheme::hht(alpha), ImplicitScheme::generalised_alpha(rho)] {
+            let reference = dense_reference(&sys.m, &c, &sys.k, &f, scheme, dt, &sys.u0, 500);
+            let init = State { u: sys.u0.iter().copied().collect(), v: vec![0.0; n], a: vec![0.0; n] };
+            let mut s = ImplicitStepper::new(&ls, dt, 0.0, init, scheme, &StepOptions::default()).unwrap();
+            let scale = reference.iter().map(|u| u.amax()).fold(1e-300, f64::max);
+            for (step, r) in reference.iter().enumerate() {
+                btcs::integrators::Stepper::step(&mut s).unwrap();
+                let u = DVector::from_vec(btcs::integrators::Stepper::state(&s).u.clone());
+                let err = (u - r).amax() / scale;
+                prop_assert!(err < 1e-12, "{scheme:?} step {step}: {err:e}");
+            }
+        }
+    }
+
+    /// Generalised-α is second order for every ρ∞: halving Δt divides the error by ≈ 4.
+    #[test]
+    fn generalised_alpha_is_second_order(sys in random_system(), rho in 0.0..1.0f64) {
+        let w = sys.omega_max();
+        let t_end = 3.0 / w;
+        let scheme = GeneralisedAlpha { rho_inf: rho };
+        let (e1, e2) = (max_error(&sys, &scheme, t_end / 200.0, 200, 10), max_error(&sys, &scheme, t_end / 400.0, 400, 20));
+        let ratio = e1 / e2;
+        prop_assert!((3.7..4.3).contains(&ratio), "ρ∞ = {rho}: error ratio {ratio} ({e1:e} → {e2:e})");
+    }
+
+    /// Generalised-α dissipates like HHT-α: after the first step its energy never exceeds
+    /// max(E₀, E₁), and it ends below E₀ (ρ∞ < 1).
+    #[test]
+    fn generalised_alpha_never_increases_energy(sys in random_system(), log_wdt in -1.0..1.0f64, rho in 0.0..0.95f64) {
+        let ls = sys.linear_system();
+        let dt = 10f64.powf(log_wdt) / sys.omega_max();
+        let mut s = GeneralisedAlpha { rho_inf: rho }.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
+        let e0 = mechanical_energy(&ls, s.state());
+        s.step().unwrap();
+        let bound = e0.max(mechanical_energy(&ls, s.state()));
+        let mut highest: f64 = 0.0;
+        for _ in 1..10_000 {
+            s.step().unwrap();
+            highest = highest.max(mechanical_energy(&ls, s.state()) / bound - 1.0);
+        }
+        prop_assert!(highest <= 1e-12, "energy rose to {:e} above max(E₀, E₁)", highest);
+        prop_assert!(mechanical_energy(&ls, s.state()) < e0);
+    }
+}

@@ -1,4 +1,5 @@
-//! The local correction of the bed's nonlinear connections changes the path of each step's
+//! The local correction of the bed's nonlinear connections (a part of the pseudo-force
+//! iteration, `analysis.nonlinear_solver = "pseudo-force"`) changes the path of each step's
 //! iteration, not its end: with and without it a passage must give the same histories and
 //! criteria (to the iteration's tolerance), in fewer iterations and without refactorising.
 
@@ -12,7 +13,10 @@ fn run(local: bool) -> btcs::Outcome {
     let text = include_str!("../examples/paper/bridge-zone-optimise.toml")
         .replace("duration = 1.14 ", "duration = 0.5 ")
         .replace(", regularisation_velocity = 0.05", "")
-        .replace("[analysis]", &format!("[analysis]\nlocal_correction = {local}"));
+        .replace(
+            "[analysis]",
+            &format!("[analysis]\nnonlinear_solver = \"pseudo-force\"\nlocal_correction = {local}"),
+        );
     btcs::simulate(&common::parse(&text)).unwrap()
 }
 

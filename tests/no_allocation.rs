@@ -107,8 +107,9 @@ fn car_over_track_allocates_nothing(pad: &str, ballast: &str) {
         recorder.record(&model.structure, k + 1, stepper.time(), &st.u, &st.v, &st.a);
     }
     let during = allocations() - before;
-    assert_eq!(stepper.subdivided_steps(), 0);
-    assert!(stepper.refactorisations() == 0, "{} refactorisations", stepper.refactorisations());
+    let stats = stepper.stats();
+    assert_eq!(stats.subdivided_steps, 0);
+    assert!(stats.refactorisations == 0, "{} refactorisations", stats.refactorisations);
     assert_eq!(during, 0, "{during} allocations in 1000 steps");
 }
 

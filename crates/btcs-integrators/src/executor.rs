@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 use std::time::Instant;
 
 use crate::error::IntegrationError;
-use crate::newmark::Stepper;
+use crate::stepper::Stepper;
 use crate::system::State;
 
 /// Watches a run: called with the initial state (step 0) and after every step.

@@ -2,8 +2,10 @@
 //!
 //! * [`SecondOrderSystem`] — what is integrated (matrices and a load function), nothing more;
 //! * [`Integrator`] — the extension point: a scheme's parameters, deserialised from the
-//!   scenario (`type = "newmark"`, `type = "hht-alpha"`), that binds to a system as a
-//!   [`Stepper`];
+//!   scenario (`type = "newmark"`, `"hht-alpha"`, `"generalised-alpha"`), that binds to a
+//!   system as a [`Stepper`]; every scheme of the family is an [`ImplicitScheme`] (four
+//!   numbers) stepped by one [`ImplicitStepper`], whose nonlinear equation goes to a reusable
+//!   solver (the active-set solver, or the pseudo-force iteration);
 //! * [`executor::run`] — the loop, reporting to [`Observer`]s (probe recording, progress).
 //!
 //! ```
@@ -27,17 +29,33 @@
 
 pub mod error;
 pub mod executor;
-mod local;
+pub mod implicit;
 pub mod model_system;
-pub mod newmark;
-mod points;
+mod nonlinear;
+pub mod scheme;
+pub mod schemes;
 pub mod statics;
+pub mod stepper;
 pub mod system;
 
 pub use error::IntegrationError;
 pub use executor::{NoObserver, Observer, Observers, RunStats};
-pub use newmark::{HhtAlpha, Integrator, Newmark, NewmarkStepper, NewmarkVariant, StepOptions, Stepper};
+pub use implicit::{ImplicitStepper, NewmarkStepper};
+pub use scheme::ImplicitScheme;
+pub use schemes::generalised_alpha::GeneralisedAlpha;
+pub use schemes::hht::HhtAlpha;
+pub use schemes::newmark::{Newmark, NewmarkVariant};
 pub use statics::static_equilibrium;
+pub use stepper::{Integrator, NonlinearSolverChoice, StepOptions, StepStats, Stepper};
 pub use system::{
     LinearSystem, MAX_POINT_TERMS, SecondOrderSystem, State, add_point_forces, mechanical_energy,
 };
+
+/// The old home of the Newmark family's types, kept so that `btcs_integrators::newmark::…`
+/// paths still resolve.
+pub mod newmark {
+    pub use crate::implicit::{ImplicitStepper, NewmarkStepper};
+    pub use crate::schemes::hht::HhtAlpha;
+    pub use crate::schemes::newmark::{Newmark, NewmarkVariant};
+    pub use crate::stepper::{Integrator, StepOptions, Stepper};
+}

@@ -80,6 +80,53 @@ pub fn sym_mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
     }
 }
 
+/// Two symmetric matrices on one pattern (the union of theirs), for `y −= A x + B z` in one
+/// pass: the step's stiffness and damping products read the indices once and the two value
+/// arrays side by side, instead of two passes over two patterns.
+#[derive(Debug, Clone)]
+pub struct SymmetricPair {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl SymmetricPair {
+    /// `A` and `B` (both triangles stored, same dimension) on the union of their patterns.
+    pub fn new(a: &SparseMatrix, b: &SparseMatrix) -> Result<Self, ModelError> {
+        let n = a.nrows();
+        let mut all: Vec<(usize, usize, f64)> = entries(a).map(|(i, j, _)| (i, j, 0.0)).collect();
+        all.extend(entries(b).map(|(i, j, _)| (i, j, 0.0)));
+        let pattern = sparse_from_triplets(n, &all)?;
+        let col_ptr = pattern.symbolic().col_ptr().to_vec();
+        let row_idx = pattern.symbolic().row_idx().to_vec();
+        let mut va = vec![0.0; row_idx.len()];
+        let mut vb = vec![0.0; row_idx.len()];
+        for (m, vals) in [(a, &mut va), (b, &mut vb)] {
+            for (i, j, v) in entries(m) {
+                let range = col_ptr[j]..col_ptr[j + 1];
+                let p = range.start + row_idx[range].binary_search(&i).expect("entry in the union pattern");
+                vals[p] += v;
+            }
+        }
+        Ok(Self { col_ptr, row_idx, a: va, b: vb })
+    }
+
+    /// `y −= A x + B z`. Allocation-free.
+    pub fn sub_mul_vec(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
+        for (j, yj) in y.iter_mut().enumerate() {
+            let (start, end) = (self.col_ptr[j], self.col_ptr[j + 1]);
+            let (mut sa, mut sb) = (0.0, 0.0);
+            for p in start..end {
+                let i = self.row_idx[p];
+                sa += self.a[p] * x[i];
+                sb += self.b[p] * z[i];
+            }
+            *yj -= sa + sb;
+        }
+    }
+}
+
 /// `xᵀ A x` for a symmetric `A` (energies). Allocation-free.
 pub fn quadratic_form(a: &SparseMatrix, x: &[f64]) -> f64 {
     let col_ptr = a.symbolic().col_ptr();
@@ -439,6 +486,19 @@ mod tests {
         let (mut y1, mut y2) = (vec![1.0; 60], vec![1.0; 60]);
         mul_vec_add(&a, &x, -0.5, &mut y1);
         sym_mul_vec_add(&a, &x, -0.5, &mut y2);
+        let err = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-13, "{err}");
+    }
+
+    #[test]
+    fn paired_product_equals_two_products() {
+        let (a, b) = (spd(70, 4), spd(70, 2));
+        let x: Vec<f64> = (0..70).map(|i| (i as f64 * 0.7).cos()).collect();
+        let z: Vec<f64> = (0..70).map(|i| (i as f64 * 0.3).sin()).collect();
+        let (mut y1, mut y2) = (vec![1.0; 70], vec![1.0; 70]);
+        mul_vec_add(&a, &x, -1.0, &mut y1);
+        mul_vec_add(&b, &z, -1.0, &mut y1);
+        SymmetricPair::new(&a, &b).unwrap().sub_mul_vec(&x, &z, &mut y2);
         let err = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
         assert!(err < 1e-13, "{err}");
     }

@@ -1,0 +1,389 @@
+//! The stepper every implicit scheme of the family shares.
+//!
+//! With the coefficients of an [`ImplicitScheme`] the step equation for the new acceleration
+//! reads (`scheme.rs`)
+//!
+//! ```text
+//! S a_{n+1} = r − (1 − α_f) g_{n+1},    S = (1 − α_m) M + (1 − α_f)(γΔt C + βΔt² K),
+//! r = (1 − α_f) f_{n+1} + α_f f_n − C[(1 − α_f) ṽ + α_f v_n] − K[(1 − α_f) ũ + α_f u_n]
+//!     − α_m M a_n − α_f g_n,
+//! ```
+//!
+//! with ũ, ṽ the predictors. S is constant: it is factorised once here, and each step costs
+//! the sparse products of r, one solve for a linear system, and for a nonlinear one what its
+//! solver (`nonlinear/`) needs — no factorisation and no allocation. A step whose nonlinear
+//! iteration does not converge is taken as two half steps (down to Δt/16).
+//! Equations, accuracy and stability: `docs/time-integration.md`.
+
+use btcs_model::linalg::{
+    LinearSolver, SolverChoice, SymmetricPair, factorise, linear_combination, mul_vec, mul_vec_add,
+    sym_mul_vec_add,
+};
+
+use crate::error::IntegrationError;
+use crate::nonlinear::active_set::ActiveSet;
+use crate::nonlinear::pseudo_force::PseudoForce;
+use crate::nonlinear::{NonlinearSolver, StepEquation};
+use crate::scheme::ImplicitScheme;
+use crate::stepper::{NonlinearSolverChoice, StepOptions, StepStats, Stepper};
+use crate::system::{SecondOrderSystem, State};
+
+/// How many times a step may be halved when its nonlinear iteration does not converge
+/// (Δt/16 at the deepest).
+const MAX_SUBDIVISION: usize = 4;
+
+/// An implicit scheme of the Newmark family bound to a system (see the module docs).
+pub struct ImplicitStepper<'s> {
+    system: &'s dyn SecondOrderSystem,
+    scheme: ImplicitScheme,
+    solver: Box<dyn LinearSolver>,
+    options: StepOptions,
+    /// The nonlinear solver, when the system has nonlinear forces.
+    nonlinear: Option<Box<dyn NonlinearSolver + Send>>,
+    /// The stepper of half this time step, made on the first step that needs it.
+    half: Option<Box<ImplicitStepper<'s>>>,
+    /// Halvings above this stepper (0 for the user's).
+    depth: usize,
+    stats: StepStats,
+    dt: f64,
+    t0: f64,
+    t: f64,
+    /// K and C on one pattern, for the step's products in one pass; `None` when C has no
+    /// entries (its product is skipped).
+    stiffness_damping: Option<SymmetricPair>,
+    state: State,
+    f_now: Vec<f64>,
+    f_next: Vec<f64>,
+    g_now: Vec<f64>,
+    g_next: Vec<f64>,
+    u_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    work: Vec<f64>,
+    rhs: Vec<f64>,
+    a_new: Vec<f64>,
+}
+
+/// The old name of [`ImplicitStepper`], from when Newmark and HHT were its only schemes.
+pub type NewmarkStepper<'s> = ImplicitStepper<'s>;
+
+impl<'s> ImplicitStepper<'s> {
+    /// Factorises the effective matrix, prepares the nonlinear solver and computes the
+    /// initial acceleration from equilibrium at `t0`.
+    pub fn new(
+        system: &'s dyn SecondOrderSystem,
+        dt: f64,
+        t0: f64,
+        mut initial: State,
+        scheme: ImplicitScheme,
+        options: &StepOptions,
+    ) -> Result<Self, IntegrationError> {
+        let choice = options.solver;
+        let n = system.dim();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(IntegrationError::Setup(format!("time step must be > 0, got {dt}")));
+        }
+        if initial.u.len() != n || initial.v.len() != n || initial.a.len() != n {
+            return Err(IntegrationError::Setup(format!(
+                "initial state has the wrong dimension (system has {n} DOF)"
+            )));
+        }
+        let (cm, cc, ck) = scheme.effective(dt);
+        let s = linear_combination(&[(cm, system.mass()), (cc, system.damping()), (ck, system.stiffness())])?;
+        let mut solver = factorise(&s, choice)?;
+
+        // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀ − g(u₀, v₀).
+        let mut f_now = vec![0.0; n];
+        system.external_force(t0, &mut f_now);
+        let mut g_now = vec![0.0; n];
+        let has_nonlinear = system.has_nonlinear_forces();
+        if has_nonlinear {
+            system.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
+        }
+        let mut rhs: Vec<f64> = f_now.iter().zip(&g_now).map(|(f, g)| f - g).collect();
+        mul_vec_add(system.damping(), &initial.v, -1.0, &mut rhs);
+        mul_vec_add(system.stiffness(), &initial.u, -1.0, &mut rhs);
+        // Below round-off of the load, the start is at rest in equilibrium (a static
+        // initialisation leaves exactly such residues).
+        let scale = f_now.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if rhs.iter().any(|&x| x.abs() > 1e-12 * scale) {
+            let mut m = factorise(system.mass(), choice)?;
+            m.solve_in_place(&mut rhs);
+            initial.a.copy_from_slice(&rhs);
+        } else {
+            initial.a.iter_mut().for_each(|x| *x = 0.0);
+        }
+        if scheme.conditionally_stable() {
+            check_conditional_stability(system, choice, dt, scheme.beta, scheme.gamma)?;
+        }
+        let mut stats = StepStats::default();
+        let nonlinear: Option<Box<dyn NonlinearSolver + Send>> = if !has_nonlinear {
+            None
+        } else {
+            let active = match options.nonlinear {
+                NonlinearSolverChoice::ActiveSet => ActiveSet::new(system, &initial, t0, options),
+                NonlinearSolverChoice::PseudoForce => None,
+            };
+            match active {
+                Some(a) => Some(Box::new(a)),
+                None => {
+                    let before = solver_columns(system, options);
+                    stats.solves += before;
+                    stats.column_solves += before;
+                    Some(Box::new(PseudoForce::new(system, solver.as_mut(), s.clone(), options)))
+                }
+            }
+        };
+        Ok(Self {
+            system,
+            scheme,
+            solver,
+            options: *options,
+            nonlinear,
+            half: None,
+            depth: 0,
+            stats,
+            dt,
+            t0,
+            t: t0,
+            stiffness_damping: if system.damping().val().iter().any(|&c| c != 0.0) {
+                Some(SymmetricPair::new(system.stiffness(), system.damping())?)
+            } else {
+                None
+            },
+            state: initial,
+            f_now,
+            f_next: vec![0.0; n],
+            g_now,
+            g_next: vec![0.0; n],
+            u_pred: vec![0.0; n],
+            v_pred: vec![0.0; n],
+            work: vec![0.0; n],
+            rhs,
+            a_new: vec![0.0; n],
+        })
+    }
+
+    /// The scheme's coefficients.
+    pub fn scheme(&self) -> ImplicitScheme {
+        self.scheme
+    }
+
+    /// Continues from `state` at time `t` as if the steps so far had reached it: the state is
+    /// taken as it is (its acceleration included, not recomputed from equilibrium), the load
+    /// and nonlinear forces are re-read at `t`. For resuming a run from a saved state, and for
+    /// reading the scheme's amplification matrix in tests.
+    pub fn restart_from(&mut self, t: f64, state: State) -> Result<(), IntegrationError> {
+        let n = self.system.dim();
+        if state.u.len() != n || state.v.len() != n || state.a.len() != n {
+            return Err(IntegrationError::Setup(format!(
+                "restart state has the wrong dimension (system has {n} DOF)"
+            )));
+        }
+        self.state = state;
+        self.t0 = t;
+        self.t = t;
+        self.stats.steps = 0;
+        self.system.external_force(t, &mut self.f_now);
+        self.g_now.iter_mut().for_each(|g| *g = 0.0);
+        if self.nonlinear.is_some() {
+            self.system.add_nonlinear_forces(t, &self.state.u, &self.state.v, &mut self.g_now);
+        }
+        Ok(())
+    }
+}
+
+/// Solves the pseudo-force solver's local correction spends on its compliances (one per
+/// bed connection), counted as column solves.
+fn solver_columns(system: &dyn SecondOrderSystem, options: &StepOptions) -> usize {
+    if options.local_correction { system.field_point_count() } else { 0 }
+}
+
+/// For β < γ/2 the scheme is only conditionally stable: Δt ω_max ≤ 1/√(γ/2 − β). ω_max is
+/// estimated by power iteration on M⁻¹K, and an unusable time step is refused up front
+/// instead of diverging later.
+fn check_conditional_stability(
+    system: &dyn SecondOrderSystem,
+    choice: SolverChoice,
+    dt: f64,
+    beta: f64,
+    gamma: f64,
+) -> Result<(), IntegrationError> {
+    let n = system.dim();
+    let mut m = factorise(system.mass(), choice)?;
+    let mut x: Vec<f64> = (0..n).map(|i| if i % 2 == 0 { 1.0 } else { -0.7 }).collect();
+    let mut y = vec![0.0; n];
+    let mut lambda = 0.0;
+    for _ in 0..60 {
+        mul_vec(system.stiffness(), &x, &mut y);
+        m.solve_in_place(&mut y);
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let xn = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return Ok(());
+        }
+        lambda = norm / xn;
+        x.iter_mut().zip(&y).for_each(|(xi, yi)| *xi = yi / norm);
+    }
+    let omega_max = lambda.sqrt();
+    let limit = 1.0 / (gamma / 2.0 - beta).sqrt() / omega_max;
+    if dt > limit {
+        return Err(IntegrationError::Setup(format!(
+            "Newmark β = {beta}, γ = {gamma} is only conditionally stable: the mesh's highest frequency \
+             {:.4e} Hz needs Δt ≤ {limit:.3e} s, got {dt:e} s (use average-acceleration or HHT-α, or refine Δt)",
+            omega_max / (2.0 * std::f64::consts::PI)
+        )));
+    }
+    Ok(())
+}
+
+impl Stepper for ImplicitStepper<'_> {
+    fn state(&self) -> &State {
+        &self.state
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn solver_name(&self) -> &'static str {
+        self.solver.name()
+    }
+    fn stats(&self) -> StepStats {
+        self.stats
+    }
+
+    fn step(&mut self) -> Result<(), IntegrationError> {
+        let dt = self.dt;
+        let ImplicitScheme { alpha_m, alpha_f, .. } = self.scheme;
+        let w = self.scheme.new_weight();
+        let (p_u, p_v) = self.scheme.predictor(dt);
+        // Time from the step count, not by accumulation, so that t has no drift.
+        let t_next = self.t0 + (self.stats.steps + 1) as f64 * dt;
+        self.system.external_force(t_next, &mut self.f_next);
+        let st = &self.state;
+        // One pass: predictors, the load terms of r, and the vectors the K and C products
+        // need (C's in `a_new`, free until the solve).
+        for i in 0..st.u.len() {
+            let u_pred = st.u[i] + dt * st.v[i] + p_u * st.a[i];
+            let v_pred = st.v[i] + p_v * st.a[i];
+            self.u_pred[i] = u_pred;
+            self.v_pred[i] = v_pred;
+            self.rhs[i] = w * self.f_next[i] + alpha_f * self.f_now[i];
+            self.work[i] = w * u_pred + alpha_f * st.u[i];
+            self.a_new[i] = w * v_pred + alpha_f * st.v[i];
+        }
+        // r −= K [(1−α_f) ũ + α_f uₙ] + C [(1−α_f) ṽ + α_f vₙ] + α_m M aₙ
+        match &self.stiffness_damping {
+            Some(kc) => kc.sub_mul_vec(&self.work, &self.a_new, &mut self.rhs),
+            None => sym_mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs),
+        }
+        if alpha_m != 0.0 {
+            sym_mul_vec_add(self.system.mass(), &st.a, -alpha_m, &mut self.rhs);
+        }
+        if let Some(nonlinear) = &mut self.nonlinear {
+            if alpha_f != 0.0 {
+                for (r, g) in self.rhs.iter_mut().zip(&self.g_now) {
+                    *r -= alpha_f * g;
+                }
+            }
+            let (c_u, c_v) = self.scheme.update(dt);
+            let eq = StepEquation {
+                t: t_next,
+                step: self.stats.steps + 1,
+                rhs: &self.rhs,
+                u_pred: &self.u_pred,
+                v_pred: &self.v_pred,
+                c_u,
+                c_v,
+                weight: w,
+                a_start: &self.state.a,
+                f_scale: self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+            };
+            let result = nonlinear.solve(
+                self.system,
+                self.solver.as_mut(),
+                &eq,
+                &mut self.a_new,
+                &mut self.g_next,
+                &mut self.stats,
+            );
+            match result {
+                Ok(()) => {}
+                Err(IntegrationError::NotConverged { .. }) if self.depth < MAX_SUBDIVISION => {
+                    return self.step_in_halves(t_next);
+                }
+                Err(e) => return Err(e),
+            }
+        } else {
+            self.a_new.copy_from_slice(&self.rhs);
+            self.solver.solve_in_place(&mut self.a_new);
+            self.stats.solves += 1;
+        }
+        if !self.a_new.iter().sum::<f64>().is_finite() {
+            let dof = self.a_new.iter().position(|x| !x.is_finite()).unwrap_or(0);
+            return Err(IntegrationError::Divergence {
+                time: t_next,
+                step: self.stats.steps + 1,
+                quantity: "acceleration",
+                location: self.system.describe_dof(dof),
+            });
+        }
+        let (c_u, c_v) = self.scheme.update(dt);
+        let st = &mut self.state;
+        for i in 0..st.u.len() {
+            let a = self.a_new[i];
+            st.a[i] = a;
+            st.u[i] = self.u_pred[i] + c_u * a;
+            st.v[i] = self.v_pred[i] + c_v * a;
+        }
+        std::mem::swap(&mut self.f_now, &mut self.f_next);
+        if self.nonlinear.is_some() {
+            std::mem::swap(&mut self.g_now, &mut self.g_next);
+        }
+        self.t = t_next;
+        self.stats.steps += 1;
+        Ok(())
+    }
+}
+
+impl ImplicitStepper<'_> {
+    /// Takes the step to `t_next` as two steps of Δt/2 (each may halve again): the fallback
+    /// when the nonlinear iteration cycles, as a unilateral contact or a bed law switching
+    /// branches during an impact can make it. The half-step stepper and its factorisation
+    /// are made once and kept.
+    fn step_in_halves(&mut self, t_next: f64) -> Result<(), IntegrationError> {
+        if self.half.is_none() {
+            let mut half = ImplicitStepper::new(
+                self.system,
+                0.5 * self.dt,
+                self.t,
+                self.state.clone(),
+                self.scheme,
+                &self.options,
+            )?;
+            half.depth = self.depth + 1;
+            self.half = Some(Box::new(half));
+        }
+        let half = self.half.as_mut().expect("made above");
+        half.t0 = self.t;
+        half.t = self.t;
+        half.stats.steps = 0;
+        half.state.u.copy_from_slice(&self.state.u);
+        half.state.v.copy_from_slice(&self.state.v);
+        half.state.a.copy_from_slice(&self.state.a);
+        half.f_now.copy_from_slice(&self.f_now);
+        half.g_now.copy_from_slice(&self.g_now);
+        let before = half.stats;
+        half.step()?;
+        half.step()?;
+        let after = half.stats;
+        self.stats.absorb(&before, &after);
+        self.stats.subdivided_steps += 1;
+        self.state.u.copy_from_slice(&half.state.u);
+        self.state.v.copy_from_slice(&half.state.v);
+        self.state.a.copy_from_slice(&half.state.a);
+        self.f_now.copy_from_slice(&half.f_now);
+        self.g_now.copy_from_slice(&half.g_now);
+        self.t = t_next;
+        self.stats.steps += 1;
+        Ok(())
+    }
+}

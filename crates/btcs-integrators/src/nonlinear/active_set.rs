@@ -1,0 +1,731 @@
+//! The active-set solver: one solve per step on a nonlinear passage.
+//!
+//! In a step only a few nonlinear forces are off their linear reference: the wheel–rail
+//! contacts, and the bed connections near the wheels that lift, land or slide. Every other
+//! connection sits on the branch that S already contains and contributes nothing. The
+//! solver therefore works on the *active set* A — every contact, and every bed connection
+//! whose force is not zero at the last state or at the predictor — and on nothing else.
+//!
+//! Writing the new acceleration as `a = S⁻¹(r − c′ Σ_{j∈A} pⱼ bⱼ)`, the closures of the active
+//! points are
+//!
+//! ```text
+//! δᵢ(p) = bᵢᵀũ + sᵢ + c_u zᵢ − c′c_u Σⱼ Wᵢⱼ pⱼ,    δ̇ᵢ(p) = bᵢᵀṽ + c_v zᵢ − c′c_v Σⱼ Wᵢⱼ pⱼ,
+//! zᵢ = (S⁻¹bᵢ)ᵀ r,    W = Bᵀ S⁻¹ B,
+//! ```
+//!
+//! and the forces solve the small system `pᵢ = Fᵢ(δᵢ(p), δ̇ᵢ(p))` (Fᵢ: the contact law, or the
+//! connection's departure from its reference). `zᵢ` and `W` come from compliance columns
+//! `S⁻¹eₖ` kept in a store (`columns.rs`): one solve per DOF, once per run, truncated where
+//! they are negligible. Points whose columns do not overlap do not interact, so the small
+//! system falls apart into clusters (a bogie's wheels and the pads around them), each solved
+//! by Newton's method with a backtracking line search on its dense Jacobian
+//! `I + diag(∂F/∂δ · c′c_u + ∂F/∂δ̇ · c′c_v) W`. Then **one** solve gives the whole state.
+//!
+//! **Nothing is lost by the active set.** After the solve every point and every bed connection
+//! is evaluated at the true new state: a step is accepted only when every active force agrees
+//! with its law and every inactive connection is on its reference, both to
+//! `tolerance × max(‖f‖∞, max |p|)` — the same test whatever the set was. A connection found off
+//! its reference joins the set and the small problem is solved again from the true state
+//! (`δ⁰ = δ(a)`, `p⁰` the forces a was solved with), followed by one more solve. So the set
+//! only decides how much work a step takes, never its answer.
+
+use btcs_model::linalg::LinearSolver;
+
+use super::columns::Columns;
+use super::{NonlinearSolver, StepEquation};
+use crate::error::IntegrationError;
+use crate::stepper::{StepOptions, StepStats};
+use crate::system::{MAX_FIELD_TERMS, SecondOrderSystem, State};
+
+/// Terms of the largest point (a bed connection between a rail and a deck element).
+const TERMS: usize = MAX_FIELD_TERMS;
+
+/// Most Newton iterations of one cluster.
+const MAX_NEWTON: usize = 50;
+
+/// Newton's method stops when the forces agree with their laws to this fraction of the
+/// step's tolerance.
+const NEWTON_FRACTION: f64 = 1e-3;
+
+/// A chord step that shrinks the residual by less than this factor gets a fresh Jacobian.
+const CHORD_CONTRACTION: f64 = 0.25;
+
+/// Entries of a compliance column below this fraction of its diagonal couple nothing in the
+/// small problem: points coupled only that weakly are solved in separate clusters (the final
+/// check at the true state bounds what that leaves out; at 1e-10 it is far below the
+/// tolerance).
+const INTERACTION: f64 = 1e-10;
+
+/// A force is "zero" (its connection on the reference branch) below this fraction of the
+/// step's tolerance: round-off of `k δ + c δ̇ − k₀ δ − c₀ δ̇` on the reference branch is far
+/// below it, the tolerance far above.
+const ZERO_FRACTION: f64 = 1e-3;
+
+/// One point of the small problem: a contact or an active bed connection.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    /// `id < points`: contact `id`; else bed connection `id − points`.
+    id: usize,
+    len: usize,
+    terms: [(usize, f64); TERMS],
+    /// The column of each term's DOF in the store.
+    col: [usize; TERMS],
+    /// The contact's offset sᵢ (rail irregularity); 0 for a connection.
+    offset: f64,
+    /// Closure and rate with the forces `p0`.
+    closure0: f64,
+    rate0: f64,
+    p0: f64,
+    /// Current force, its law's value and slopes at the current closure.
+    p: f64,
+    residual: f64,
+    slope_d: f64,
+    slope_r: f64,
+    cluster: usize,
+}
+
+impl Item {
+    fn new(id: usize, len: usize, terms: [(usize, f64); TERMS], offset: f64, p: f64) -> Self {
+        Self {
+            id,
+            len,
+            terms,
+            col: [0; TERMS],
+            offset,
+            closure0: 0.0,
+            rate0: 0.0,
+            p0: 0.0,
+            p,
+            residual: 0.0,
+            slope_d: 0.0,
+            slope_r: 0.0,
+            cluster: 0,
+        }
+    }
+    fn terms(&self) -> &[(usize, f64)] {
+        &self.terms[..self.len]
+    }
+}
+
+/// The active-set solver and its workspace (see the module docs).
+pub(crate) struct ActiveSet {
+    points: usize,
+    field_terms: Vec<[(usize, f64); TERMS]>,
+    field_len: Vec<usize>,
+    /// Force of every point (contacts, then connections) at the last converged state; a
+    /// connection with force 0 is inactive.
+    last: Vec<f64>,
+    /// Whether connection j is in the set of this step.
+    in_set: Vec<bool>,
+    items: Vec<Item>,
+    columns: Columns,
+    /// `colₖᵀ r` of this step per DOF, valid where `z_stamp == stamp`.
+    z: Vec<f64>,
+    z_stamp: Vec<u64>,
+    stamp: u64,
+    /// Clustering: every item's DOFs `(dof, item, column)` sorted, union–find parents.
+    dofs: Vec<(usize, usize, usize)>,
+    parent: Vec<usize>,
+    cluster_ptr: Vec<usize>,
+    /// Dense W and Newton blocks of the clusters, row-major, one after the other.
+    w: Vec<f64>,
+    w_ptr: Vec<usize>,
+    jacobian: Vec<f64>,
+    pivots: Vec<usize>,
+    step: Vec<f64>,
+    trial: Vec<f64>,
+    tolerance: f64,
+    max_iterations: usize,
+}
+
+impl ActiveSet {
+    /// The solver for `system`, when every one of its nonlinear forces is a point (contacts
+    /// and field points with vectors); `None` otherwise (the pseudo-force iteration then
+    /// takes over). The warm start is the forces at the initial state.
+    pub(crate) fn new(
+        system: &dyn SecondOrderSystem,
+        initial: &State,
+        t0: f64,
+        options: &StepOptions,
+    ) -> Option<Self> {
+        let points = system.point_count();
+        let fields = system.field_point_count();
+        let mut field_terms = vec![[(0usize, 0.0f64); TERMS]; fields];
+        let mut field_len = vec![0usize; fields];
+        for j in 0..fields {
+            field_len[j] = system.field_point_terms(j, &mut field_terms[j]);
+            if field_len[j] == 0 {
+                return None;
+            }
+        }
+        if fields == 0 && system.has_field_forces() {
+            return None;
+        }
+        let n = system.dim();
+        let mut last = vec![0.0; points + fields];
+        let mut t5 = [(0usize, 0.0f64); crate::system::MAX_POINT_TERMS];
+        for (i, p) in last.iter_mut().enumerate().take(points) {
+            let (len, s) = system.point_terms(i, t0, &mut t5);
+            let d = s + t5[..len].iter().map(|&(k, w)| w * initial.u[k]).sum::<f64>();
+            *p = system.point_law(i, d).0;
+        }
+        let mut scale = 0.0f64;
+        for j in 0..fields {
+            let (d, r) = closure(&field_terms[j][..field_len[j]], &initial.u, &initial.v);
+            let h = system.field_point_law(j, d, r).0;
+            last[points + j] = h;
+            scale = scale.max(h.abs());
+        }
+        // Forces at round-off level of the reference branch count as zero.
+        let floor = 1e-12 * scale;
+        for p in &mut last[points..] {
+            if p.abs() <= floor {
+                *p = 0.0;
+            }
+        }
+        let capacity = points + fields;
+        // Room for every contact's DOFs and a few hundred connections' at once; the store of
+        // columns for a few thousand DOFs of a few hundred entries each.
+        let typical = (points * 5 + 512).min(capacity * TERMS);
+        Some(Self {
+            points,
+            field_terms,
+            field_len,
+            last,
+            in_set: vec![false; fields],
+            items: Vec::with_capacity(capacity),
+            columns: Columns::new(n, (4096usize).min(n) * 512),
+            z: vec![0.0; n],
+            z_stamp: vec![0; n],
+            stamp: 0,
+            dofs: Vec::with_capacity(capacity * TERMS),
+            parent: Vec::with_capacity(capacity),
+            cluster_ptr: Vec::with_capacity(capacity + 1),
+            w: Vec::with_capacity(typical * 64),
+            w_ptr: Vec::with_capacity(capacity + 1),
+            jacobian: Vec::with_capacity(typical * 64),
+            pivots: Vec::with_capacity(capacity),
+            step: Vec::with_capacity(capacity),
+            trial: Vec::with_capacity(capacity),
+            tolerance: options.tolerance,
+            max_iterations: options.max_iterations.max(1),
+        })
+    }
+
+    /// Makes sure every item's DOFs have their columns; restarts if the store was cleared.
+    fn fetch_columns(&mut self, s: &mut dyn LinearSolver, stats: &mut StepStats) {
+        loop {
+            let before = self.columns.solves;
+            let mut cleared = false;
+            for it in self.items.iter_mut() {
+                for l in 0..it.len {
+                    let (k, c) = self.columns.get(it.terms[l].0, s, INTERACTION);
+                    it.col[l] = k;
+                    cleared |= c;
+                }
+            }
+            let solved = self.columns.solves - before;
+            stats.solves += solved;
+            stats.column_solves += solved;
+            if !cleared {
+                return;
+            }
+        }
+    }
+
+    /// Groups the items into clusters of points whose columns overlap (they interact through
+    /// W; points of different clusters do not), sorts the items by cluster and assembles
+    /// each cluster's W.
+    fn cluster(&mut self) {
+        let m = self.items.len();
+        // Two items interact where S⁻¹ couples a DOF of one to a DOF of the other by more than
+        // [`INTERACTION`] times the larger of the two diagonals. Items sharing a DOF interact;
+        // for every distinct DOF the items' DOFs after it inside its column's near interval
+        // are tested (S⁻¹ is symmetric: one direction suffices, and beyond the interval the
+        // entries are below the threshold for the column's own diagonal already).
+        self.dofs.clear();
+        for (i, it) in self.items.iter().enumerate() {
+            for l in 0..it.len {
+                self.dofs.push((it.terms[l].0, i, it.col[l]));
+            }
+        }
+        self.dofs.sort_unstable();
+        self.parent.clear();
+        self.parent.extend(0..m);
+        let q = self.dofs.len();
+        for k in 0..q {
+            let (d, i, col) = self.dofs[k];
+            if k > 0 && self.dofs[k - 1].0 == d {
+                union(&mut self.parent, self.dofs[k - 1].1, i);
+                continue;
+            }
+            let span = self.columns.span(col);
+            let (lo, values) = self.columns.values(col);
+            let own = span.diagonal.abs();
+            for &(e, j, col_e) in &self.dofs[k + 1..] {
+                if e >= span.near_hi {
+                    break;
+                }
+                if e == d || j == i {
+                    continue;
+                }
+                let x = values.get(e - lo).map_or(0.0, |x| x.abs());
+                if x > INTERACTION * own || x > INTERACTION * self.columns.span(col_e).diagonal.abs() {
+                    union(&mut self.parent, i, j);
+                }
+            }
+        }
+        for i in 0..m {
+            let root = find(&mut self.parent, i);
+            self.items[i].cluster = root;
+        }
+        self.items.sort_unstable_by_key(|it| (it.cluster, it.id));
+        self.cluster_ptr.clear();
+        self.w_ptr.clear();
+        self.w.clear();
+        for i in 0..m {
+            if i == 0 || self.items[i].cluster != self.items[i - 1].cluster {
+                self.cluster_ptr.push(i);
+            }
+        }
+        self.cluster_ptr.push(m);
+        for c in 0..self.cluster_ptr.len() - 1 {
+            let (a, b) = (self.cluster_ptr[c], self.cluster_ptr[c + 1]);
+            self.w_ptr.push(self.w.len());
+            let m = b - a;
+            let w0 = self.w.len();
+            self.w.resize(w0 + m * m, 0.0);
+            // W is symmetric (S is): the upper triangle from the columns, mirrored.
+            for i in 0..m {
+                for j in i..m {
+                    let (ii, jj) = (&self.items[a + i], &self.items[a + j]);
+                    let mut wij = 0.0;
+                    for l in 0..jj.len {
+                        let (lo, values) = self.columns.values(jj.col[l]);
+                        let wl = jj.terms[l].1;
+                        for &(d, wk) in ii.terms() {
+                            if let Some(&x) = d.checked_sub(lo).and_then(|o| values.get(o)) {
+                                wij += wl * wk * x;
+                            }
+                        }
+                    }
+                    self.w[w0 + i * m + j] = wij;
+                    self.w[w0 + j * m + i] = wij;
+                }
+            }
+        }
+        self.w_ptr.push(self.w.len());
+    }
+
+    /// Newton's method on every cluster: `pᵢ = Fᵢ(δᵢ(p), δ̇ᵢ(p))`. Returns the worst residual
+    /// left and its item when a cluster does not settle.
+    fn solve_clusters(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        eq: &StepEquation,
+        goal: f64,
+    ) -> Result<(), (usize, f64)> {
+        let (c_d, c_r) = (eq.weight * eq.c_u, eq.weight * eq.c_v);
+        for c in 0..self.cluster_ptr.len() - 1 {
+            let (a, b) = (self.cluster_ptr[c], self.cluster_ptr[c + 1]);
+            let m = b - a;
+            let w0 = self.w_ptr[c];
+            let mut norm = self.residuals(system, a, b, w0, c_d, c_r);
+            let mut iterations = 0;
+            // The Jacobian is factorised when the iteration starts and again only when the last
+            // step shrank the residual by less than [`CHORD_CONTRACTION`] (a chord method
+            // while the laws' slopes stay put, Newton's where they switch branch).
+            let mut factorised = false;
+            let mut last_norm = f64::INFINITY;
+            while norm > goal {
+                if iterations == MAX_NEWTON {
+                    return Err(self.worst(a, b, norm));
+                }
+                iterations += 1;
+                if !factorised || norm > CHORD_CONTRACTION * last_norm {
+                    // J = I + diag(F_d c_d + F_r c_r) W
+                    self.jacobian.clear();
+                    for i in 0..m {
+                        let it = &self.items[a + i];
+                        let f = it.slope_d * c_d + it.slope_r * c_r;
+                        let row = &self.w[w0 + i * m..w0 + (i + 1) * m];
+                        self.jacobian.extend(row.iter().map(|&wij| f * wij));
+                        self.jacobian[i * m + i] += 1.0;
+                    }
+                    self.pivots.clear();
+                    self.pivots.resize(m, 0);
+                    if !lu_factor(&mut self.jacobian, &mut self.pivots, m) {
+                        return Err(self.worst(a, b, norm));
+                    }
+                    factorised = true;
+                }
+                self.step.clear();
+                self.step.extend(self.items[a..b].iter().map(|it| -it.residual));
+                lu_apply(&self.jacobian, &self.pivots, &mut self.step, m);
+                self.trial.clear();
+                self.trial.extend(self.items[a..b].iter().map(|it| it.p));
+                let mut lambda = 1.0;
+                let mut accepted = false;
+                for _ in 0..40 {
+                    for i in 0..m {
+                        self.items[a + i].p = self.trial[i] + lambda * self.step[i];
+                    }
+                    let new_norm = self.residuals(system, a, b, w0, c_d, c_r);
+                    if new_norm < norm {
+                        last_norm = norm;
+                        norm = new_norm;
+                        accepted = true;
+                        break;
+                    }
+                    lambda *= 0.5;
+                }
+                if !accepted {
+                    for i in 0..m {
+                        self.items[a + i].p = self.trial[i];
+                    }
+                    let back = self.residuals(system, a, b, w0, c_d, c_r);
+                    if factorised && last_norm.is_finite() {
+                        // The chord's old Jacobian may point the wrong way: retry with a fresh one.
+                        last_norm = 0.0;
+                        norm = back;
+                        continue;
+                    }
+                    return Err(self.worst(a, b, back));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn worst(&self, a: usize, b: usize, norm: f64) -> (usize, f64) {
+        let i = (a..b).max_by(|&x, &y| self.items[x].residual.abs().total_cmp(&self.items[y].residual.abs()));
+        (self.items[i.unwrap_or(a)].id, norm)
+    }
+
+    /// Residuals `Rᵢ = pᵢ − Fᵢ(δᵢ(p), δ̇ᵢ(p))` and slopes of the items `a..b` (a cluster whose W
+    /// starts at `w0`); returns max |Rᵢ|.
+    fn residuals(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        a: usize,
+        b: usize,
+        w0: usize,
+        c_d: f64,
+        c_r: f64,
+    ) -> f64 {
+        let m = b - a;
+        let mut norm = 0.0f64;
+        for i in 0..m {
+            let mut wp = 0.0;
+            for j in 0..m {
+                let jt = &self.items[a + j];
+                wp += self.w[w0 + i * m + j] * (jt.p - jt.p0);
+            }
+            let it = &mut self.items[a + i];
+            let d = it.closure0 - c_d * wp;
+            let (f, fd, fr) = if it.id < self.points {
+                let (f, fd) = system.point_law(it.id, d);
+                (f, fd, 0.0)
+            } else {
+                let r = it.rate0 - c_r * wp;
+                system.field_point_law(it.id - self.points, d, r)
+            };
+            it.residual = it.p - f;
+            it.slope_d = fd;
+            it.slope_r = fr;
+            let r = it.residual.abs();
+            norm = if r.is_nan() { f64::INFINITY } else { norm.max(r) };
+        }
+        norm
+    }
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+fn union(parent: &mut [usize], a: usize, b: usize) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb)] = ra.min(rb);
+    }
+}
+
+/// `(bᵀu, bᵀv)`.
+#[inline]
+fn closure(terms: &[(usize, f64)], u: &[f64], v: &[f64]) -> (f64, f64) {
+    terms.iter().fold((0.0, 0.0), |(d, r), &(k, w)| (d + w * u[k], r + w * v[k]))
+}
+
+/// `(bᵀ(ũ + c_u a), bᵀ(ṽ + c_v a))`: a closure at the new state without forming it.
+#[inline]
+fn closure_at(terms: &[(usize, f64)], eq: &StepEquation, a: &[f64]) -> (f64, f64) {
+    terms.iter().fold((0.0, 0.0), |(d, r), &(k, w)| {
+        (d + w * (eq.u_pred[k] + eq.c_u * a[k]), r + w * (eq.v_pred[k] + eq.c_v * a[k]))
+    })
+}
+
+/// The largest inconsistency found by the check of a step, and where.
+#[derive(Debug, Clone, Copy, Default)]
+struct Worst {
+    miss: f64,
+    id: usize,
+}
+
+impl Worst {
+    fn see(&mut self, miss: f64, id: usize) {
+        // NaN counts as worst of all.
+        if miss.is_nan() || miss > self.miss {
+            *self = Self { miss, id };
+        }
+    }
+}
+
+impl NonlinearSolver for ActiveSet {
+    fn solve(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        s: &mut dyn LinearSolver,
+        eq: &StepEquation,
+        a: &mut [f64],
+        g: &mut [f64],
+        stats: &mut StepStats,
+    ) -> Result<(), IntegrationError> {
+        let zero = ZERO_FRACTION * self.tolerance * eq.f_scale.max(1.0);
+        self.select(system, eq, zero);
+        self.fetch_columns(s, stats);
+        self.base_closures(eq);
+        let mut iteration = 0;
+        loop {
+            iteration += 1;
+            // The small problem, cluster by cluster.
+            self.cluster();
+            let scale = self.items.iter().fold(eq.f_scale, |m, it| m.max(it.p.abs()));
+            let goal = NEWTON_FRACTION * self.tolerance * scale.max(1.0);
+            if let Err((id, change)) = self.solve_clusters(system, eq, goal) {
+                return Err(self.not_converged(system, eq, iteration, change, id));
+            }
+            // One solve for the state with the new forces.
+            a.copy_from_slice(eq.rhs);
+            for it in &self.items {
+                if it.p != 0.0 {
+                    for &(k, w) in it.terms() {
+                        a[k] -= eq.weight * it.p * w;
+                    }
+                }
+            }
+            s.solve_in_place(a);
+            stats.solves += 1;
+            if !a.iter().sum::<f64>().is_finite() {
+                return Ok(()); // reported as divergence, with its place, by the stepper
+            }
+            // Every force against its law at the true state.
+            let scale = self.items.iter().fold(eq.f_scale, |m, it| m.max(it.p.abs()));
+            let allowed = self.tolerance * scale.max(1.0);
+            let before = self.items.len();
+            let worst = self.check(system, eq, a, zero, allowed);
+            if worst.miss <= allowed {
+                break;
+            }
+            if iteration >= self.max_iterations || !worst.miss.is_finite() {
+                return Err(self.not_converged(system, eq, iteration, worst.miss, worst.id));
+            }
+            if self.items.len() > before {
+                self.fetch_columns(s, stats);
+            }
+        }
+        self.finish(g, zero, stats);
+        Ok(())
+    }
+}
+
+impl ActiveSet {
+    /// The active set of a step: every contact; every connection with a force at the last
+    /// state or at the predictor.
+    fn select(&mut self, system: &dyn SecondOrderSystem, eq: &StepEquation, zero: f64) {
+        let points = self.points;
+        self.items.clear();
+        let mut t5 = [(0usize, 0.0f64); crate::system::MAX_POINT_TERMS];
+        for i in 0..points {
+            let (len, offset) = system.point_terms(i, eq.t, &mut t5);
+            let mut terms = [(0usize, 0.0f64); TERMS];
+            terms[..len].copy_from_slice(&t5[..len]);
+            self.items.push(Item::new(i, len, terms, offset, self.last[i]));
+        }
+        for j in 0..self.field_terms.len() {
+            let terms = &self.field_terms[j][..self.field_len[j]];
+            let last = self.last[points + j];
+            let active = last != 0.0 || {
+                let (d, r) = closure(terms, eq.u_pred, eq.v_pred);
+                system.field_point_law(j, d, r).0.abs() > zero
+            };
+            self.in_set[j] = active;
+            if active {
+                self.items.push(Item::new(points + j, self.field_len[j], self.field_terms[j], 0.0, last));
+            }
+        }
+    }
+
+    /// The closures of the items without any nonlinear force: `bᵀũ + s + c_u (S⁻¹b)ᵀ r`
+    /// (and the rates alike), the products `colₖᵀ r` once per DOF.
+    fn base_closures(&mut self, eq: &StepEquation) {
+        self.stamp += 1;
+        for it in self.items.iter_mut() {
+            let (mut d, mut r) = (it.offset, 0.0);
+            let mut z = 0.0;
+            for l in 0..it.len {
+                let (k, w) = it.terms[l];
+                d += w * eq.u_pred[k];
+                r += w * eq.v_pred[k];
+                if self.z_stamp[k] != self.stamp {
+                    self.z[k] = self.columns.dot(it.col[l], eq.rhs);
+                    self.z_stamp[k] = self.stamp;
+                }
+                z += w * self.z[k];
+            }
+            it.closure0 = d + eq.c_u * z;
+            it.rate0 = r + eq.c_v * z;
+            it.p0 = 0.0;
+        }
+    }
+
+    /// Every force against its law at the state `a`: the items' misses, and the inactive
+    /// connections' forces (those above `allowed` join the set for another pass). Makes the
+    /// true state the base of a further pass (`δ⁰ = δ(a)`, `p⁰` = the forces `a` had).
+    fn check(
+        &mut self,
+        system: &dyn SecondOrderSystem,
+        eq: &StepEquation,
+        a: &[f64],
+        zero: f64,
+        allowed: f64,
+    ) -> Worst {
+        let points = self.points;
+        let mut worst = Worst::default();
+        for it in self.items.iter_mut() {
+            let (d, r) = closure_at(it.terms(), eq, a);
+            let f = if it.id < points {
+                system.point_law(it.id, d + it.offset).0
+            } else {
+                system.field_point_law(it.id - points, d, r).0
+            };
+            worst.see((f - it.p).abs(), it.id);
+            it.closure0 = d + it.offset;
+            it.rate0 = r;
+            it.p0 = it.p;
+        }
+        for j in 0..self.field_terms.len() {
+            if self.in_set[j] {
+                continue;
+            }
+            let terms = &self.field_terms[j][..self.field_len[j]];
+            let (d, r) = closure_at(terms, eq, a);
+            let h = system.field_point_law(j, d, r).0;
+            // NaN is never below a bound: it is seen, and joins.
+            let size = if h.is_nan() { f64::INFINITY } else { h.abs() };
+            if size > zero {
+                worst.see(size, points + j);
+                if size > allowed {
+                    // Missed by the set: it joins, from the state it was solved without.
+                    self.in_set[j] = true;
+                    let mut it = Item::new(points + j, self.field_len[j], self.field_terms[j], 0.0, h);
+                    it.closure0 = d;
+                    it.rate0 = r;
+                    self.items.push(it);
+                }
+            }
+        }
+        worst
+    }
+
+    /// The forces of the converged state into `g` (nodal), and the warm start of the next
+    /// step (connections whose force is zero leave the set).
+    fn finish(&mut self, g: &mut [f64], zero: f64, stats: &mut StepStats) {
+        let points = self.points;
+        g.iter_mut().for_each(|x| *x = 0.0);
+        for p in self.last[points..].iter_mut() {
+            *p = 0.0;
+        }
+        for it in &self.items {
+            let keep = it.id < points || it.p.abs() > zero;
+            self.last[it.id] = if keep { it.p } else { 0.0 };
+            if keep && it.p != 0.0 {
+                for &(k, w) in it.terms() {
+                    g[k] += it.p * w;
+                }
+            }
+        }
+        stats.active_points += self.items.len();
+        stats.most_active_points = stats.most_active_points.max(self.items.len());
+    }
+
+    fn not_converged(
+        &self,
+        system: &dyn SecondOrderSystem,
+        eq: &StepEquation,
+        iterations: usize,
+        change: f64,
+        id: usize,
+    ) -> IntegrationError {
+        let location = if id < self.points {
+            system.describe_point(id, eq.t)
+        } else {
+            let j = id - self.points;
+            format!("bed connection at {}", system.describe_dof(self.field_terms[j][0].0))
+        };
+        IntegrationError::NotConverged { time: eq.t, step: eq.step, iterations, change, location }
+    }
+}
+
+/// LU factorisation with partial pivoting of the row-major m × m `a`, in place (L below the
+/// diagonal, unit diagonal implied; U on and above); the row swaps in `piv`. Returns `false`
+/// for a singular matrix.
+fn lu_factor(a: &mut [f64], piv: &mut [usize], m: usize) -> bool {
+    for k in 0..m {
+        let p = (k..m).max_by(|&i, &j| a[i * m + k].abs().total_cmp(&a[j * m + k].abs())).unwrap_or(k);
+        piv[k] = p;
+        if p != k {
+            for j in 0..m {
+                a.swap(k * m + j, p * m + j);
+            }
+        }
+        let d = a[k * m + k];
+        if !(d.abs() > 0.0 && d.is_finite()) {
+            return false;
+        }
+        for i in k + 1..m {
+            let f = a[i * m + k] / d;
+            a[i * m + k] = f;
+            if f != 0.0 {
+                let (upper, lower) = a.split_at_mut(i * m);
+                let pivot_row = &upper[k * m + k + 1..k * m + m];
+                for (x, &y) in lower[k + 1..m].iter_mut().zip(pivot_row) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves `A x = b` in place with the factors of [`lu_factor`].
+fn lu_apply(a: &[f64], piv: &[usize], b: &mut [f64], m: usize) {
+    for k in 0..m {
+        b.swap(k, piv[k]);
+        let bk = b[k];
+        if bk != 0.0 {
+            for i in k + 1..m {
+                b[i] -= a[i * m + k] * bk;
+            }
+        }
+    }
+    for k in (0..m).rev() {
+        let s: f64 = (k + 1..m).map(|j| a[k * m + j] * b[j]).sum();
+        b[k] = (b[k] - s) / a[k * m + k];
+    }
+}

@@ -1,0 +1,132 @@
+//! A store of compliance columns `S⁻¹ eₖ` of the factorised effective matrix, truncated to
+//! where they are not negligible.
+//!
+//! With the inertia of a step of 1e-4 s the effective matrix is dominated by M, and the
+//! response of the structure to a unit force at DOF k decays exponentially away from k (on a
+//! rail by e per ≈ 0.2 m): a column is kept only between the first and the last entry above
+//! [`TRUNCATION`] times its largest, so that its products with a right-hand side and its
+//! entries at the other points cost the support, not n. The columns of a vehicle's DOFs stay
+//! inside that vehicle (S does not couple vehicles to the track; the contacts are not in S).
+//! Each column costs one solve, once per run (the store is cleared only if it would outgrow
+//! [`BUDGET_VALUES`]); entries beyond the support are taken as zero, an approximation the
+//! active-set solver's final check against the true state would catch.
+
+use btcs_model::linalg::LinearSolver;
+
+/// Relative size below which a column's far entries are dropped.
+pub(crate) const TRUNCATION: f64 = 1e-14;
+
+/// Most values kept at once (2 GiB of f64 would be 2²⁸; this is 256 MiB).
+const BUDGET_VALUES: usize = 1 << 25;
+
+const NONE: usize = usize::MAX;
+
+/// One stored column: its support `[lo, hi)` and where its values start.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Span {
+    pub lo: usize,
+    pub hi: usize,
+    /// One past the last entry above `interaction` times the diagonal: beyond it the column
+    /// couples nothing that matters.
+    pub near_hi: usize,
+    /// The diagonal entry.
+    pub diagonal: f64,
+    start: usize,
+}
+
+/// The store (see the module docs).
+pub(crate) struct Columns {
+    span_of: Vec<usize>,
+    spans: Vec<Span>,
+    values: Vec<f64>,
+    scratch: Vec<f64>,
+    /// Columns computed so far (each one solve).
+    pub solves: usize,
+    /// Times the store was cleared to stay within its budget.
+    pub clears: usize,
+}
+
+impl Columns {
+    /// An empty store for a system of `n` DOFs, with room reserved for `expected` values.
+    pub(crate) fn new(n: usize, expected: usize) -> Self {
+        Self {
+            span_of: vec![NONE; n],
+            spans: Vec::with_capacity(n.min(1 << 16)),
+            values: Vec::with_capacity(expected.min(BUDGET_VALUES)),
+            scratch: vec![0.0; n],
+            solves: 0,
+            clears: 0,
+        }
+    }
+
+    /// The column of `dof`, computing it with `s` if it is not stored; its `reach` counts the
+    /// entries above `interaction` times the diagonal. Returns its index and whether the store
+    /// had to be cleared for it (every index obtained before is then void).
+    pub(crate) fn get(&mut self, dof: usize, s: &mut dyn LinearSolver, interaction: f64) -> (usize, bool) {
+        let k = self.span_of[dof];
+        if k != NONE {
+            return (k, false);
+        }
+        let x = &mut self.scratch;
+        x.iter_mut().for_each(|v| *v = 0.0);
+        x[dof] = 1.0;
+        s.solve_in_place(x);
+        self.solves += 1;
+        let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let floor = TRUNCATION * peak;
+        let lo = x.iter().position(|v| v.abs() > floor).unwrap_or(dof).min(dof);
+        let hi = (x.iter().rposition(|v| v.abs() > floor).unwrap_or(dof).max(dof)) + 1;
+        let near = interaction * x[dof].abs();
+        let last = x.iter().rposition(|v| v.abs() > near).unwrap_or(dof);
+        let (near_hi, diagonal) = (last.max(dof) + 1, x[dof]);
+        let mut cleared = false;
+        if self.values.len() + (hi - lo) > BUDGET_VALUES {
+            self.clear();
+            cleared = true;
+        }
+        let start = self.values.len();
+        self.values.extend_from_slice(&self.scratch[lo..hi]);
+        self.span_of[dof] = self.spans.len();
+        self.spans.push(Span { lo, hi, near_hi, diagonal, start });
+        (self.spans.len() - 1, cleared)
+    }
+
+    fn clear(&mut self) {
+        for s in &mut self.span_of {
+            *s = NONE;
+        }
+        self.spans.clear();
+        self.values.clear();
+        self.clears += 1;
+    }
+
+    /// The support of column `k`.
+    #[inline]
+    pub(crate) fn span(&self, k: usize) -> Span {
+        self.spans[k]
+    }
+
+    /// Column `k` as its first row and its values over the support.
+    #[inline]
+    pub(crate) fn values(&self, k: usize) -> (usize, &[f64]) {
+        let s = self.spans[k];
+        (s.lo, &self.values[s.start..s.start + (s.hi - s.lo)])
+    }
+
+    /// `colₖᵀ x` over the column's support.
+    #[inline]
+    pub(crate) fn dot(&self, k: usize, x: &[f64]) -> f64 {
+        let s = self.spans[k];
+        let col = &self.values[s.start..s.start + (s.hi - s.lo)];
+        let xs = &x[s.lo..s.hi];
+        let mut acc = [0.0f64; 4];
+        let (cc, xc) = (col.chunks_exact(4), xs.chunks_exact(4));
+        let tail: f64 = cc.remainder().iter().zip(xc.remainder()).map(|(a, b)| a * b).sum();
+        for (a, b) in cc.zip(xc) {
+            for l in 0..4 {
+                acc[l] += a[l] * b[l];
+            }
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    }
+}
