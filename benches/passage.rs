@@ -11,8 +11,13 @@
 //!   regularised as written (v₀ = 0.01 m/s) and with v₀ = 0.05 m/s.
 //! - `*_solve_only`: one forward/backward solve with the factorised HHT effective matrix of
 //!   the same model (banded LDLᵀ).
+//! - `car_linear_track`: the first 1 s (4 000 steps of 0.25 ms) of one 10-DOF car on Hertz
+//!   contact over the 600 m linear track of `examples/benchmarks/car-linear-track.toml`
+//!   (5 012 DOF, 100 probes): the contacts are the only nonlinearity.
+//! - `*/pseudo-force`: the same runs with `nonlinear_solver = "pseudo-force"`, the iteration
+//!   the active-set solver replaced, as the same-run baseline.
 //! - `crh8_passage`: the whole 8-car passage (36 000 steps), only with
-//!   `BTCS_BENCH_FULL_PASSAGE=1` set (ten samples of about a minute each).
+//!   `BTCS_BENCH_FULL_PASSAGE=1` set (ten samples of about 25 s each).
 //!
 //! `cargo bench --bench passage`; figures in BENCHMARKS.md. Each run prints its DOF, steps,
 //! solves and refactorisations per step.
@@ -53,23 +58,53 @@ fn solve_only(c: &mut Criterion, group: &str, s: &btcs::Scenario) {
 fn report(name: &str, s: &btcs::Scenario) {
     let r = btcs::simulate(s).unwrap().run;
     eprintln!(
-        "{name}: {} DOF, {} steps, {:.1} solves/step, {:.3} refactorisations/step, {} halved steps, {:.3} s",
+        "{name}: {} DOF, {} steps, {:.2} solves/step ({:.3} for columns), {:.1} points solved together, \
+         {:.3} refactorisations/step, {} halved steps, {:.3} s",
         r.dofs,
         r.steps,
         r.iterations as f64 / r.steps as f64,
+        r.column_solves as f64 / r.steps as f64,
+        r.active_points,
         r.refactorisations as f64 / r.steps as f64,
         r.subdivided_steps,
         r.wall_s
     );
 }
 
+/// The scenario text with the pseudo-force iteration instead of the active-set solver.
+fn pseudo_force(text: &str) -> String {
+    text.replace("[analysis]", "[analysis]\nnonlinear_solver = \"pseudo-force\"")
+}
+
 fn bench(c: &mut Criterion) {
-    let study = parse(include_str!("../examples/paper/bridge-zone-optimise.toml"), "study.toml");
+    let study_text = include_str!("../examples/paper/bridge-zone-optimise.toml");
+    let study = parse(study_text, "study.toml");
+    let study_pf = parse(&pseudo_force(study_text), "study.toml");
     report("paper_study_passage", &study);
-    c.benchmark_group("paper_study")
-        .sample_size(10)
-        .bench_function("passage", |b| b.iter(|| black_box(btcs::simulate(&study).unwrap().criteria.len())));
+    report("paper_study_passage_pseudo_force", &study_pf);
+    let mut group = c.benchmark_group("paper_study");
+    group.sample_size(10);
+    group.bench_function("passage", |b| b.iter(|| black_box(btcs::simulate(&study).unwrap().criteria.len())));
+    group.bench_function("passage/pseudo-force", |b| {
+        b.iter(|| black_box(btcs::simulate(&study_pf).unwrap().criteria.len()))
+    });
+    group.finish();
     solve_only(c, "paper_study", &study);
+
+    let car_text = include_str!("../examples/benchmarks/car-linear-track.toml")
+        .replace("duration = 14.0", "duration = 1.0");
+    let car = parse(&car_text, "car.toml");
+    let car_pf = parse(&pseudo_force(&car_text), "car.toml");
+    report("car_linear_track", &car);
+    report("car_linear_track_pseudo_force", &car_pf);
+    let mut group = c.benchmark_group("car_linear_track");
+    group.sample_size(10);
+    group.bench_function("window", |b| b.iter(|| black_box(btcs::simulate(&car).unwrap().criteria.len())));
+    group.bench_function("window/pseudo-force", |b| {
+        b.iter(|| black_box(btcs::simulate(&car_pf).unwrap().criteria.len()))
+    });
+    group.finish();
+    solve_only(c, "car_linear_track", &car);
 
     let crh =
         include_str!("../examples/train/crh-bridge-400.toml").replace("duration = 3.6 ", "duration = 0.1 ");
@@ -78,6 +113,11 @@ fn bench(c: &mut Criterion) {
         &crh.replace("friction = 5.0e3 }", "friction = 5.0e3, regularisation_velocity = 0.05 }"),
         "crh.toml",
     );
+    let crh_pf = parse(&pseudo_force(&crh), "crh.toml");
+    report("crh8_window_v0_0.01_pseudo_force", &crh_pf);
+    c.benchmark_group("crh8_window").sample_size(10).bench_function("v0_0.01/pseudo-force", |b| {
+        b.iter(|| black_box(btcs::simulate(&crh_pf).unwrap().criteria.len()))
+    });
     for (name, s) in [("v0_0.01", &as_written), ("v0_0.05", &softer)] {
         report(&format!("crh8_window_{name}"), s);
         c.benchmark_group("crh8_window")

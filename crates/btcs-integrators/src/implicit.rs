@@ -313,11 +313,23 @@ impl Stepper for ImplicitStepper<'_> {
                 Err(e) => return Err(e),
             }
         } else {
-            self.a_new.copy_from_slice(&self.rhs);
+            // r is rebuilt every step: solve it in place and take it as the new acceleration.
+            std::mem::swap(&mut self.a_new, &mut self.rhs);
             self.solver.solve_in_place(&mut self.a_new);
             self.stats.solves += 1;
         }
-        if !self.a_new.iter().sum::<f64>().is_finite() {
+        // The update, with the finiteness check of the new acceleration in the same pass.
+        let (c_u, c_v) = self.scheme.update(dt);
+        let st = &mut self.state;
+        let mut sum = 0.0;
+        for i in 0..st.u.len() {
+            let a = self.a_new[i];
+            sum += a;
+            st.a[i] = a;
+            st.u[i] = self.u_pred[i] + c_u * a;
+            st.v[i] = self.v_pred[i] + c_v * a;
+        }
+        if !sum.is_finite() {
             let dof = self.a_new.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(IntegrationError::Divergence {
                 time: t_next,
@@ -325,14 +337,6 @@ impl Stepper for ImplicitStepper<'_> {
                 quantity: "acceleration",
                 location: self.system.describe_dof(dof),
             });
-        }
-        let (c_u, c_v) = self.scheme.update(dt);
-        let st = &mut self.state;
-        for i in 0..st.u.len() {
-            let a = self.a_new[i];
-            st.a[i] = a;
-            st.u[i] = self.u_pred[i] + c_u * a;
-            st.v[i] = self.v_pred[i] + c_v * a;
         }
         std::mem::swap(&mut self.f_now, &mut self.f_next);
         if self.nonlinear.is_some() {

@@ -40,6 +40,10 @@ pub struct StepOptions {
     pub max_iterations: usize,
     /// The nonlinear solver.
     pub nonlinear: NonlinearSolverChoice,
+    /// Active-set solver only: put every bed connection into the set in every step, instead
+    /// of those with a force at the last state or at the predictor. Far slower (one cluster
+    /// along the whole track); for verifying that the selection loses nothing. Default false.
+    pub all_connections_active: bool,
     /// Pseudo-force iteration only: correct each bed connection locally on its own
     /// compliance in every iteration (`nonlinear/local.rs`). Default true.
     pub local_correction: bool,
@@ -61,6 +65,7 @@ impl Default for StepOptions {
             tolerance: 1e-6,
             max_iterations: 50,
             nonlinear: NonlinearSolverChoice::ActiveSet,
+            all_connections_active: false,
             local_correction: true,
             refresh_contraction: 0.7,
             refresh_after: 6,
@@ -89,6 +94,9 @@ pub struct StepStats {
     pub active_points: usize,
     /// Most nonlinear points solved together in one step (active-set solver only).
     pub most_active_points: usize,
+    /// Bed connections that the selection had left out of a step and the check at the true
+    /// state found off their reference (each cost one more solve; active-set solver only).
+    pub missed_connections: usize,
 }
 
 impl StepStats {
@@ -100,6 +108,7 @@ impl StepStats {
         self.subdivided_steps += after.subdivided_steps - before.subdivided_steps;
         self.active_points += after.active_points - before.active_points;
         self.most_active_points = self.most_active_points.max(after.most_active_points);
+        self.missed_connections += after.missed_connections - before.missed_connections;
     }
 }
 

@@ -137,6 +137,8 @@ pub(crate) struct ActiveSet {
     trial: Vec<f64>,
     tolerance: f64,
     max_iterations: usize,
+    /// Every connection in the set (`StepOptions::all_connections_active`).
+    all: bool,
 }
 
 impl ActiveSet {
@@ -210,6 +212,7 @@ impl ActiveSet {
             trial: Vec::with_capacity(capacity),
             tolerance: options.tolerance,
             max_iterations: options.max_iterations.max(1),
+            all: options.all_connections_active,
         })
     }
 
@@ -536,6 +539,7 @@ impl NonlinearSolver for ActiveSet {
                 return Err(self.not_converged(system, eq, iteration, worst.miss, worst.id));
             }
             if self.items.len() > before {
+                stats.missed_connections += self.items.len() - before;
                 self.fetch_columns(s, stats);
             }
         }
@@ -560,7 +564,7 @@ impl ActiveSet {
         for j in 0..self.field_terms.len() {
             let terms = &self.field_terms[j][..self.field_len[j]];
             let last = self.last[points + j];
-            let active = last != 0.0 || {
+            let active = self.all || last != 0.0 || {
                 let (d, r) = closure(terms, eq.u_pred, eq.v_pred);
                 system.field_point_law(j, d, r).0.abs() > zero
             };
