@@ -4,7 +4,7 @@
 //! contacts, and the bed connections near the wheels that lift, land or slide. Every other
 //! connection sits on the branch that S already contains and contributes nothing. The
 //! solver therefore works on the *active set* A — every contact, and every bed connection
-//! whose force is not zero at the last state or at the predictor — and on nothing else.
+//! whose force is not zero at the last state or at a guess of the new one — and on nothing else.
 //!
 //! Writing the new acceleration as `a = S⁻¹(r − c′ Σ_{j∈A} pⱼ bⱼ)`, the closures of the active
 //! points are
@@ -118,6 +118,10 @@ pub(crate) struct ActiveSet {
     last: Vec<f64>,
     /// Whether connection j is in the set of this step.
     in_set: Vec<bool>,
+    /// Closure and rate of every connection at the last two converged states,
+    /// `[δₙ, δ̇ₙ, δₙ₋₁, δ̇ₙ₋₁]`, for the selection's extrapolation; and at the state being checked.
+    history: Vec<[f64; 4]>,
+    closure_now: Vec<(f64, f64)>,
     items: Vec<Item>,
     columns: Columns,
     /// `colₖᵀ r` of this step per DOF, valid where `z_stamp == stamp`.
@@ -173,8 +177,10 @@ impl ActiveSet {
             *p = system.point_law(i, d).0;
         }
         let mut scale = 0.0f64;
+        let mut history = vec![[0.0; 4]; fields];
         for j in 0..fields {
             let (d, r) = closure(&field_terms[j][..field_len[j]], &initial.u, &initial.v);
+            history[j] = [d, r, d, r];
             let h = system.field_point_law(j, d, r).0;
             last[points + j] = h;
             scale = scale.max(h.abs());
@@ -196,6 +202,8 @@ impl ActiveSet {
             field_len,
             last,
             in_set: vec![false; fields],
+            history,
+            closure_now: vec![(0.0, 0.0); fields],
             items: Vec::with_capacity(capacity),
             columns: Columns::new(n, (4096usize).min(n) * 512),
             z: vec![0.0; n],
@@ -550,7 +558,7 @@ impl NonlinearSolver for ActiveSet {
 
 impl ActiveSet {
     /// The active set of a step: every contact; every connection with a force at the last
-    /// state or at the predictor.
+    /// state or at one of two guesses of the new state (see the comment inside).
     fn select(&mut self, system: &dyn SecondOrderSystem, eq: &StepEquation, zero: f64) {
         let points = self.points;
         self.items.clear();
@@ -565,8 +573,15 @@ impl ActiveSet {
             let terms = &self.field_terms[j][..self.field_len[j]];
             let last = self.last[points + j];
             let active = self.all || last != 0.0 || {
-                let (d, r) = closure(terms, eq.u_pred, eq.v_pred);
+                // Two guesses of the new closure: the state if the acceleration stayed what
+                // it was (far closer than the predictor alone, which leaves out βΔt² a), and
+                // that guess moved on by twice the closure's last change (a connection
+                // approaching its kink is caught a step early).
+                let (d, r) = closure_at(terms, eq, eq.a_start);
+                let [d1, r1, d0, r0] = self.history[j];
+                let (d2, r2) = (d + 2.0 * (d1 - d0), r + 2.0 * (r1 - r0));
                 system.field_point_law(j, d, r).0.abs() > zero
+                    || system.field_point_law(j, d2, r2).0.abs() > zero
             };
             self.in_set[j] = active;
             if active {
@@ -613,6 +628,9 @@ impl ActiveSet {
         let mut worst = Worst::default();
         for it in self.items.iter_mut() {
             let (d, r) = closure_at(it.terms(), eq, a);
+            if it.id >= points {
+                self.closure_now[it.id - points] = (d, r);
+            }
             let f = if it.id < points {
                 system.point_law(it.id, d + it.offset).0
             } else {
@@ -629,6 +647,7 @@ impl ActiveSet {
             }
             let terms = &self.field_terms[j][..self.field_len[j]];
             let (d, r) = closure_at(terms, eq, a);
+            self.closure_now[j] = (d, r);
             let h = system.field_point_law(j, d, r).0;
             // NaN is never below a bound: it is seen, and joins.
             let size = if h.is_nan() { f64::INFINITY } else { h.abs() };
@@ -654,6 +673,9 @@ impl ActiveSet {
         g.iter_mut().for_each(|x| *x = 0.0);
         for p in self.last[points..].iter_mut() {
             *p = 0.0;
+        }
+        for (h, &(d, r)) in self.history.iter_mut().zip(&self.closure_now) {
+            *h = [d, r, h[0], h[1]];
         }
         for it in &self.items {
             let keep = it.id < points || it.p.abs() > zero;
