@@ -22,6 +22,9 @@ use btcs::model::linalg::{
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
+/// An eliminated DOF: its index, its diagonal and its couplings `(kept DOF, S_de)`.
+type Eliminated = (usize, f64, Vec<(usize, f64)>);
+
 /// The sleepers condensed out of `s`, with the passes that condense a right-hand side and
 /// recover the sleepers.
 struct Condensed {
@@ -30,7 +33,7 @@ struct Condensed {
     kept: Vec<usize>,
     position: Vec<usize>,
     /// Each eliminated DOF with its diagonal and its couplings `(kept DOF, S_de)`.
-    eliminated: Vec<(usize, f64, Vec<(usize, f64)>)>,
+    eliminated: Vec<Eliminated>,
     reduced: Vec<f64>,
 }
 

@@ -235,10 +235,10 @@ impl NonlinearSolver for PseudoForce {
                     // the points' own problem on their compliance W (from the base S, whose
                     // columns stay valid) gives the new forces; a = y − c′ S⁻¹B ΔP, from
                     // the pooled columns when few forces changed, else by one more solve.
+                    let before = points.column_solves;
                     if k == 0 {
                         points.begin_step(system, base, eq.t, eq.u_pred);
                     }
-                    let before = points.column_solves;
                     self.work.copy_from_slice(a);
                     points.add_pseudo_forces(a, w);
                     match &mut self.refreshed {
