@@ -120,7 +120,7 @@ fn the_selection_loses_nothing() {
         .zip(everything.iter().flatten())
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    let fields = btcs::integrators::SecondOrderSystem::field_point_count(&model);
+    let fields = btcs::integrators::FieldPoints::field_point_count(&model);
     let mean = stats.active_points as f64 / stats.steps as f64;
     eprintln!(
         "largest difference {:.1e} of the largest displacement; {mean:.1} of {} points in the set on average \

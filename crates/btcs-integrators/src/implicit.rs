@@ -95,9 +95,9 @@ impl<'s> ImplicitStepper<'s> {
         let mut f_now = vec![0.0; n];
         system.external_force(t0, &mut f_now);
         let mut g_now = vec![0.0; n];
-        let has_nonlinear = system.has_nonlinear_forces();
-        if has_nonlinear {
-            system.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
+        let has_nonlinear = system.nonlinear().is_some();
+        if let Some(nonlinear) = system.nonlinear() {
+            nonlinear.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
         }
         let mut rhs: Vec<f64> = f_now.iter().zip(&g_now).map(|(f, g)| f - g).collect();
         mul_vec_add(system.damping(), &initial.v, -1.0, &mut rhs);
@@ -185,8 +185,8 @@ impl<'s> ImplicitStepper<'s> {
         self.stats.steps = 0;
         self.system.external_force(t, &mut self.f_now);
         self.g_now.iter_mut().for_each(|g| *g = 0.0);
-        if self.nonlinear.is_some() {
-            self.system.add_nonlinear_forces(t, &self.state.u, &self.state.v, &mut self.g_now);
+        if let Some(nonlinear) = self.system.nonlinear() {
+            nonlinear.add_nonlinear_forces(t, &self.state.u, &self.state.v, &mut self.g_now);
         }
         Ok(())
     }
@@ -195,7 +195,10 @@ impl<'s> ImplicitStepper<'s> {
 /// Solves the pseudo-force solver's local correction spends on its compliances (one per
 /// bed connection), counted as column solves.
 fn solver_columns(system: &dyn SecondOrderSystem, options: &StepOptions) -> usize {
-    if options.local_correction { system.field_point_count() } else { 0 }
+    match (options.local_correction, system.nonlinear().and_then(|g| g.field_points())) {
+        (true, Some(fields)) => fields.field_point_count(),
+        _ => 0,
+    }
 }
 
 /// For β < γ/2 the scheme is only conditionally stable: Δt ω_max ≤ 1/√(γ/2 − β). ω_max is

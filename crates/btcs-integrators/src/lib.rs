@@ -48,7 +48,8 @@ pub use schemes::newmark::{Newmark, NewmarkVariant};
 pub use statics::static_equilibrium;
 pub use stepper::{Integrator, NonlinearSolverChoice, StepOptions, StepStats, Stepper};
 pub use system::{
-    LinearSystem, MAX_POINT_TERMS, SecondOrderSystem, State, add_point_forces, mechanical_energy,
+    FieldPoints, LinearSystem, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
+    SecondOrderSystem, State, add_point_forces, mechanical_energy,
 };
 
 /// The old home of the Newmark family's types, kept so that `btcs_integrators::newmark::…`

@@ -7,7 +7,9 @@ use btcs_model::linalg::SparseMatrix;
 use btcs_model::{Model, ProbeRecorder};
 
 use crate::executor::Observer;
-use crate::system::{MAX_FIELD_TERMS, MAX_POINT_TERMS, SecondOrderSystem, State};
+use crate::system::{
+    FieldPoints, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces, SecondOrderSystem, State,
+};
 
 impl SecondOrderSystem for Model {
     fn dim(&self) -> usize {
@@ -28,9 +30,15 @@ impl SecondOrderSystem for Model {
     fn describe_dof(&self, dof: usize) -> String {
         self.structure.describe_dof(dof)
     }
-    fn has_nonlinear_forces(&self) -> bool {
-        self.nonlinear
+    fn nonlinear(&self) -> Option<&dyn NonlinearForces> {
+        self.nonlinear.then_some(self as &dyn NonlinearForces)
     }
+    fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
+        self.structure.place_vehicles_on_profile(t, u);
+    }
+}
+
+impl NonlinearForces for Model {
     fn add_nonlinear_forces(&self, t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
         self.structure.connections.add_pseudo_forces(u, v, out);
         self.structure.add_contact_forces(t, u, out);
@@ -39,6 +47,28 @@ impl SecondOrderSystem for Model {
         self.structure.connections.tangent_corrections(u, v, out);
         self.structure.contact_tangent(t, u, false, out);
     }
+    fn points(&self) -> Option<&dyn PointForces> {
+        (self.structure.wheel_count() > 0).then_some(self as &dyn PointForces)
+    }
+    fn field_points(&self) -> Option<&dyn FieldPoints> {
+        (!self.nonlinear_connections.is_empty()).then_some(self as &dyn FieldPoints)
+    }
+    fn has_field_forces(&self) -> bool {
+        self.structure.connections.any_nonlinear()
+    }
+    fn add_field_forces(&self, _t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.structure.connections.add_pseudo_forces(u, v, out);
+    }
+    fn field_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
+        self.structure.connections.tangent_corrections(u, v, out);
+    }
+    fn static_start_tangent(&self, t: f64, out: &mut Vec<(usize, usize, f64, f64)>) {
+        let zero = vec![0.0; self.structure.dim()];
+        self.structure.contact_tangent(t, &zero, true, out);
+    }
+}
+
+impl PointForces for Model {
     fn point_count(&self) -> usize {
         self.structure.wheel_count()
     }
@@ -53,15 +83,9 @@ impl SecondOrderSystem for Model {
         let (v, j) = self.structure.wheel_of(i);
         self.structure.describe_wheel(v, j, t)
     }
-    fn has_field_forces(&self) -> bool {
-        self.structure.connections.any_nonlinear()
-    }
-    fn add_field_forces(&self, _t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
-        self.structure.connections.add_pseudo_forces(u, v, out);
-    }
-    fn field_tangent(&self, _t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
-        self.structure.connections.tangent_corrections(u, v, out);
-    }
+}
+
+impl FieldPoints for Model {
     fn field_point_count(&self) -> usize {
         self.nonlinear_connections.len()
     }
@@ -75,13 +99,6 @@ impl SecondOrderSystem for Model {
     }
     fn field_point_law(&self, i: usize, closure: f64, rate: f64) -> (f64, f64, f64) {
         self.structure.connections.departure(self.nonlinear_connections[i], closure, rate)
-    }
-    fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
-        self.structure.place_vehicles_on_profile(t, u);
-    }
-    fn static_start_tangent(&self, t: f64, out: &mut Vec<(usize, usize, f64, f64)>) {
-        let zero = vec![0.0; self.structure.dim()];
-        self.structure.contact_tangent(t, &zero, true, out);
     }
 }
 

@@ -28,16 +28,18 @@ pub fn static_equilibrium(
     for iteration in 0..60 {
         let mut r = f.clone();
         mul_vec_add(system.stiffness(), &u, -1.0, &mut r);
-        if system.has_nonlinear_forces() {
+        if let Some(nonlinear) = system.nonlinear() {
             let mut g = vec![0.0; n];
-            system.add_nonlinear_forces(t0, &u, &zero, &mut g);
+            nonlinear.add_nonlinear_forces(t0, &u, &zero, &mut g);
             r.iter_mut().zip(&g).for_each(|(ri, gi)| *ri -= gi);
         }
         tangent.clear();
-        if iteration > 0 {
-            system.nonlinear_tangent(t0, &u, &zero, &mut tangent);
-        } else {
-            system.static_start_tangent(t0, &mut tangent);
+        if let Some(nonlinear) = system.nonlinear() {
+            if iteration > 0 {
+                nonlinear.nonlinear_tangent(t0, &u, &zero, &mut tangent);
+            } else {
+                nonlinear.static_start_tangent(t0, &mut tangent);
+            }
         }
         let mut kt = k_entries.clone();
         kt.extend(tangent.iter().map(|&(i, j, dk, _)| (i, j, dk)));
@@ -49,7 +51,9 @@ pub fn static_equilibrium(
             Ok(s) => s,
             Err(_) => {
                 let mut start = Vec::new();
-                system.static_start_tangent(t0, &mut start);
+                if let Some(nonlinear) = system.nonlinear() {
+                    nonlinear.static_start_tangent(t0, &mut start);
+                }
                 let mut with_start = kt.clone();
                 with_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
                 let mut only_start = k_entries.clone();
@@ -74,7 +78,7 @@ pub fn static_equilibrium(
         if !u_max.is_finite() {
             return Err(IntegrationError::Setup("static equilibrium diverged".into()));
         }
-        if !system.has_nonlinear_forces() || du_max <= 1e-10 * u_max.max(1e-300) {
+        if system.nonlinear().is_none() || du_max <= 1e-10 * u_max.max(1e-300) {
             return Ok(u);
         }
         if iteration == 59 {

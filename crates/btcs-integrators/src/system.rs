@@ -1,4 +1,6 @@
-//! What an integrator integrates: a linear second-order system `M ü + C u̇ + K u = f(t)`.
+//! What an integrator integrates: a second-order system `M ü + C u̇ + K u + g = f(t)`: a small
+//! base trait ([`SecondOrderSystem`]) and optional views of its nonlinear forces
+//! ([`NonlinearForces`], and within them [`PointForces`] and [`FieldPoints`]).
 //!
 //! Integrators are written against [`SecondOrderSystem`] only, in the manner of diffsol's
 //! `OdeEquations`: they never learn that the degrees of freedom belong to beams, sleepers or
@@ -15,7 +17,8 @@ pub const MAX_POINT_TERMS: usize = 5;
 /// deck element reads four DOFs of each).
 pub const MAX_FIELD_TERMS: usize = 8;
 
-/// A linear second-order system with a time-dependent load.
+/// A second-order system `M ü + C u̇ + K u + g(u, u̇) = f(t)`: the small base every scheme
+/// needs (matrices, load, where a DOF is), with the nonlinear forces `g` as an optional view.
 pub trait SecondOrderSystem {
     /// Number of degrees of freedom.
     fn dim(&self) -> usize;
@@ -32,46 +35,35 @@ pub trait SecondOrderSystem {
     fn describe_dof(&self, dof: usize) -> String {
         format!("degree of freedom {dof}")
     }
-
-    /// `true` when the system has forces beyond M, C, K (nonlinear layers, contact).
-    fn has_nonlinear_forces(&self) -> bool {
-        false
+    /// The forces beyond M, C, K (nonlinear layers, contact), if the system has any.
+    fn nonlinear(&self) -> Option<&dyn NonlinearForces> {
+        None
     }
-    /// Adds the nonlinear internal forces `g(t, u, u̇)` — the part not in K and C — to `out`
-    /// (they act on the left-hand side: `M ü + C u̇ + K u + g = f`). Called in every
-    /// iteration of every step: it must not allocate.
-    fn add_nonlinear_forces(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut [f64]) {}
+    /// A first guess of the static displacements (e.g. every wheel on its rail-top profile).
+    /// Default: at rest, u = 0.
+    fn static_initial_guess(&self, _t: f64, _u: &mut [f64]) {}
+}
+
+/// The nonlinear internal forces `g(t, u, u̇)` of a system — the part not in K and C — with
+/// two optional finer views that let a solver work on them point by point.
+pub trait NonlinearForces {
+    /// Adds `g` to `out` (they act on the left-hand side: `M ü + C u̇ + K u + g = f`). Called
+    /// in every iteration of every step: it must not allocate.
+    fn add_nonlinear_forces(&self, t: f64, u: &[f64], v: &[f64], out: &mut [f64]);
     /// Pushes the tangent of `g` as `(i, j, ∂gᵢ/∂uⱼ, ∂gᵢ/∂u̇ⱼ)` triplets: used to refresh
-    /// the iteration matrix when the plain pseudo-force iteration converges slowly (rare, so
-    /// it may allocate).
+    /// an iteration matrix and by the static equilibrium (rare, so it may allocate).
     fn nonlinear_tangent(&self, _t: f64, _u: &[f64], _v: &[f64], _out: &mut Vec<(usize, usize, f64, f64)>) {}
-
-    /// Number of *point nonlinearities*: forces `gᵢ = fᵢ(δᵢ) bᵢ` with the closure
-    /// `δᵢ = bᵢᵀu + sᵢ(t)` along a vector `bᵢ` of at most [`MAX_POINT_TERMS`] entries and a
-    /// monotone law `fᵢ` (wheel–rail contacts). They are part of
-    /// [`add_nonlinear_forces`](Self::add_nonlinear_forces) and
-    /// [`nonlinear_tangent`](Self::nonlinear_tangent); a time stepper may instead solve them
-    /// exactly on their small compliance matrix, with [`add_field_forces`](Self::add_field_forces)
-    /// for the rest. Default: none.
-    fn point_count(&self) -> usize {
-        0
+    /// The *point nonlinearities* among them (wheel–rail contacts), if any.
+    fn points(&self) -> Option<&dyn PointForces> {
+        None
     }
-    /// Point `i` at time `t`: writes `bᵢ` as `(dof, weight)` into `terms` and returns
-    /// `(count, sᵢ)`. Must not allocate.
-    fn point_terms(&self, _i: usize, _t: f64, _terms: &mut [(usize, f64); MAX_POINT_TERMS]) -> (usize, f64) {
-        (0, 0.0)
-    }
-    /// `(fᵢ(δ), fᵢ′(δ))` of point `i`.
-    fn point_law(&self, _i: usize, _closure: f64) -> (f64, f64) {
-        (0.0, 0.0)
-    }
-    /// Says what and where point `i` is at time `t`, for error reports.
-    fn describe_point(&self, i: usize, _t: f64) -> String {
-        format!("point nonlinearity {i}")
+    /// The *field points* among them (the rail bed's nonlinear connections), if any.
+    fn field_points(&self) -> Option<&dyn FieldPoints> {
+        None
     }
     /// `true` when there are nonlinear forces besides the point nonlinearities.
     fn has_field_forces(&self) -> bool {
-        self.has_nonlinear_forces() && self.point_count() == 0
+        self.points().is_none()
     }
     /// [`add_nonlinear_forces`](Self::add_nonlinear_forces) without the point nonlinearities.
     fn add_field_forces(&self, t: f64, u: &[f64], v: &[f64], out: &mut [f64]) {
@@ -81,32 +73,73 @@ pub trait SecondOrderSystem {
     fn field_tangent(&self, t: f64, u: &[f64], v: &[f64], out: &mut Vec<(usize, usize, f64, f64)>) {
         self.nonlinear_tangent(t, u, v, out)
     }
-
-    /// Number of *field points*: the field forces of
-    /// [`add_field_forces`](Self::add_field_forces) written as `Σᵢ hᵢ(δᵢ, δ̇ᵢ) bᵢ` along fixed
-    /// vectors `bᵢ`, with `δᵢ = bᵢᵀu` and `hᵢ` a layer's departure from the linear reference in
-    /// K and C (the rail bed's nonlinear connections). A stepper may then correct each force
-    /// locally on its own compliance (see `local.rs`). Default: none.
-    fn field_point_count(&self) -> usize {
-        0
-    }
-    /// Field point `i`: writes `bᵢ` as `(dof, weight)` into `terms` and returns the count (0:
-    /// this point cannot be corrected locally). Must not allocate.
-    fn field_point_terms(&self, _i: usize, _terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize {
-        0
-    }
-    /// `(hᵢ, ∂hᵢ/∂δ, ∂hᵢ/∂δ̇)` of field point `i` at closure δ and rate δ̇.
-    fn field_point_law(&self, _i: usize, _closure: f64, _rate: f64) -> (f64, f64, f64) {
-        (0.0, 0.0, 0.0)
-    }
-
     /// Tangent triplets to use in the first iteration of the static start, when the state is
     /// still at rest: e.g. wheel–rail contact at the nominal wheel load (at zero penetration a
     /// Hertz contact has no stiffness and the vehicle would float). Default: none.
     fn static_start_tangent(&self, _t: f64, _out: &mut Vec<(usize, usize, f64, f64)>) {}
-    /// A first guess of the static displacements (e.g. every wheel on its rail-top profile).
-    /// Default: at rest, u = 0.
-    fn static_initial_guess(&self, _t: f64, _u: &mut [f64]) {}
+}
+
+/// *Point nonlinearities*: forces `gᵢ = fᵢ(δᵢ) bᵢ` with the closure `δᵢ = bᵢᵀu + sᵢ(t)` along
+/// a vector `bᵢ` of at most [`MAX_POINT_TERMS`] entries and a monotone law `fᵢ` (wheel–rail
+/// contacts). They are part of [`NonlinearForces::add_nonlinear_forces`]; a stepper may solve
+/// them exactly on their small compliance matrix, with
+/// [`NonlinearForces::add_field_forces`] for the rest.
+pub trait PointForces {
+    /// Number of points.
+    fn point_count(&self) -> usize;
+    /// Point `i` at time `t`: writes `bᵢ` as `(dof, weight)` into `terms` and returns
+    /// `(count, sᵢ)`. Must not allocate.
+    fn point_terms(&self, i: usize, t: f64, terms: &mut [(usize, f64); MAX_POINT_TERMS]) -> (usize, f64);
+    /// `(fᵢ(δ), fᵢ′(δ))` of point `i`.
+    fn point_law(&self, i: usize, closure: f64) -> (f64, f64);
+    /// Says what and where point `i` is at time `t`, for error reports.
+    fn describe_point(&self, i: usize, _t: f64) -> String {
+        format!("point nonlinearity {i}")
+    }
+}
+
+/// *Field points*: the field forces ([`NonlinearForces::add_field_forces`]) written as
+/// `Σᵢ hᵢ(δᵢ, δ̇ᵢ) bᵢ` along fixed vectors `bᵢ`, with `δᵢ = bᵢᵀu` and `hᵢ` a layer's departure
+/// from the linear reference in K and C (the rail bed's nonlinear connections). A solver may
+/// then work on each force on its own compliance (`nonlinear/`).
+pub trait FieldPoints {
+    /// Number of field points.
+    fn field_point_count(&self) -> usize;
+    /// Field point `i`: writes `bᵢ` as `(dof, weight)` into `terms` and returns the count (0:
+    /// this point has no vector of at most [`MAX_FIELD_TERMS`] entries). Must not allocate.
+    fn field_point_terms(&self, i: usize, terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize;
+    /// `(hᵢ, ∂hᵢ/∂δ, ∂hᵢ/∂δ̇)` of field point `i` at closure δ and rate δ̇.
+    fn field_point_law(&self, i: usize, closure: f64, rate: f64) -> (f64, f64, f64);
+}
+
+/// No point nonlinearities: the view a solver uses where a system has none.
+pub(crate) struct NoPoints;
+
+impl PointForces for NoPoints {
+    fn point_count(&self) -> usize {
+        0
+    }
+    fn point_terms(&self, _i: usize, _t: f64, _terms: &mut [(usize, f64); MAX_POINT_TERMS]) -> (usize, f64) {
+        (0, 0.0)
+    }
+    fn point_law(&self, _i: usize, _closure: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
+
+/// No field points: the view a solver uses where a system has none.
+pub(crate) struct NoFieldPoints;
+
+impl FieldPoints for NoFieldPoints {
+    fn field_point_count(&self) -> usize {
+        0
+    }
+    fn field_point_terms(&self, _i: usize, _terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize {
+        0
+    }
+    fn field_point_law(&self, _i: usize, _closure: f64, _rate: f64) -> (f64, f64, f64) {
+        (0.0, 0.0, 0.0)
+    }
 }
 
 /// Displacements, velocities and accelerations at one instant.
@@ -130,7 +163,7 @@ impl State {
 /// Type of the load function of a [`LinearSystem`].
 pub type LoadFn = Box<dyn Fn(f64, &mut [f64]) + Send + Sync>;
 
-/// A system given directly by its matrices and a load closure.
+/// A linear system given directly by its matrices and a load closure.
 pub struct LinearSystem {
     /// M.
     pub mass: SparseMatrix,
@@ -170,7 +203,7 @@ pub fn mechanical_energy(system: &dyn SecondOrderSystem, state: &State) -> f64 {
 }
 
 /// Adds the point nonlinearities' forces `Σ fᵢ(bᵢᵀu + sᵢ) bᵢ` at `u` to `out`. Allocation-free.
-pub fn add_point_forces(system: &dyn SecondOrderSystem, t: f64, u: &[f64], out: &mut [f64]) {
+pub fn add_point_forces(system: &dyn PointForces, t: f64, u: &[f64], out: &mut [f64]) {
     let mut terms = [(0usize, 0.0f64); MAX_POINT_TERMS];
     for i in 0..system.point_count() {
         let (len, s) = system.point_terms(i, t, &mut terms);

@@ -33,7 +33,7 @@
 use btcs_model::linalg::LinearSolver;
 
 use super::columns::Columns;
-use super::{NonlinearSolver, StepEquation};
+use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
 use crate::stepper::{StepOptions, StepStats};
 use crate::system::{MAX_FIELD_TERMS, SecondOrderSystem, State};
@@ -155,33 +155,35 @@ impl ActiveSet {
         t0: f64,
         options: &StepOptions,
     ) -> Option<Self> {
-        let points = system.point_count();
-        let fields = system.field_point_count();
+        let forces = system.nonlinear()?;
+        let (pv, fv) = views(system);
+        let points = pv.point_count();
+        let fields = fv.field_point_count();
         let mut field_terms = vec![[(0usize, 0.0f64); TERMS]; fields];
         let mut field_len = vec![0usize; fields];
         for j in 0..fields {
-            field_len[j] = system.field_point_terms(j, &mut field_terms[j]);
+            field_len[j] = fv.field_point_terms(j, &mut field_terms[j]);
             if field_len[j] == 0 {
                 return None;
             }
         }
-        if fields == 0 && system.has_field_forces() {
+        if fields == 0 && forces.has_field_forces() {
             return None;
         }
         let n = system.dim();
         let mut last = vec![0.0; points + fields];
         let mut t5 = [(0usize, 0.0f64); crate::system::MAX_POINT_TERMS];
         for (i, p) in last.iter_mut().enumerate().take(points) {
-            let (len, s) = system.point_terms(i, t0, &mut t5);
+            let (len, s) = pv.point_terms(i, t0, &mut t5);
             let d = s + t5[..len].iter().map(|&(k, w)| w * initial.u[k]).sum::<f64>();
-            *p = system.point_law(i, d).0;
+            *p = pv.point_law(i, d).0;
         }
         let mut scale = 0.0f64;
         let mut history = vec![[0.0; 4]; fields];
         for j in 0..fields {
             let (d, r) = closure(&field_terms[j][..field_len[j]], &initial.u, &initial.v);
             history[j] = [d, r, d, r];
-            let h = system.field_point_law(j, d, r).0;
+            let h = fv.field_point_law(j, d, r).0;
             last[points + j] = h;
             scale = scale.max(h.abs());
         }
@@ -426,6 +428,7 @@ impl ActiveSet {
         c_r: f64,
     ) -> f64 {
         let m = b - a;
+        let (pv, fv) = views(system);
         let mut norm = 0.0f64;
         for i in 0..m {
             let mut wp = 0.0;
@@ -436,11 +439,11 @@ impl ActiveSet {
             let it = &mut self.items[a + i];
             let d = it.closure0 - c_d * wp;
             let (f, fd, fr) = if it.id < self.points {
-                let (f, fd) = system.point_law(it.id, d);
+                let (f, fd) = pv.point_law(it.id, d);
                 (f, fd, 0.0)
             } else {
                 let r = it.rate0 - c_r * wp;
-                system.field_point_law(it.id - self.points, d, r)
+                fv.field_point_law(it.id - self.points, d, r)
             };
             it.residual = it.p - f;
             it.slope_d = fd;
@@ -561,10 +564,11 @@ impl ActiveSet {
     /// state or at one of two guesses of the new state (see the comment inside).
     fn select(&mut self, system: &dyn SecondOrderSystem, eq: &StepEquation, zero: f64) {
         let points = self.points;
+        let (pv, fv) = views(system);
         self.items.clear();
         let mut t5 = [(0usize, 0.0f64); crate::system::MAX_POINT_TERMS];
         for i in 0..points {
-            let (len, offset) = system.point_terms(i, eq.t, &mut t5);
+            let (len, offset) = pv.point_terms(i, eq.t, &mut t5);
             let mut terms = [(0usize, 0.0f64); TERMS];
             terms[..len].copy_from_slice(&t5[..len]);
             self.items.push(Item::new(i, len, terms, offset, self.last[i]));
@@ -580,8 +584,7 @@ impl ActiveSet {
                 let (d, r) = closure_at(terms, eq, eq.a_start);
                 let [d1, r1, d0, r0] = self.history[j];
                 let (d2, r2) = (d + 2.0 * (d1 - d0), r + 2.0 * (r1 - r0));
-                system.field_point_law(j, d, r).0.abs() > zero
-                    || system.field_point_law(j, d2, r2).0.abs() > zero
+                fv.field_point_law(j, d, r).0.abs() > zero || fv.field_point_law(j, d2, r2).0.abs() > zero
             };
             self.in_set[j] = active;
             if active {
@@ -625,6 +628,7 @@ impl ActiveSet {
         allowed: f64,
     ) -> Worst {
         let points = self.points;
+        let (pv, fv) = views(system);
         let mut worst = Worst::default();
         for it in self.items.iter_mut() {
             let (d, r) = closure_at(it.terms(), eq, a);
@@ -632,9 +636,9 @@ impl ActiveSet {
                 self.closure_now[it.id - points] = (d, r);
             }
             let f = if it.id < points {
-                system.point_law(it.id, d + it.offset).0
+                pv.point_law(it.id, d + it.offset).0
             } else {
-                system.field_point_law(it.id - points, d, r).0
+                fv.field_point_law(it.id - points, d, r).0
             };
             worst.see((f - it.p).abs(), it.id);
             it.closure0 = d + it.offset;
@@ -648,7 +652,7 @@ impl ActiveSet {
             let terms = &self.field_terms[j][..self.field_len[j]];
             let (d, r) = closure_at(terms, eq, a);
             self.closure_now[j] = (d, r);
-            let h = system.field_point_law(j, d, r).0;
+            let h = fv.field_point_law(j, d, r).0;
             // NaN is never below a bound: it is seen, and joins.
             let size = if h.is_nan() { f64::INFINITY } else { h.abs() };
             if size > zero {
@@ -699,7 +703,7 @@ impl ActiveSet {
         id: usize,
     ) -> IntegrationError {
         let location = if id < self.points {
-            system.describe_point(id, eq.t)
+            views(system).0.describe_point(id, eq.t)
         } else {
             let j = id - self.points;
             format!("bed connection at {}", system.describe_dof(self.field_terms[j][0].0))

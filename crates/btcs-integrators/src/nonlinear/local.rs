@@ -29,7 +29,7 @@
 
 use btcs_model::linalg::LinearSolver;
 
-use crate::system::{MAX_FIELD_TERMS, SecondOrderSystem};
+use crate::system::{FieldPoints, MAX_FIELD_TERMS};
 
 /// Most Newton iterations of one point's scalar equation.
 const MAX_SCALAR_NEWTON: usize = 30;
@@ -50,14 +50,13 @@ pub(crate) struct LocalCorrection {
 }
 
 impl LocalCorrection {
-    /// Reads the field points of `system` and their compliances in the factorised `solver`
-    /// (one solve each). `None` when the system has none.
-    pub(crate) fn new(system: &dyn SecondOrderSystem, solver: &mut dyn LinearSolver) -> Option<Self> {
+    /// Reads the field points of `system` (of `n` DOFs) and their compliances in the
+    /// factorised `solver` (one solve each). `None` when the system has none.
+    pub(crate) fn new(system: &dyn FieldPoints, n: usize, solver: &mut dyn LinearSolver) -> Option<Self> {
         let count = system.field_point_count();
         if count == 0 {
             return None;
         }
-        let n = system.dim();
         let mut terms = vec![[(0usize, 0.0f64); MAX_FIELD_TERMS]; count];
         let mut len = vec![0usize; count];
         let mut compliance = vec![0.0; count];
@@ -87,7 +86,7 @@ impl LocalCorrection {
     /// their sum, the field forces, into it (overwritten).
     pub(crate) fn start(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn FieldPoints,
         u: &[f64],
         v: &[f64],
         mut g: Option<&mut [f64]>,
@@ -123,7 +122,7 @@ impl LocalCorrection {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn evaluate(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn FieldPoints,
         u: &[f64],
         v: &[f64],
         c_d: f64,
@@ -149,7 +148,7 @@ impl LocalCorrection {
     /// the used ones; points without a vector keep their plain force. Allocation-free.
     pub(crate) fn correct(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn FieldPoints,
         u: &[f64],
         v: &[f64],
         c_d: f64,
@@ -170,7 +169,7 @@ impl LocalCorrection {
     /// becomes the used one.
     fn each_corrected(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn FieldPoints,
         u: &[f64],
         v: &[f64],
         c_d: f64,
@@ -196,7 +195,7 @@ impl LocalCorrection {
     /// `h(δ⁰, δ̇⁰)`, read off the first evaluation at `p_used`.
     fn solve_point(
         &self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn FieldPoints,
         i: usize,
         d0: f64,
         r0: f64,

@@ -26,7 +26,7 @@ use btcs_model::linalg::LinearSolver;
 
 use crate::error::IntegrationError;
 use crate::stepper::StepStats;
-use crate::system::SecondOrderSystem;
+use crate::system::{FieldPoints, NoFieldPoints, NoPoints, PointForces, SecondOrderSystem};
 
 /// One step's equation, as the scheme hands it over (see the module docs).
 pub(crate) struct StepEquation<'a> {
@@ -66,4 +66,13 @@ pub(crate) trait NonlinearSolver {
         g: &mut [f64],
         stats: &mut StepStats,
     ) -> Result<(), IntegrationError>;
+}
+
+/// The point and field views of a system's nonlinear forces, empty where it has none.
+pub(crate) fn views(system: &dyn SecondOrderSystem) -> (&dyn PointForces, &dyn FieldPoints) {
+    let forces = system.nonlinear();
+    (
+        forces.and_then(|g| g.points()).unwrap_or(&NoPoints),
+        forces.and_then(|g| g.field_points()).unwrap_or(&NoFieldPoints),
+    )
 }

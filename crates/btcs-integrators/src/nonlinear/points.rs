@@ -27,7 +27,7 @@
 
 use btcs_model::linalg::LinearSolver;
 
-use crate::system::{MAX_POINT_TERMS, SecondOrderSystem};
+use crate::system::{MAX_POINT_TERMS, PointForces};
 
 /// Most points whose force change is applied from the pooled columns (five axpys each)
 /// rather than by one more solve with S.
@@ -112,7 +112,7 @@ impl PointSolver {
     /// (solving with `solver`, the base matrix S, for the missing ones) and assembles W.
     pub(crate) fn begin_step(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn PointForces,
         solver: &mut dyn LinearSolver,
         t: f64,
         u_pred: &[f64],
@@ -210,7 +210,7 @@ impl PointSolver {
     /// Newton's method fails.
     pub(crate) fn solve(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        system: &dyn PointForces,
         y: &[f64],
         bu: f64,
         c_prime: f64,
@@ -273,7 +273,7 @@ impl PointSolver {
 
     /// The largest difference between the forces of the last solution and the laws at `u`,
     /// and the point where it is: zero when the compliance used was exact.
-    pub(crate) fn inconsistency(&self, system: &dyn SecondOrderSystem, t: f64, u: &[f64]) -> (f64, usize) {
+    pub(crate) fn inconsistency(&self, system: &dyn PointForces, t: f64, u: &[f64]) -> (f64, usize) {
         let mut terms = [(0usize, 0.0f64); MAX_POINT_TERMS];
         let (mut worst, mut at) = (0.0f64, 0usize);
         for i in 0..self.count {
@@ -289,7 +289,7 @@ impl PointSolver {
 
     /// `R = δ − δ_free + c W f(δ)` at `self.delta` (or `self.trial`), updating the forces and
     /// slopes there; returns max |Rᵢ|.
-    fn residual_at(&mut self, system: &dyn SecondOrderSystem, c: f64, trial: bool) -> f64 {
+    fn residual_at(&mut self, system: &dyn PointForces, c: f64, trial: bool) -> f64 {
         let m = self.count;
         let x = if trial { &self.trial } else { &self.delta };
         for (i, &xi) in x.iter().enumerate() {

@@ -12,10 +12,10 @@ use btcs_model::linalg::{LinearSolver, SparseMatrix, entries, factorise, sparse_
 
 use super::local::LocalCorrection;
 use super::points::PointSolver;
-use super::{NonlinearSolver, StepEquation};
+use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
 use crate::stepper::{StepOptions, StepStats};
-use crate::system::{SecondOrderSystem, add_point_forces};
+use crate::system::{NonlinearForces, SecondOrderSystem, add_point_forces};
 
 /// A refreshed iteration matrix `S + ΔS` (factorised) and the triplets of `ΔS`.
 type Refreshed = (Box<dyn LinearSolver>, Vec<(usize, usize, f64)>);
@@ -46,12 +46,13 @@ impl PseudoForce {
         options: &StepOptions,
     ) -> Self {
         let n = system.dim();
-        let local = if options.local_correction { LocalCorrection::new(system, s) } else { None };
+        let (points, fields) = views(system);
+        let local = if options.local_correction { LocalCorrection::new(fields, n, s) } else { None };
         Self {
             options: *options,
             effective,
             refreshed: None,
-            points: (system.point_count() > 0).then(|| PointSolver::new(system.point_count(), n)),
+            points: (points.point_count() > 0).then(|| PointSolver::new(points.point_count(), n)),
             local,
             g_iter: vec![0.0; n],
             g_last: vec![0.0; n],
@@ -66,12 +67,12 @@ impl PseudoForce {
     /// Refactorises `S + c′(c_u ∂g/∂u + c_v ∂g/∂u̇)` at the current iterate.
     fn refresh(
         &mut self,
-        system: &dyn SecondOrderSystem,
+        forces: &dyn NonlinearForces,
         eq: &StepEquation,
         stats: &mut StepStats,
     ) -> Result<(), IntegrationError> {
         let mut tangent = Vec::new();
-        system.field_tangent(eq.t, &self.u_iter, &self.v_iter, &mut tangent);
+        forces.field_tangent(eq.t, &self.u_iter, &self.v_iter, &mut tangent);
         let corrections: Vec<(usize, usize, f64)> =
             tangent.iter().map(|&(i, j, dk, dc)| (i, j, eq.weight * (eq.c_u * dk + eq.c_v * dc))).collect();
         if corrections.is_empty() {
@@ -99,6 +100,12 @@ impl NonlinearSolver for PseudoForce {
         stats: &mut StepStats,
     ) -> Result<(), IntegrationError> {
         let (c_u, c_v, w) = (eq.c_u, eq.c_v, eq.weight);
+        let Some(forces) = system.nonlinear() else {
+            return Err(IntegrationError::Setup(
+                "a nonlinear solver for a system without nonlinear forces".into(),
+            ));
+        };
+        let (point_view, fields) = views(system);
         // A point force's reach into its own closure and rate per unit compliance.
         let (c_d, c_r) = (w * c_u, w * c_v);
         let n = a.len();
@@ -127,23 +134,23 @@ impl NonlinearSolver for PseudoForce {
             let mut corrected = false;
             match (&mut self.local, local_pass, k) {
                 (Some(local), true, 0) => {
-                    local.start(system, &self.u_iter, &self.v_iter, Some(&mut self.g_iter));
+                    local.start(fields, &self.u_iter, &self.v_iter, Some(&mut self.g_iter));
                 }
                 (Some(local), true, _) => {
                     let (u, v) = (&self.u_iter, &self.v_iter);
-                    local.evaluate(system, u, v, c_d, c_r, &mut self.g_iter, &mut self.g_corrected);
+                    local.evaluate(fields, u, v, c_d, c_r, &mut self.g_iter, &mut self.g_corrected);
                     corrected = true;
                 }
                 _ => {
                     self.g_iter.iter_mut().for_each(|x| *x = 0.0);
-                    system.add_field_forces(eq.t, &self.u_iter, &self.v_iter, &mut self.g_iter);
+                    forces.add_field_forces(eq.t, &self.u_iter, &self.v_iter, &mut self.g_iter);
                     if k == 0 && self.refreshed.is_some() && self.g_iter.iter().all(|&g| g == 0.0) {
                         // Every layer is back on its reference branch: S itself is exact again.
                         self.refreshed = None;
                     }
                     if k == 0 && self.refreshed.is_none() {
                         if let Some(local) = &mut self.local {
-                            local.start(system, &self.u_iter, &self.v_iter, None);
+                            local.start(fields, &self.u_iter, &self.v_iter, None);
                         }
                     }
                 }
@@ -162,7 +169,7 @@ impl NonlinearSolver for PseudoForce {
                 if let Some(points) = &self.points {
                     // With a refreshed matrix the points' compliance (from S) is approximate:
                     // their forces must also have settled.
-                    let (point_change, at) = points.inconsistency(system, eq.t, &self.u_iter);
+                    let (point_change, at) = points.inconsistency(point_view, eq.t, &self.u_iter);
                     if point_change > change {
                         change = point_change;
                         point_worst = Some(at);
@@ -171,7 +178,7 @@ impl NonlinearSolver for PseudoForce {
                 if change <= opts.tolerance * g_max.max(eq.f_scale) {
                     a.copy_from_slice(&self.a_iter);
                     if self.points.is_some() {
-                        add_point_forces(system, eq.t, &self.u_iter, &mut self.g_iter);
+                        add_point_forces(point_view, eq.t, &self.u_iter, &mut self.g_iter);
                     }
                     g.copy_from_slice(&self.g_iter);
                     return Ok(());
@@ -183,7 +190,7 @@ impl NonlinearSolver for PseudoForce {
                         iterations: k,
                         change,
                         location: match point_worst {
-                            Some(p) => system.describe_point(p, eq.t),
+                            Some(p) => point_view.describe_point(p, eq.t),
                             None => system.describe_dof(worst),
                         },
                     });
@@ -194,7 +201,7 @@ impl NonlinearSolver for PseudoForce {
                     && change > opts.refresh_contraction * last_change
                     && last_refresh.is_none_or(|r| k >= r + 4)
                 {
-                    self.refresh(system, eq, stats)?;
+                    self.refresh(forces, eq, stats)?;
                     last_refresh = Some(k);
                 }
                 if k >= 3 && change > opts.relax_contraction * last_change {
@@ -210,7 +217,7 @@ impl NonlinearSolver for PseudoForce {
                 if corrected {
                     std::mem::swap(&mut self.g_iter, &mut self.g_corrected);
                 } else if let Some(local) = &mut self.local {
-                    local.correct(system, &self.u_iter, &self.v_iter, c_d, c_r, &mut self.g_iter);
+                    local.correct(fields, &self.u_iter, &self.v_iter, c_d, c_r, &mut self.g_iter);
                 }
             }
             // r′ = r − c′ g (+ ΔS a when the matrix was refreshed)
@@ -237,7 +244,7 @@ impl NonlinearSolver for PseudoForce {
                     // the pooled columns when few forces changed, else by one more solve.
                     let before = points.column_solves;
                     if k == 0 {
-                        points.begin_step(system, base, eq.t, eq.u_pred);
+                        points.begin_step(point_view, base, eq.t, eq.u_pred);
                     }
                     self.work.copy_from_slice(a);
                     points.add_pseudo_forces(a, w);
@@ -246,13 +253,13 @@ impl NonlinearSolver for PseudoForce {
                         None => base.solve_in_place(a),
                     }
                     stats.solves += 1;
-                    if let Err(i) = points.solve(system, a, c_u, w) {
+                    if let Err(i) = points.solve(point_view, a, c_u, w) {
                         return Err(IntegrationError::NotConverged {
                             time: eq.t,
                             step: eq.step,
                             iterations: k,
                             change: f64::NAN,
-                            location: system.describe_point(i, eq.t),
+                            location: point_view.describe_point(i, eq.t),
                         });
                     }
                     let threshold = 0.1 * opts.tolerance * eq.f_scale;
