@@ -62,29 +62,13 @@ fn same_passage_as_the_pseudo_force_iteration() {
 /// A 10-DOF car at 396 km/h over 60 m of track on the direction-dependent pads and tensionless
 /// ballast, with a rough rail (1 mm over 3 m) so that pads lift and land all along.
 fn car_model() -> btcs::model::Model {
-    let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
-    let text = format!(
-        r#"speed = 110.0
-        gravity = 9.81
-        [track]
-        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
-        rail_element_length = 0.3
-        sleeper_mass = 125.0
-        ballast_mass = 531.4
-        pad = {{ type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }}
-        ballast = {{ type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }}
-        subgrade = {{ type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }}
-        [[zones]]
-        name = "embankment"
-        length = 60.0
-        [[vehicles]]
-        start = 30.0
-        vehicle = {car}
-        [contact]
-        irregularity = {{ type = "harmonic", amplitude = 1.0e-3, wavelength = 3.0 }}
-        [analysis]
-        time_step = 1e-4
-        duration = 0.2"#
+    let text = common::car_over_track(
+        r#"{ type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }"#,
+        r#"{ type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }"#,
+        110.0,
+        30.0,
+        1.0e-3,
+        0.2,
     );
     btcs::prepare(&common::parse(&text)).unwrap().model
 }

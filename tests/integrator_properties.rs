@@ -101,6 +101,23 @@ fn max_error(sys: &RandomSystem, scheme: &dyn Integrator, dt: f64, steps: usize,
     worst
 }
 
+/// 10 000 steps of `scheme` on `sys` at ω_maxΔt = 10^`log_wdt`: the largest energy relative to
+/// max(E₀, E₁) minus one after the first step, the final energy and E₀.
+fn energy_envelope(sys: &RandomSystem, scheme: &dyn Integrator, log_wdt: f64) -> (f64, f64, f64) {
+    let ls = sys.linear_system();
+    let dt = 10f64.powf(log_wdt) / sys.omega_max();
+    let mut s = scheme.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
+    let e0 = mechanical_energy(&ls, s.state());
+    s.step().unwrap();
+    let bound = e0.max(mechanical_energy(&ls, s.state()));
+    let mut highest: f64 = 0.0;
+    for _ in 1..10_000 {
+        s.step().unwrap();
+        highest = highest.max(mechanical_energy(&ls, s.state()) / bound - 1.0);
+    }
+    (highest, mechanical_energy(&ls, s.state()), e0)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
@@ -129,19 +146,9 @@ proptest! {
     /// below E₀.
     #[test]
     fn hht_alpha_never_increases_energy(sys in random_system(), log_wdt in -1.0..1.0f64, alpha in -1.0/3.0..-0.02f64) {
-        let ls = sys.linear_system();
-        let dt = 10f64.powf(log_wdt) / sys.omega_max();
-        let mut s = HhtAlpha { alpha }.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
-        let e0 = mechanical_energy(&ls, s.state());
-        s.step().unwrap();
-        let bound = e0.max(mechanical_energy(&ls, s.state()));
-        let mut highest: f64 = 0.0;
-        for _ in 1..10_000 {
-            s.step().unwrap();
-            highest = highest.max(mechanical_energy(&ls, s.state()) / bound - 1.0);
-        }
+        let (highest, last, e0) = energy_envelope(&sys, &HhtAlpha { alpha }, log_wdt);
         prop_assert!(highest <= 1e-12, "energy rose to {:e} above max(E₀, E₁)", highest);
-        prop_assert!(mechanical_energy(&ls, s.state()) < e0);
+        prop_assert!(last < e0);
     }
 
     /// Halving Δt divides the error at a fixed time by ≈ 4 (second order), for Newmark
@@ -323,18 +330,8 @@ proptest! {
     /// max(E₀, E₁), and it ends below E₀ (ρ∞ < 1).
     #[test]
     fn generalised_alpha_never_increases_energy(sys in random_system(), log_wdt in -1.0..1.0f64, rho in 0.0..0.95f64) {
-        let ls = sys.linear_system();
-        let dt = 10f64.powf(log_wdt) / sys.omega_max();
-        let mut s = GeneralisedAlpha { rho_inf: rho }.prepare(&ls, dt, 0.0, sys.initial(), &StepOptions::default()).unwrap();
-        let e0 = mechanical_energy(&ls, s.state());
-        s.step().unwrap();
-        let bound = e0.max(mechanical_energy(&ls, s.state()));
-        let mut highest: f64 = 0.0;
-        for _ in 1..10_000 {
-            s.step().unwrap();
-            highest = highest.max(mechanical_energy(&ls, s.state()) / bound - 1.0);
-        }
+        let (highest, last, e0) = energy_envelope(&sys, &GeneralisedAlpha { rho_inf: rho }, log_wdt);
         prop_assert!(highest <= 1e-12, "energy rose to {:e} above max(E₀, E₁)", highest);
-        prop_assert!(mechanical_energy(&ls, s.state()) < e0);
+        prop_assert!(last < e0);
     }
 }

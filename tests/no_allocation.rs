@@ -4,6 +4,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod common;
+
 use btcs::integrators::{HhtAlpha, Integrator, Newmark, State, StepOptions};
 use btcs::model::ProbeRecorder;
 use btcs::model::linalg::SolverChoice;
@@ -69,30 +71,7 @@ fn stepping_allocates_nothing() {
 /// Steps a car over a 60 m track with the given pad and ballast laws for 1000 steps and
 /// asserts: no refactorisation, no halved step, no allocation.
 fn car_over_track_allocates_nothing(pad: &str, ballast: &str) {
-    let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
-    let text = format!(
-        r#"speed = 80.0
-        gravity = 9.81
-        [track]
-        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
-        rail_element_length = 0.3
-        sleeper_mass = 125.0
-        ballast_mass = 531.4
-        pad = {pad}
-        ballast = {ballast}
-        subgrade = {{ type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }}
-        [[zones]]
-        name = "embankment"
-        length = 60.0
-        [[vehicles]]
-        start = 40.0
-        vehicle = {car}
-        [contact]
-        irregularity = {{ type = "harmonic", amplitude = 3.0e-4, wavelength = 3.0 }}
-        [analysis]
-        time_step = 1e-4
-        duration = 0.1"#
-    );
+    let text = common::car_over_track(pad, ballast, 80.0, 40.0, 3.0e-4, 0.1);
     let s = btcs::diagnostics::parse(&text, "car.toml", btcs::diagnostics::Format::Toml).unwrap();
     let model = btcs::prepare(&s).unwrap().model;
     let mut initial = State::at_rest(model.structure.dim());

@@ -220,3 +220,41 @@ pub fn passage_energy_balance(
     }
     EnergyBalance { error: worst / exchanged, dissipated_share: dissipated / exchanged, exchanged }
 }
+
+/// A 10-DOF car (CRH-like, 47.8 t body) standing with its leading wheel at `start` m on 60 m
+/// of discrete track (rail, `pad`, 125 kg sleepers, `ballast`, 531.4 kg blocks, Kelvin–Voigt
+/// subgrade) with a harmonic roughness of `amplitude` m over 3 m, running at `speed` m/s for
+/// `duration` s with Δt = 1e-4 s: a scenario text.
+pub fn car_over_track(
+    pad: &str,
+    ballast: &str,
+    speed: f64,
+    start: f64,
+    amplitude: f64,
+    duration: f64,
+) -> String {
+    let car = r#"{ type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }"#;
+    format!(
+        r#"speed = {speed}
+        gravity = 9.81
+        [track]
+        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+        rail_element_length = 0.3
+        sleeper_mass = 125.0
+        ballast_mass = 531.4
+        pad = {pad}
+        ballast = {ballast}
+        subgrade = {{ type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }}
+        [[zones]]
+        name = "embankment"
+        length = 60.0
+        [[vehicles]]
+        start = {start}
+        vehicle = {car}
+        [contact]
+        irregularity = {{ type = "harmonic", amplitude = {amplitude:e}, wavelength = 3.0 }}
+        [analysis]
+        time_step = 1e-4
+        duration = {duration}"#
+    )
+}

@@ -63,6 +63,19 @@ pub struct ImplicitStepper<'s> {
     a_new: Vec<f64>,
 }
 
+/// Binds `scheme` to `system` as a boxed [`Stepper`]: what every scheme's
+/// [`Integrator::prepare`](crate::stepper::Integrator::prepare) does.
+pub fn prepare<'s>(
+    system: &'s dyn SecondOrderSystem,
+    dt: f64,
+    t0: f64,
+    initial: State,
+    scheme: ImplicitScheme,
+    options: &StepOptions,
+) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
+    Ok(Box::new(ImplicitStepper::new(system, dt, t0, initial, scheme, options)?))
+}
+
 /// The old name of [`ImplicitStepper`], from when Newmark and HHT were its only schemes.
 pub type NewmarkStepper<'s> = ImplicitStepper<'s>;
 

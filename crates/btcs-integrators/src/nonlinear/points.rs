@@ -27,6 +27,7 @@
 
 use btcs_model::linalg::LinearSolver;
 
+use super::dense::{lu_apply, lu_factor};
 use crate::system::{MAX_POINT_TERMS, PointForces};
 
 /// Most points whose force change is applied from the pooled columns (five axpys each)
@@ -243,7 +244,10 @@ impl PointSolver {
                 }
                 self.step[i] = -self.residual[i];
             }
-            lu_solve(&mut self.jacobian, &mut self.pivots, &mut self.step, m);
+            if !lu_factor(&mut self.jacobian, &mut self.pivots, m) {
+                break;
+            }
+            lu_apply(&self.jacobian, &self.pivots, &mut self.step, m);
             // Backtracking on |R|: halve until the residual decreases.
             let mut lambda = 1.0;
             let mut accepted = false;
@@ -312,35 +316,5 @@ impl PointSolver {
             self.force.copy_from_slice(&self.trial_force);
         }
         norm
-    }
-}
-
-/// Solves `A x = b` in place (b becomes x) by LU with partial pivoting; `A` (row-major m × m)
-/// is overwritten. The points' Newton matrix is small and well conditioned (I + c W F′).
-fn lu_solve(a: &mut [f64], piv: &mut [usize], b: &mut [f64], m: usize) {
-    for k in 0..m {
-        let p = (k..m).max_by(|&i, &j| a[i * m + k].abs().total_cmp(&a[j * m + k].abs())).unwrap_or(k);
-        piv[k] = p;
-        if p != k {
-            for j in 0..m {
-                a.swap(k * m + j, p * m + j);
-            }
-            b.swap(k, p);
-        }
-        let d = a[k * m + k];
-        for i in k + 1..m {
-            let f = a[i * m + k] / d;
-            if f != 0.0 {
-                a[i * m + k] = f;
-                for j in k + 1..m {
-                    a[i * m + j] -= f * a[k * m + j];
-                }
-                b[i] -= f * b[k];
-            }
-        }
-    }
-    for k in (0..m).rev() {
-        let s: f64 = (k + 1..m).map(|j| a[k * m + j] * b[j]).sum();
-        b[k] = (b[k] - s) / a[k * m + k];
     }
 }

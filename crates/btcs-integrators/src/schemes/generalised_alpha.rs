@@ -8,7 +8,7 @@ use btcs_model::registry::kind;
 use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
-use crate::implicit::ImplicitStepper;
+use crate::implicit;
 use crate::scheme::ImplicitScheme;
 use crate::stepper::{Integrator, StepOptions, Stepper};
 use crate::system::{SecondOrderSystem, State};
@@ -56,7 +56,7 @@ impl Integrator for GeneralisedAlpha {
         initial: State,
         options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
-        Ok(Box::new(ImplicitStepper::new(system, dt, t0, initial, self.scheme(), options)?))
+        implicit::prepare(system, dt, t0, initial, self.scheme(), options)
     }
 }
 

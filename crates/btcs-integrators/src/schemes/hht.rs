@@ -6,7 +6,7 @@ use btcs_model::registry::kind;
 use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
-use crate::implicit::ImplicitStepper;
+use crate::implicit;
 use crate::scheme::ImplicitScheme;
 use crate::stepper::{Integrator, StepOptions, Stepper};
 use crate::system::{SecondOrderSystem, State};
@@ -46,8 +46,7 @@ impl Integrator for HhtAlpha {
         initial: State,
         options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
-        let scheme = ImplicitScheme::hht(self.alpha);
-        Ok(Box::new(ImplicitStepper::new(system, dt, t0, initial, scheme, options)?))
+        implicit::prepare(system, dt, t0, initial, ImplicitScheme::hht(self.alpha), options)
     }
 }
 

@@ -6,7 +6,7 @@ use btcs_model::registry::kind;
 use serde::{Deserialize, Serialize};
 
 use crate::error::IntegrationError;
-use crate::implicit::ImplicitStepper;
+use crate::implicit;
 use crate::scheme::ImplicitScheme;
 use crate::stepper::{Integrator, StepOptions, Stepper};
 use crate::system::{SecondOrderSystem, State};
@@ -86,8 +86,7 @@ impl Integrator for Newmark {
         options: &StepOptions,
     ) -> Result<Box<dyn Stepper + 's>, IntegrationError> {
         let (beta, gamma) = self.coefficients();
-        let scheme = ImplicitScheme::newmark(beta, gamma);
-        Ok(Box::new(ImplicitStepper::new(system, dt, t0, initial, scheme, options)?))
+        implicit::prepare(system, dt, t0, initial, ImplicitScheme::newmark(beta, gamma), options)
     }
 }
 
