@@ -5,6 +5,8 @@
 //!
 //! `cargo bench --bench bridge_zone`; figures in BENCHMARKS.md.
 
+mod common;
+
 use std::hint::black_box;
 
 use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions};
@@ -14,15 +16,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 fn linear_zone() -> btcs::Scenario {
     let eight_cars: Vec<String> =
         (0..8).flat_map(|c| [0.0, 2.5, 17.5, 20.0].map(|o| format!("{:.1}", o + 25.0 * c as f64))).collect();
-    let text = include_str!("../examples/track/bridge-zone.toml")
-        .replace(
-            r#"pad = { type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }"#,
-            r#"pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }"#,
-        )
-        .replace(
-            r#"type = "tensionless", stiffness = 1.3775e8"#,
-            r#"type = "kelvin-voigt", stiffness = 1.3775e8"#,
-        )
+    let text = common::linear_bridge_zone()
         .replace("offsets = [0.0, 2.5, 17.5, 20.0]", &format!("offsets = [{}]", eight_cars.join(", ")))
         .replace("start = 225.0", "start = 300.0");
     btcs::diagnostics::parse(&text, "bridge-zone.toml", btcs::diagnostics::Format::Toml).unwrap()

@@ -14,6 +14,8 @@
 //!
 //! `cargo bench --bench condensation`; figures in BENCHMARKS.md.
 
+mod common;
+
 use std::hint::black_box;
 
 use btcs::integrators::SecondOrderSystem;
@@ -146,15 +148,7 @@ fn compare(c: &mut Criterion, group: &str, text: &str) {
 }
 
 fn bench(c: &mut Criterion) {
-    let zone = include_str!("../examples/track/bridge-zone.toml")
-        .replace(
-            r#"pad = { type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }"#,
-            r#"pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }"#,
-        )
-        .replace(
-            r#"type = "tensionless", stiffness = 1.3775e8"#,
-            r#"type = "kelvin-voigt", stiffness = 1.3775e8"#,
-        );
+    let zone = common::linear_bridge_zone();
     compare(c, "condensation_bridge_zone", &zone);
     compare(c, "condensation_linear_track", include_str!("../examples/benchmarks/car-linear-track.toml"));
 }
