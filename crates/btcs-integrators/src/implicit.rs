@@ -108,7 +108,6 @@ impl<'s> ImplicitStepper<'s> {
         let mut f_now = vec![0.0; n];
         system.external_force(t0, &mut f_now);
         let mut g_now = vec![0.0; n];
-        let has_nonlinear = system.nonlinear().is_some();
         if let Some(nonlinear) = system.nonlinear() {
             nonlinear.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
         }
@@ -129,7 +128,7 @@ impl<'s> ImplicitStepper<'s> {
             check_conditional_stability(system, choice, dt, scheme.beta, scheme.gamma)?;
         }
         let mut stats = StepStats::default();
-        let nonlinear: Option<Box<dyn NonlinearSolver + Send>> = if !has_nonlinear {
+        let nonlinear: Option<Box<dyn NonlinearSolver + Send>> = if system.nonlinear().is_none() {
             None
         } else {
             let active = match options.nonlinear {
