@@ -121,3 +121,28 @@ fn the_selection_loses_nothing() {
     assert!(mean > 8.0 && mean < 0.5 * (fields + 4) as f64, "{mean} points on average");
     assert_eq!(all_stats.missed_connections, 0);
 }
+
+/// A step the active-set solver cannot close within its iterations is taken in halves (each
+/// half with its own factorised matrix and column store), and the passage goes on: with one
+/// pass allowed per step, every step whose check finds a missed connection is halved, and the
+/// run still agrees with the normal one to the accuracy of the halved steps.
+#[test]
+fn a_step_that_does_not_close_is_halved() {
+    let model = car_model();
+    let (normal, _) = run_car(&model, StepOptions::default());
+    let (halved, stats) = run_car(&model, StepOptions { max_iterations: 1, ..StepOptions::default() });
+    let scale = normal.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst =
+        normal.iter().flatten().zip(halved.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "{} halved steps; largest difference {:.1e} of the largest displacement",
+        stats.subdivided_steps,
+        worst / scale
+    );
+    assert!(stats.subdivided_steps > 0, "the case must exercise the halving");
+    // Halved steps are a finer discretisation of the same motion: O(Δt²) apart, far below
+    // the motion itself.
+    assert!(worst <= 1e-3 * scale, "{:e} of the largest displacement", worst / scale);
+    // Regression bound beside it: measured 7.8e-5 when written.
+    assert!(worst <= 2e-4 * scale, "{:e}: the halving changed", worst / scale);
+}
