@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::IntegrationError;
 use crate::system::{SecondOrderSystem, State};
 
-/// How the nonlinear equation of an implicit step is solved (`nonlinear/`).
+/// How the nonlinear equation of each implicit step is solved (docs/time-integration.md).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum NonlinearSolverChoice {
