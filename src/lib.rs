@@ -23,6 +23,7 @@
 
 pub mod diagnostics;
 pub mod optimise;
+pub mod out_dir;
 pub mod output;
 pub mod pipeline;
 pub mod scenario;

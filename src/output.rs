@@ -13,7 +13,8 @@
 //!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
-//! is replaced only once the new one is whole.
+//! is replaced only once the new one is whole, and only when it is a previous btcs output
+//! (`out_dir.rs`: the marker file `.btcs-output`, written into every output).
 
 use std::fs;
 use std::io::{BufWriter, Write};
@@ -108,11 +109,24 @@ pub fn write_run_with(
     })
 }
 
-/// Fills a temporary sibling of `dir` with `fill`, then renames it onto `dir`.
+/// Fills a temporary sibling of `dir` with `fill` (and the [`crate::out_dir::MARKER`]), then
+/// renames it onto `dir`. `dir` is replaced only if it is a previous btcs output
+/// ([`crate::out_dir::check`]) and no other live run holds its lock; the staging directory is
+/// removed on every error path.
 pub fn write_dir_atomically(
     dir: &Path,
     fill: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
+    crate::out_dir::check(dir, &[]).map_err(std::io::Error::other)?;
+    let lock = crate::out_dir::sibling(dir, "lock");
+    if let Some(pid) = fs::read_to_string(&lock).ok().and_then(|s| s.trim().parse::<u32>().ok()) {
+        if pid != std::process::id() && Path::new(&format!("/proc/{pid}")).exists() {
+            return Err(std::io::Error::other(format!(
+                "--out {}: another btcs run (process {pid}) is writing it",
+                dir.display()
+            )));
+        }
+    }
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -126,7 +140,12 @@ pub fn write_dir_atomically(
     );
     let tmp = parent.join(format!(".{name}.partial-{tag}"));
     fs::create_dir(&tmp)?;
-    if let Err(e) = fill(&tmp) {
+    let filled = fs::write(
+        tmp.join(crate::out_dir::MARKER),
+        "written by btcs: this directory may be replaced by a later run\n",
+    )
+    .and_then(|_| fill(&tmp));
+    if let Err(e) = filled {
         let _ = fs::remove_dir_all(&tmp);
         return Err(e);
     }

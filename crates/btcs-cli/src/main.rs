@@ -128,6 +128,7 @@ fn main() -> ExitCode {
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
         Command::Optimise { file, out, resume, stop_after, set, jobs, quiet } => (|| {
+            let _lock = lock_out(&out, &file, &set)?;
             let s = load(&file, &set)?;
             let spec = s.optimise.clone().ok_or_else(|| {
                 vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]
@@ -136,6 +137,7 @@ fn main() -> ExitCode {
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Sweep { file, speeds, trains, out, jobs, quiet } => (|| {
+            let _lock = lock_out(&out, &file, &[])?;
             let s = load(&file, &[])?;
             let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
             let trains = match trains {
@@ -246,6 +248,16 @@ fn plot_dir(dir: &Path, vehicle: Option<&str>) -> CliResult {
     Ok(())
 }
 
+/// Checks `--out` and takes its lock for the whole run, before anything is computed: the
+/// scenario `file` and the CSV files of `--set NAME=FILE` are inputs it must not hold.
+fn lock_out(out: &Path, file: &Path, overrides: &[String]) -> Result<btcs::out_dir::Lock, Vec<Report>> {
+    let csvs: Vec<PathBuf> =
+        overrides.iter().filter_map(|o| o.split_once('=').map(|(_, f)| PathBuf::from(f))).collect();
+    let mut inputs: Vec<&Path> = vec![file];
+    inputs.extend(csvs.iter().map(PathBuf::as_path));
+    btcs::out_dir::Lock::acquire(out, &inputs).map_err(|e| vec![Report::msg(e.to_string())])
+}
+
 /// `plots`: `Some(vehicle)` to draw the figures into the run directory before it appears.
 fn simulate(
     file: &Path,
@@ -254,6 +266,7 @@ fn simulate(
     overrides: &[String],
     plots: Option<Option<&str>>,
 ) -> CliResult {
+    let _lock = lock_out(out, file, overrides)?;
     let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
     let mut progress = Progress::new(prepared.steps as u64, quiet);

@@ -198,6 +198,12 @@ pub fn optimise(
 ) -> Result<(), String> {
     let problem = ScenarioProblem::new(scenario, spec);
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    // A study directory is a btcs output: later runs may replace it (out_dir.rs).
+    std::fs::write(
+        out.join(btcs::out_dir::MARKER),
+        "written by btcs: this directory may be replaced by a later run\n",
+    )
+    .map_err(|e| format!("{}: {e}", out.display()))?;
     let ckpt_path = out.join("checkpoint.json");
     let mut state = if resume {
         let text = std::fs::read_to_string(&ckpt_path)

@@ -96,6 +96,8 @@ fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     let base = scratch("fail");
     let out = base.join("out");
     std::fs::create_dir_all(&out).unwrap();
+    // A previous btcs output (its marker file) with a file of its own.
+    std::fs::write(out.join(".btcs-output"), "").unwrap();
     std::fs::write(out.join("marker"), "previous run").unwrap();
     // Linear acceleration with Δt far above its stability limit for this mesh: refused.
     let scenario = std::fs::read_to_string(root().join("examples/verification/fryba.toml"))
@@ -488,4 +490,70 @@ fn load_cases_and_checks_are_run_on_the_initial_and_chosen_designs() {
         serde_json::from_str(&std::fs::read_to_string(out.join("checks/slow/initial/summary.json")).unwrap())
             .unwrap();
     assert!((slow["run"]["duration"].as_f64().unwrap() - 0.3 * 50.0 / 40.0).abs() < 1e-9, "{}", slow["run"]);
+}
+
+/// `--out` never destroys what btcs did not write: a directory holding the scenario, the
+/// scenario itself, `.`, a regular file and a directory of someone else's files are refused
+/// before anything runs, and all of them are left as they were; a previous btcs output is
+/// replaced; a second run into a directory being written fails at once; what killed runs
+/// left beside an output is removed.
+#[test]
+fn out_never_destroys_what_btcs_did_not_write() {
+    let base = scratch("out-safety");
+    let fryba = std::fs::read_to_string(root().join("examples/verification/fryba.toml")).unwrap();
+    let project = base.join("proj");
+    std::fs::create_dir_all(&project).unwrap();
+    let scenario = project.join("scenario.toml");
+    std::fs::write(&scenario, &fryba).unwrap();
+    std::fs::write(project.join("notes.txt"), "mine").unwrap();
+    let afile = base.join("afile");
+    std::fs::write(&afile, "data").unwrap();
+    let foreign = base.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("thesis.tex"), "years of work").unwrap();
+    let s = scenario.to_str().unwrap();
+    for (out, expected) in [
+        (project.to_str().unwrap(), "holds the scenario"),
+        (s, "is a file"),
+        (afile.to_str().unwrap(), "is a file"),
+        (foreign.to_str().unwrap(), "holds files btcs did not write"),
+        (".", "current directory"),
+    ] {
+        let o = btcs(&["simulate", s, "--out", out, "-q"]);
+        assert!(!o.status.success(), "--out {out} was accepted");
+        // The report wraps its lines: compare the words.
+        let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        assert!(said.contains(expected), "--out {out}: {said}");
+    }
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), fryba);
+    assert_eq!(std::fs::read_to_string(project.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(std::fs::read_to_string(&afile).unwrap(), "data");
+    assert_eq!(std::fs::read_to_string(foreign.join("thesis.tex")).unwrap(), "years of work");
+    // A run's own output is marked and replaced by the next run.
+    let out = base.join("out");
+    for _ in 0..2 {
+        let o = btcs(&["simulate", s, "--out", out.to_str().unwrap(), "-q"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(out.join(".btcs-output").exists() && out.join("summary.json").exists());
+    }
+    // A live process holding the lock (process 1 always runs) makes the next run fail at once.
+    let lock = base.join(".out.lock");
+    std::fs::write(&lock, "1\n").unwrap();
+    let o = btcs(&["simulate", s, "--out", out.to_str().unwrap(), "-q"]);
+    let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(!o.status.success() && said.contains("another btcs run"), "{said}");
+    // A dead writer's lock and staging directories are an earlier run's leftovers: removed.
+    std::fs::write(&lock, "4000000000\n").unwrap();
+    std::fs::create_dir_all(base.join(".out.partial-4000000000-1")).unwrap();
+    std::fs::create_dir_all(base.join(".out.old-4000000000-1")).unwrap();
+    let o = btcs(&["simulate", s, "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let leftovers: Vec<_> = std::fs::read_dir(&base)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(base);
 }
