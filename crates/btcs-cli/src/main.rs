@@ -89,6 +89,10 @@ enum Command {
         /// Continue from DIR/checkpoint.json.
         #[arg(long)]
         resume: bool,
+        /// Start a new study in a DIR that holds one (its files are removed first); without
+        /// it a fresh start over an existing study is refused.
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
         /// Stop after this many generations in this invocation (the checkpoint stays).
         #[arg(long, value_name = "N")]
         stop_after: Option<usize>,
@@ -127,8 +131,9 @@ fn main() -> ExitCode {
             simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
-        Command::Optimise { file, out, resume, stop_after, set, jobs, quiet } => (|| {
+        Command::Optimise { file, out, resume, force, stop_after, set, jobs, quiet } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
+            optimise::prepare_study_dir(&out, resume, force).map_err(|e| vec![Report::msg(e)])?;
             let s = load(&file, &set)?;
             let spec = s.optimise.clone().ok_or_else(|| {
                 vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]

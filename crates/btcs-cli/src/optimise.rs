@@ -185,6 +185,25 @@ fn simplest<'a>(opt: &'a Search, problem: &ScenarioProblem, chosen: &'a Member, 
         .unwrap_or(chosen)
 }
 
+/// Makes `out` ready for a study: a fresh start over an existing study (its checkpoint) is
+/// refused unless `force`, which removes the earlier study's files first, so that a new study
+/// never leaves its checkpoint and history beside another one's Pareto set and report.
+/// (`out` has been checked to be a btcs output or new, `out_dir.rs`.)
+pub fn prepare_study_dir(out: &Path, resume: bool, force: bool) -> Result<(), String> {
+    if resume || !out.join("checkpoint.json").exists() {
+        return Ok(());
+    }
+    if !force {
+        return Err(format!(
+            "--out {}: holds a study (checkpoint.json): --resume to continue it, or --force to start a new one \
+             (its files are removed)",
+            out.display()
+        ));
+    }
+    std::fs::remove_dir_all(out)
+        .map_err(|e| format!("--out {}: cannot remove the earlier study: {e}", out.display()))
+}
+
 /// Runs (or resumes) the study of `scenario` into `out`. `stop_after`: stop after that many
 /// generations in this invocation (what a kill does, tidily), leaving the checkpoint.
 pub fn optimise(

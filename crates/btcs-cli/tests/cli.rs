@@ -390,6 +390,27 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
             "{f} differs after resume"
         );
     }
+    // A fresh start over an existing study is refused without --force (nothing is touched);
+    // with it the earlier study's files are removed before the new one begins.
+    let before = std::fs::read_to_string(b.join("pareto.csv")).unwrap();
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "-q"]);
+    let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(!o.status.success() && said.contains("holds a study") && said.contains("--force"), "{said}");
+    assert_eq!(std::fs::read_to_string(b.join("pareto.csv")).unwrap(), before);
+    std::fs::write(b.join("stale-figure.png"), "from the earlier study").unwrap();
+    let o = btcs(&[
+        "optimise",
+        file.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--force",
+        "--stop-after",
+        "1",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!b.join("stale-figure.png").exists() && !b.join("pareto.csv").exists());
+    assert!(b.join("checkpoint.json").exists() && b.join(".btcs-output").exists());
     // A resume against a changed study is refused.
     std::fs::write(&file, TINY_STUDY.replace("seed = 3", "seed = 4")).unwrap();
     let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "--resume", "-q"]);
