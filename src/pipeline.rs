@@ -185,8 +185,51 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
             message,
         )]));
     }
-    let steps = (duration / dt - 1e-9).ceil().max(0.0) as usize;
+    let steps = bounded_steps(scenario, &model, duration, dt)?;
     Ok(Prepared { scenario, model, steps, duration, started })
+}
+
+/// Most time steps a run may take: 1e9 steps of even a one-DOF model take hours.
+pub const MAX_STEPS: f64 = 1e9;
+
+/// Most memory the recorded histories may take, bytes (16 GiB).
+pub const MAX_RECORD_BYTES: f64 = 16.0 * (1u64 << 30) as f64;
+
+/// The number of steps of a run, refused with the key to change when it is not a number, is
+/// zero while a duration was asked for, exceeds [`MAX_STEPS`], or the histories it records
+/// would exceed [`MAX_RECORD_BYTES`] — before anything is allocated for the run.
+fn bounded_steps(scenario: &Scenario, model: &Model, duration: f64, dt: f64) -> Result<usize, RunError> {
+    let at = |key: &str, message: String| {
+        RunError::Invalid(vec![Issue::new(KeyPath::root().key("analysis").key(key), message)])
+    };
+    let ratio = duration / dt;
+    if !ratio.is_finite() || ratio > MAX_STEPS {
+        return Err(at(
+            "duration",
+            format!(
+                "the run would take {ratio:.3e} steps of {dt:e} s over {duration:e} s; at most {MAX_STEPS:e} are allowed: \
+                 shorten `analysis.duration` or enlarge `analysis.time_step`"
+            ),
+        ));
+    }
+    if scenario.analysis.duration.is_some() && duration > 0.0 && dt > duration {
+        return Err(at("time_step", format!("the time step {dt:e} s exceeds the duration {duration:e} s")));
+    }
+    let steps = (ratio - 1e-9).ceil().max(0.0) as usize;
+    let records = (steps / scenario.output.every.max(1) + 2) as f64;
+    let bytes = records * (model.probes.len() + 1) as f64 * 8.0;
+    if bytes > MAX_RECORD_BYTES {
+        return Err(RunError::Invalid(vec![Issue::new(
+            KeyPath::root().key("output").key("every"),
+            format!(
+                "recording {} probes at {records:.3e} instants would take {:.1} GiB (at most {:.0} GiB): record every n-th step",
+                model.probes.len(),
+                bytes / (1u64 << 30) as f64,
+                MAX_RECORD_BYTES / (1u64 << 30) as f64
+            ),
+        )]));
+    }
+    Ok(steps)
 }
 
 impl Prepared<'_> {

@@ -52,3 +52,31 @@ fn a_train_running_off_the_end_of_its_track_is_refused() {
     let ok = common::parse(include_str!("../examples/paper/bridge-zone-optimise.toml"));
     assert!(btcs::prepare(&ok).is_ok());
 }
+
+/// Sizes derived from the input are bounded before anything is allocated for the run: an
+/// absurd duration (1e300 s: 1e304 steps, formerly "ok — 18446744073709551615 steps" and a
+/// run that never ended) or a time step above the duration is refused with the key to change.
+#[test]
+fn absurd_run_lengths_are_refused_before_the_run() {
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    assert!(fryba.contains("time_step = 1.0e-4"), "the replacements below need this line");
+    for (text, key, words) in [
+        (
+            fryba.replace("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e300"),
+            "`analysis.duration`",
+            "steps of",
+        ),
+        (
+            fryba.replace("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e-5"),
+            "`analysis.time_step`",
+            "exceeds the duration",
+        ),
+    ] {
+        let s = common::parse(&text);
+        let err = match btcs::prepare(&s) {
+            Err(e) => e.to_string(),
+            Ok(p) => panic!("accepted with {} steps", p.steps),
+        };
+        assert!(err.contains(key) && err.contains(words), "{err}");
+    }
+}
