@@ -159,3 +159,31 @@ fn floor(s: &str, mut i: usize) -> usize {
     }
     i
 }
+
+/// Mesh sizes are bounded before anything is allocated (formerly a 1e9-element mesh aborted
+/// with "memory allocation failed", exit 134, naming no key; a 1e-9 m beam panicked inside
+/// `check`): refused by validation with the key and line.
+#[test]
+fn absurd_meshes_are_refused_with_their_key() {
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    let zone = include_str!("../examples/track/bridge-zone.toml");
+    for (text, key) in [
+        (
+            fryba.replacen("element_length = 0.5", "element_length = 1.0e-6", 1),
+            "structure.beams[0].element_length",
+        ),
+        (fryba.replacen("length = 25.0", "length = 1.0e-9", 1), "structure.beams[0].length"),
+        (
+            zone.replacen("rail_element_length = 0.3", "rail_element_length = 1.0e-5", 1),
+            "track.rail_element_length",
+        ),
+        (zone.replacen("sleeper_spacing = 0.6", "sleeper_spacing = 1.0e-5", 1), "track.sleeper_spacing"),
+    ] {
+        match btcs::diagnostics::parse(&text, "s.toml", btcs::diagnostics::Format::Toml) {
+            Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
+                assert!(diagnostics.iter().any(|d| d.key == key && d.line > 0), "{key}: {diagnostics:?}")
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+}

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::element::BeamElement;
-use crate::error::{Issue, KeyPath, require_non_negative, require_positive};
+use crate::error::{Issue, KeyPath, MIN_LENGTH, require_mesh_size, require_non_negative, require_positive};
 
 /// Boundary condition at a beam end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -179,6 +179,14 @@ impl BeamSpec {
 
     /// Semantic checks; `path` points at this beam's table.
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        fn require_min_length(v: &mut Vec<Issue>, path: KeyPath, l: f64) {
+            if l.is_finite() && l > 0.0 && l < MIN_LENGTH {
+                v.push(Issue::new(
+                    path,
+                    format!("a beam or span must be at least {MIN_LENGTH} m long, got {l} m"),
+                ));
+            }
+        }
         let mut v = Vec::new();
         if self.name.trim().is_empty() {
             v.push(Issue::new(path.key("name"), "a beam needs a non-empty name"));
@@ -194,14 +202,25 @@ impl BeamSpec {
                 }
                 for (i, &l) in s.iter().enumerate() {
                     require_positive(&mut v, path.key("spans").index(i), l, "span length");
+                    require_min_length(&mut v, path.key("spans").index(i), l);
                 }
             }
-            (None, Some(l)) => require_positive(&mut v, path.key("length"), l, "length"),
+            (None, Some(l)) => {
+                require_positive(&mut v, path.key("length"), l, "length");
+                require_min_length(&mut v, path.key("length"), l);
+            }
         }
         if !self.x0.is_finite() {
             v.push(Issue::new(path.key("x0"), "x0 must be finite"));
         }
         require_positive(&mut v, path.key("element_length"), self.element_length, "element length");
+        require_mesh_size(
+            &mut v,
+            path.key("element_length"),
+            self.total_length(),
+            self.element_length,
+            "beam mesh",
+        );
         let (a, b) = (self.x0, self.x0 + self.total_length());
         for (i, s) in self.springs.iter().enumerate() {
             let p = path.key("springs").index(i);

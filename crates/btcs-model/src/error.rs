@@ -106,6 +106,37 @@ pub fn require_positive(issues: &mut Vec<Issue>, path: KeyPath, value: f64, what
     }
 }
 
+/// Most elements a mesh may have: a 600 m track at 0.3 m has 2 000; a million would take
+/// gigabytes and hours, so more is a mistake of units or of a decimal point.
+pub const MAX_ELEMENTS: f64 = 1e6;
+
+/// Shortest beam or span, m: below a millimetre the mesh tolerances (1e-9 of a length) no
+/// longer separate nodes.
+pub const MIN_LENGTH: f64 = 1e-3;
+
+/// Pushes an issue when meshing `length` m with elements of at most `element_length` m would
+/// need more than [`MAX_ELEMENTS`] elements; `path` is the element length's key. Checked
+/// before anything is allocated.
+pub fn require_mesh_size(
+    issues: &mut Vec<Issue>,
+    path: KeyPath,
+    length: f64,
+    element_length: f64,
+    what: &str,
+) {
+    let n = length / element_length;
+    if length.is_finite() && element_length.is_finite() && element_length > 0.0 && n > MAX_ELEMENTS {
+        issues.push(Issue::new(
+            path,
+            format!(
+                "{what}: {length} m in elements of at most {element_length} m needs {n:.3e} elements \
+                 (about {:.1} GiB of matrices); at most {MAX_ELEMENTS:e} are allowed",
+                n * 400.0 / (1u64 << 30) as f64
+            ),
+        ));
+    }
+}
+
 /// Pushes an issue unless `value` is finite and not negative.
 pub fn require_non_negative(issues: &mut Vec<Issue>, path: KeyPath, value: f64, what: &str) {
     if !(value.is_finite() && value >= 0.0) {

@@ -24,7 +24,7 @@ use crate::beam::{BeamSpec, Damping, EndCondition};
 use crate::connection::ConnectionItem;
 use crate::controls::{Control, ControlsSpec};
 use crate::element::{BeamElement, GAUSS_4};
-use crate::error::{Issue, KeyPath, require_non_negative, require_positive};
+use crate::error::{Issue, KeyPath, require_mesh_size, require_non_negative, require_positive};
 use crate::foundation::{FoundationLaw, KelvinVoigt};
 
 /// Rail-bed formulation.
@@ -202,6 +202,19 @@ impl TrackSpec {
         let t = root.key("track");
         let mut v = Vec::new();
         v.extend(self.rail.validate(&t.key("rail")));
+        // Zone lengths (a bridge's from its spans) bound the rail and sleeper counts.
+        let length: f64 = zones
+            .iter()
+            .map(|z| z.length.unwrap_or(0.0) + z.bridge.as_ref().map_or(0.0, |b| b.spans.iter().sum::<f64>()))
+            .sum();
+        require_mesh_size(
+            &mut v,
+            t.key("rail_element_length"),
+            length,
+            self.rail_element_length,
+            "rail mesh",
+        );
+        require_mesh_size(&mut v, t.key("sleeper_spacing"), length, self.sleeper_spacing, "sleepers");
         require_non_negative(&mut v, t.key("sleeper_mass"), self.sleeper_mass, "sleeper mass (kg)");
         require_non_negative(&mut v, t.key("ballast_mass"), self.ballast_mass, "ballast mass (kg)");
         for (k, law) in
