@@ -187,3 +187,25 @@ fn absurd_meshes_are_refused_with_their_key() {
         }
     }
 }
+
+/// A random irregularity's table is bounded before it is built (formerly ±1e10 m aborted
+/// with "memory allocation failed", ±1e308 m panicked, 1e10 harmonics aborted).
+#[test]
+fn absurd_irregularity_tables_are_refused_with_their_key() {
+    let crh = include_str!("../examples/train/crh-bridge-400.toml");
+    let at = "seed = 1, wavelength_min = 1.0";
+    assert!(crh.contains(at), "the replacements below need this text");
+    for (extra, key) in [
+        ("from = -1.0e308, to = 1.0e308", "contact.irregularity.to"),
+        ("from = -1.0e10, to = 1.0e10", "contact.irregularity.to"),
+        ("harmonics = 10000000000", "contact.irregularity.harmonics"),
+    ] {
+        let text = crh.replacen(at, &format!("seed = 1, {extra}, wavelength_min = 1.0"), 1);
+        match btcs::diagnostics::parse(&text, "s.toml", btcs::diagnostics::Format::Toml) {
+            Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
+                assert!(diagnostics.iter().any(|d| d.key == key && d.line > 0), "{extra}: {diagnostics:?}")
+            }
+            other => panic!("{extra}: {other:?}"),
+        }
+    }
+}

@@ -1019,9 +1019,45 @@ impl Irregularity for RandomProfile {
                 "the table step must be ≤ a quarter of the shortest wavelength",
             ));
         }
+        // Sizes bounded before the table is built: points × harmonics is the work, points the
+        // memory (8 bytes each).
+        if !(self.from.is_finite() && self.to.is_finite()) {
+            v.push(Issue::new(path.key("to"), "`from` and `to` must be finite (m)"));
+        } else if self.step > 0.0 {
+            let points = (self.to - self.from) / self.step;
+            if points > MAX_TABLE_POINTS {
+                v.push(Issue::new(
+                    path.key("to"),
+                    format!(
+                        "[{:e}, {:e}] m at a step of {:e} m is a table of {points:.3e} points ({:.1e} GiB); at most {MAX_TABLE_POINTS:e}: \
+                         narrow the range to the track or enlarge `step`",
+                        self.from,
+                        self.to,
+                        self.step,
+                        points * 8.0 / (1u64 << 30) as f64
+                    ),
+                ));
+            } else if points * self.harmonics as f64 > MAX_TABLE_WORK {
+                v.push(Issue::new(
+                    path.key("harmonics"),
+                    format!(
+                        "{} harmonics over {points:.3e} table points is {:.3e} operations (at most {MAX_TABLE_WORK:e}, \
+                         seconds): fewer harmonics or a shorter range",
+                        self.harmonics,
+                        points * self.harmonics as f64
+                    ),
+                ));
+            }
+        }
         v
     }
 }
+
+/// Most points of a random profile's table (80 MB).
+const MAX_TABLE_POINTS: f64 = 1e7;
+
+/// Most operations (points × harmonics) to build a random profile's table: about ten seconds.
+const MAX_TABLE_WORK: f64 = 1e10;
 
 register_plugin! {
     kind: kinds::IRREGULARITY,
