@@ -17,6 +17,21 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use miette::{LabeledSpan, MietteDiagnostic, NamedSource, Report};
 
+/// Writes a line to standard output. A closed pipe (`btcs schema | head`) ends the program
+/// quietly with success, as the reader asked for no more; another write error is reported.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            eprintln!("btcs: cannot write to standard output: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 /// Simulate and optimise the vertical dynamics of bridge–track–car systems.
 #[derive(Parser)]
 #[command(name = "btcs", version, about, long_about = None)]
@@ -162,7 +177,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&diagnostics::scenario_schema()).unwrap_or_default());
+            out!("{}", serde_json::to_string_pretty(&diagnostics::scenario_schema()).unwrap_or_default());
             Ok(())
         }
     };
@@ -232,7 +247,7 @@ fn scenario_reports(e: ScenarioError) -> Vec<Report> {
 fn check(file: &Path, overrides: &[String]) -> CliResult {
     let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
-    println!(
+    out!(
         "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s",
         file.display(),
         prepared.model.structure.beams.len(),
@@ -337,9 +352,13 @@ impl Observer for Progress {
 }
 
 fn print_trains() {
-    println!(
+    out!(
         "{:<16} {:>5} {:>6} {:>10} {:>16}  description",
-        "name", "cars", "axles", "length m", "axle loads kN"
+        "name",
+        "cars",
+        "axles",
+        "length m",
+        "axle loads kN"
     );
     for t in btcs::model::trains::library() {
         let axles = t.axles();
@@ -351,7 +370,7 @@ fn print_trains() {
             format!("{:.1}–{:.1}", lo / 1e3, hi / 1e3)
         };
         let length = axles.last().copied().unwrap_or(0.0);
-        println!(
+        out!(
             "{:<16} {:>5} {:>6} {:>10.3} {:>16}  {}",
             t.name,
             t.cars(),
@@ -361,7 +380,7 @@ fn print_trains() {
             t.description
         );
     }
-    println!(
+    out!(
         "\nlength: first to last axle. Multi-body trains run as 10-DOF cars (one rail: half of every\nmass, stiffness and axle load); HSLM-A trains as moving axle forces."
     );
 }
@@ -370,10 +389,10 @@ fn print_plugins() {
     let mut last_kind = "";
     for d in registry::plugins() {
         if d.kind != last_kind {
-            println!("\n{}:", d.kind);
+            out!("\n{}:", d.kind);
             last_kind = d.kind;
         }
-        println!("  {:<30} {}", d.name, d.summary);
+        out!("  {:<30} {}", d.name, d.summary);
         let mut generator = schemars::SchemaGenerator::default();
         let schema = (d.schema)(&mut generator).to_value();
         let required: Vec<&str> = schema
@@ -385,9 +404,9 @@ fn print_plugins() {
             for (k, v) in props {
                 let desc = v.get("description").and_then(|x| x.as_str()).unwrap_or("");
                 let opt = if required.contains(&k.as_str()) { "" } else { " (optional)" };
-                println!("      {k}{opt}: {}", desc.replace('\n', " "));
+                out!("      {k}{opt}: {}", desc.replace('\n', " "));
             }
         }
-        println!("      example: {}", d.example);
+        out!("      example: {}", d.example);
     }
 }

@@ -578,3 +578,20 @@ fn out_never_destroys_what_btcs_did_not_write() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
     let _ = std::fs::remove_dir_all(base);
 }
+
+/// A closed pipe ends a listing quietly (`btcs schema | head` panicked with exit 101).
+#[test]
+fn a_closed_pipe_ends_cleanly() {
+    for cmd in ["schema", "plugins", "trains"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_btcs"))
+            .arg(cmd)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run btcs");
+        drop(child.stdout.take()); // the reader is gone before the first line
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{cmd}: {:?} {}", o.status, text(&o.stderr));
+        assert!(!text(&o.stderr).contains("panicked"), "{cmd}: {}", text(&o.stderr));
+    }
+}
