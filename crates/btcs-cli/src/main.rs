@@ -62,6 +62,9 @@ enum Command {
         /// Vehicle the figures show (default `car2`, else the first).
         #[arg(long)]
         vehicle: Option<String>,
+        /// Exit with status 2 when a constraint fails (the results are written all the same).
+        #[arg(long)]
+        strict: bool,
     },
     /// Draw the figures of a finished run and write DIR/report.md.
     Plot {
@@ -142,8 +145,12 @@ fn main() -> ExitCode {
     plugins::link_all();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, quiet, set, plots, vehicle } => {
-            simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()))
+        Command::Simulate { file, out, quiet, set, plots, vehicle, strict } => {
+            match simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref())) {
+                Ok(false) if strict => return ExitCode::from(2),
+                Ok(_) => Ok(()),
+                Err(e) => Err(e),
+            }
         }
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
         Command::Optimise { file, out, resume, force, stop_after, set, jobs, quiet } => (|| {
@@ -279,13 +286,14 @@ fn lock_out(out: &Path, file: &Path, overrides: &[String]) -> Result<btcs::out_d
 }
 
 /// `plots`: `Some(vehicle)` to draw the figures into the run directory before it appears.
+/// Returns whether every constraint passed.
 fn simulate(
     file: &Path,
     out: &Path,
     quiet: bool,
     overrides: &[String],
     plots: Option<Option<&str>>,
-) -> CliResult {
+) -> Result<bool, Vec<Report>> {
     let _lock = lock_out(out, file, overrides)?;
     let s = load(file, overrides)?;
     let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
@@ -301,6 +309,20 @@ fn simulate(
         }
     })
     .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
+    // The constraints' verdicts, always (also with -q): a failed constraint must not look
+    // like a clean run.
+    let verdicts: Vec<String> = outcome
+        .criteria
+        .iter()
+        .flat_map(|c| {
+            c.limits.check(c.value).into_iter().map(move |k| {
+                let op = if k.kind == "lower" { "≥" } else { "≤" };
+                let verdict = if k.pass { "pass" } else { "FAIL" };
+                format!("{} {:.4e} {op} {:.4e} {}: {verdict}", c.name, c.value, k.limit, c.unit)
+            })
+        })
+        .collect();
+    let feasible = outcome.criteria.iter().all(|c| c.limits.check(c.value).iter().all(|k| k.pass));
     if !quiet {
         eprintln!(
             "{} steps, {} DOF, {:.2} s → {}",
@@ -310,7 +332,11 @@ fn simulate(
             out.display()
         );
     }
-    Ok(())
+    if !verdicts.is_empty() {
+        let head = if feasible { "constraints: all pass" } else { "constraints: FAILED" };
+        eprintln!("{head} — {}", verdicts.join("; "));
+    }
+    Ok(feasible)
 }
 
 /// A progress bar on stderr that appears only for runs longer than about a second.

@@ -595,3 +595,31 @@ fn a_closed_pipe_ends_cleanly() {
         assert!(!text(&o.stderr).contains("panicked"), "{cmd}: {}", text(&o.stderr));
     }
 }
+
+/// The closing line states the constraints' verdicts even with `-q`, and `--strict` turns a
+/// failed constraint into exit status 2 (results written all the same).
+#[test]
+fn constraints_are_stated_and_strict_fails_on_them() {
+    let base = scratch("strict");
+    let fryba = std::fs::read_to_string(root().join("examples/verification/fryba.toml")).unwrap();
+    let at = r#"name = "peak_midspan_deflection""#;
+    assert!(fryba.contains(at));
+    for (limit, ok) in [("upper = 1.0", true), ("upper = 1.0e-4", false)] {
+        let file = base.join("s.toml");
+        std::fs::write(&file, fryba.replacen(at, &format!("{at}\n{limit}"), 1)).unwrap();
+        let out = base.join("out");
+        let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--strict"]);
+        let said = text(&o.stderr);
+        assert!(out.join("summary.json").exists(), "{said}");
+        if ok {
+            assert!(o.status.success() && said.contains("constraints: all pass"), "{said}");
+        } else {
+            assert_eq!(o.status.code(), Some(2), "{said}");
+            assert!(
+                said.contains("constraints: FAILED") && said.contains("peak_midspan_deflection"),
+                "{said}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(base);
+}
