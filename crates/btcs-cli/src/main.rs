@@ -311,17 +311,7 @@ fn simulate(
     .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
     // The constraints' verdicts, always (also with -q): a failed constraint must not look
     // like a clean run.
-    let verdicts: Vec<String> = outcome
-        .criteria
-        .iter()
-        .flat_map(|c| {
-            c.limits.check(c.value).into_iter().map(move |k| {
-                let op = if k.kind == "lower" { "≥" } else { "≤" };
-                let verdict = if k.pass { "pass" } else { "FAIL" };
-                format!("{} {:.4e} {op} {:.4e} {}: {verdict}", c.name, c.value, k.limit, c.unit)
-            })
-        })
-        .collect();
+    let verdicts = optimise::verdicts(&outcome, "FAIL");
     let feasible = outcome.criteria.iter().all(|c| c.limits.check(c.value).iter().all(|k| k.pass));
     if !quiet {
         eprintln!(

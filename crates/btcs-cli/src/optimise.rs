@@ -505,18 +505,24 @@ fn criteria_table(r: &mut String, before: &btcs::Outcome, after: &btcs::Outcome)
 
 /// `R_min 3.1e4 ≥ 2.38e4 pass, …` for every limited criterion of a run; `None` without limits.
 fn constraint_verdicts(outcome: &btcs::Outcome) -> Option<String> {
-    let list: Vec<String> = outcome
+    let list = verdicts(outcome, "**fail**");
+    (!list.is_empty()).then(|| list.join(", "))
+}
+
+/// One `NAME VALUE ≥|≤ LIMIT pass|FAIL` per limit of every criterion of a run, `fail` the
+/// word for a failed one (for the report and the command line alike).
+pub(crate) fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
+    outcome
         .criteria
         .iter()
         .flat_map(|c| {
             c.limits.check(c.value).into_iter().map(move |k| {
                 let op = if k.kind == "lower" { "≥" } else { "≤" };
-                let verdict = if k.pass { "pass" } else { "**fail**" };
+                let verdict = if k.pass { "pass" } else { fail };
                 format!("{} {:.4e} {op} {:.4e} {verdict}", c.name, c.value, k.limit)
             })
         })
-        .collect();
-    (!list.is_empty()).then(|| list.join(", "))
+        .collect()
 }
 
 /// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,
