@@ -153,6 +153,12 @@ pub fn remove_stale_staging(dir: &Path) {
     }
 }
 
+/// The process id of another live run that holds the lock of `dir`, if any.
+pub fn held_by_another(dir: &Path) -> Option<u32> {
+    let pid = fs::read_to_string(sibling(dir, "lock")).ok()?.trim().parse::<u32>().ok()?;
+    (pid != std::process::id() && alive(pid)).then_some(pid)
+}
+
 /// The lock of an output directory, held while a run writes it; released when dropped.
 #[derive(Debug)]
 pub struct Lock {

@@ -18,7 +18,7 @@
 
 use std::fs;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::{Map, Value, json};
 
@@ -118,27 +118,21 @@ pub fn write_dir_atomically(
     fill: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     crate::out_dir::check(dir, &[]).map_err(std::io::Error::other)?;
-    let lock = crate::out_dir::sibling(dir, "lock");
-    if let Some(pid) = fs::read_to_string(&lock).ok().and_then(|s| s.trim().parse::<u32>().ok()) {
-        if pid != std::process::id() && Path::new(&format!("/proc/{pid}")).exists() {
-            return Err(std::io::Error::other(format!(
-                "--out {}: another btcs run (process {pid}) is writing it",
-                dir.display()
-            )));
-        }
+    if let Some(pid) = crate::out_dir::held_by_another(dir) {
+        return Err(std::io::Error::other(format!(
+            "--out {}: another btcs run (process {pid}) is writing it",
+            dir.display()
+        )));
     }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    fs::create_dir_all(&parent)?;
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent)?;
+    }
     let tag = format!(
         "{}-{}",
         std::process::id(),
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0)
     );
-    let tmp = parent.join(format!(".{name}.partial-{tag}"));
+    let tmp = crate::out_dir::sibling(dir, &format!("partial-{tag}"));
     fs::create_dir(&tmp)?;
     let filled = fs::write(
         tmp.join(crate::out_dir::MARKER),
@@ -150,7 +144,7 @@ pub fn write_dir_atomically(
         return Err(e);
     }
     if dir.exists() {
-        let old = parent.join(format!(".{name}.old-{tag}"));
+        let old = crate::out_dir::sibling(dir, &format!("old-{tag}"));
         fs::rename(dir, &old)?;
         if let Err(e) = fs::rename(&tmp, dir) {
             let _ = fs::rename(&old, dir);

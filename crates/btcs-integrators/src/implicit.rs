@@ -138,10 +138,10 @@ impl<'s> ImplicitStepper<'s> {
             match active {
                 Some(a) => Some(Box::new(a)),
                 None => {
-                    let before = solver_columns(system, options);
-                    stats.solves += before;
-                    stats.column_solves += before;
-                    Some(Box::new(PseudoForce::new(system, solver.as_mut(), s.clone(), options)))
+                    let pseudo = PseudoForce::new(system, solver.as_mut(), s.clone(), options);
+                    stats.solves += pseudo.setup_solves();
+                    stats.column_solves += pseudo.setup_solves();
+                    Some(Box::new(pseudo))
                 }
             }
         };
@@ -201,15 +201,6 @@ impl<'s> ImplicitStepper<'s> {
             nonlinear.add_nonlinear_forces(t, &self.state.u, &self.state.v, &mut self.g_now);
         }
         Ok(())
-    }
-}
-
-/// Solves the pseudo-force solver's local correction spends on its compliances (one per
-/// bed connection), counted as column solves.
-fn solver_columns(system: &dyn SecondOrderSystem, options: &StepOptions) -> usize {
-    match (options.local_correction, system.nonlinear().and_then(|g| g.field_points())) {
-        (true, Some(fields)) => fields.field_point_count(),
-        _ => 0,
     }
 }
 
@@ -274,9 +265,11 @@ impl Stepper for ImplicitStepper<'_> {
         let t_next = self.t0 + (self.stats.steps + 1) as f64 * dt;
         self.system.external_force(t_next, &mut self.f_next);
         let st = &self.state;
-        // One pass: predictors, the load terms of r, and the vectors the K and C products
-        // need (C's in `a_new`, free until the solve).
+        // One pass: predictors, the load terms of r, the vectors the K and C products need
+        // (C's in `a_new`, free until the solve) and ‖f‖∞, the nonlinear tolerance's scale.
+        let mut f_scale = 0.0f64;
         for i in 0..st.u.len() {
+            f_scale = f_scale.max(self.f_next[i].abs());
             let u_pred = st.u[i] + dt * st.v[i] + p_u * st.a[i];
             let v_pred = st.v[i] + p_v * st.a[i];
             self.u_pred[i] = u_pred;
@@ -310,7 +303,7 @@ impl Stepper for ImplicitStepper<'_> {
                 c_v,
                 weight: w,
                 a_start: &self.state.a,
-                f_scale: self.f_next.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+                f_scale,
             };
             let result = nonlinear.solve(
                 self.system,

@@ -100,7 +100,8 @@ pub struct StepStats {
 }
 
 impl StepStats {
-    /// Adds the counts of `other` (a half-step stepper's), keeping the larger maximum.
+    /// Adds what a half-step stepper did between its `before` and `after` statistics, keeping
+    /// the larger maximum.
     pub fn absorb(&mut self, before: &StepStats, after: &StepStats) {
         self.solves += after.solves - before.solves;
         self.column_solves += after.column_solves - before.column_solves;

@@ -52,10 +52,10 @@ const NEWTON_FRACTION: f64 = 1e-3;
 /// A chord step that shrinks the residual by less than this factor gets a fresh Jacobian.
 const CHORD_CONTRACTION: f64 = 0.25;
 
-/// Entries of a compliance column below this fraction of its diagonal couple nothing in the
-/// small problem: points coupled only that weakly are solved in separate clusters (the final
-/// check at the true state bounds what that leaves out; at 1e-10 it is far below the
-/// tolerance).
+/// Entries of S⁻¹ below this fraction of the larger of their two diagonal entries couple
+/// nothing in the small problem: points coupled only that weakly are solved in separate
+/// clusters (the final check at the true state bounds what that leaves out; at 1e-10 it is
+/// far below the tolerance).
 const INTERACTION: f64 = 1e-10;
 
 /// A force is "zero" (its connection on the reference branch) below this fraction of the
@@ -227,8 +227,10 @@ impl ActiveSet {
         })
     }
 
-    /// Makes sure every item's DOFs have their columns; restarts if the store was cleared.
+    /// Makes sure every item's DOFs have their columns; restarts if the store was cleared
+    /// (and grows the store if it had to be cleared twice for one step's columns).
     fn fetch_columns(&mut self, s: &mut dyn LinearSolver, stats: &mut StepStats) {
+        let mut restarts = 0;
         loop {
             let before = self.columns.solves;
             let mut cleared = false;
@@ -244,6 +246,10 @@ impl ActiveSet {
             stats.column_solves += solved;
             if !cleared {
                 return;
+            }
+            restarts += 1;
+            if restarts > 1 {
+                self.columns.grow();
             }
         }
     }

@@ -16,7 +16,7 @@ use btcs_model::linalg::LinearSolver;
 /// Relative size below which a column's far entries are dropped.
 pub(crate) const TRUNCATION: f64 = 1e-14;
 
-/// Most values kept at once (2 GiB of f64 would be 2²⁸; this is 256 MiB).
+/// Most values kept at once, to begin with (256 MiB); doubled when one step alone needs more.
 const BUDGET_VALUES: usize = 1 << 25;
 
 const NONE: usize = usize::MAX;
@@ -42,8 +42,8 @@ pub(crate) struct Columns {
     scratch: Vec<f64>,
     /// Columns computed so far (each one solve).
     pub solves: usize,
-    /// Times the store was cleared to stay within its budget.
-    pub clears: usize,
+    /// Most values kept before the store is cleared.
+    budget: usize,
 }
 
 impl Columns {
@@ -55,7 +55,7 @@ impl Columns {
             values: Vec::with_capacity(expected.min(BUDGET_VALUES)),
             scratch: vec![0.0; n],
             solves: 0,
-            clears: 0,
+            budget: BUDGET_VALUES,
         }
     }
 
@@ -80,7 +80,7 @@ impl Columns {
         let last = x.iter().rposition(|v| v.abs() > near).unwrap_or(dof);
         let (near_hi, diagonal) = (last.max(dof) + 1, x[dof]);
         let mut cleared = false;
-        if self.values.len() + (hi - lo) > BUDGET_VALUES {
+        if self.values.len() + (hi - lo) > self.budget {
             self.clear();
             cleared = true;
         }
@@ -97,7 +97,11 @@ impl Columns {
         }
         self.spans.clear();
         self.values.clear();
-        self.clears += 1;
+    }
+
+    /// Doubles the budget: for a step whose own columns do not fit in it.
+    pub(crate) fn grow(&mut self) {
+        self.budget *= 2;
     }
 
     /// The support of column `k`.

@@ -47,6 +47,8 @@ pub(crate) struct LocalCorrection {
     /// Every field point has its vector: the points' forces are then all of the field
     /// forces, and [`Self::evaluate`] can stand in for `add_field_forces`.
     pub(crate) complete: bool,
+    /// Solves spent on the compliances (one per point with a vector).
+    pub(crate) solves: usize,
 }
 
 impl LocalCorrection {
@@ -74,7 +76,16 @@ impl LocalCorrection {
             compliance[i] = terms[i][..len[i]].iter().map(|&(d, w)| w * x[d]).sum();
         }
         let complete = len.iter().all(|&l| l > 0);
-        Some(Self { terms, len, compliance, used: vec![0.0; count], previous: vec![0.0; count], complete })
+        let solves = len.iter().filter(|&&l| l > 0).count();
+        Some(Self {
+            terms,
+            len,
+            compliance,
+            used: vec![0.0; count],
+            previous: vec![0.0; count],
+            complete,
+            solves,
+        })
     }
 
     fn closure(&self, i: usize, u: &[f64], v: &[f64]) -> (f64, f64) {

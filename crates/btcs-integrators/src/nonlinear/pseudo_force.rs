@@ -38,6 +38,11 @@ pub(crate) struct PseudoForce {
 }
 
 impl PseudoForce {
+    /// Solves spent when it was made (the local correction's compliances).
+    pub(crate) fn setup_solves(&self) -> usize {
+        self.local.as_ref().map_or(0, |l| l.solves)
+    }
+
     /// Workspace for `system`; the local correction's compliances are computed with `s`.
     pub(crate) fn new(
         system: &dyn SecondOrderSystem,
