@@ -81,49 +81,75 @@ pub fn sym_mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
 }
 
 /// Two symmetric matrices on one pattern (the union of theirs), for `y −= A x + B z` in one
-/// pass: the step's stiffness and damping products read the indices once and the two value
-/// arrays side by side, instead of two passes over two patterns.
+/// pass: the step's stiffness and damping products read the indices once, each entry's two
+/// values as one pair and each row's `(xᵢ, zᵢ)` as one pair, instead of two passes over two
+/// patterns (three loads an entry instead of six, and the pairs' arithmetic packs into one
+/// vector instruction).
 #[derive(Debug, Clone)]
 pub struct SymmetricPair {
     col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    /// Row indices; `u32` halves their memory traffic (dimensions are bounded far below 2³²).
+    row_idx: Vec<u32>,
+    /// `(Aᵢⱼ, Bᵢⱼ)` of every entry of the union pattern.
+    values: Vec<[f64; 2]>,
 }
 
 impl SymmetricPair {
     /// `A` and `B` (both triangles stored, same dimension) on the union of their patterns.
     pub fn new(a: &SparseMatrix, b: &SparseMatrix) -> Result<Self, ModelError> {
         let n = a.nrows();
+        if u32::try_from(n).is_err() {
+            return Err(ModelError::LinearAlgebra {
+                context: "stiffness and damping products".into(),
+                message: format!("{n} DOF exceed the 2³² rows the paired product indexes"),
+            });
+        }
         let mut all: Vec<(usize, usize, f64)> = entries(a).map(|(i, j, _)| (i, j, 0.0)).collect();
         all.extend(entries(b).map(|(i, j, _)| (i, j, 0.0)));
         let pattern = sparse_from_triplets(n, &all)?;
         let col_ptr = pattern.symbolic().col_ptr().to_vec();
-        let row_idx = pattern.symbolic().row_idx().to_vec();
-        let mut va = vec![0.0; row_idx.len()];
-        let mut vb = vec![0.0; row_idx.len()];
-        for (m, vals) in [(a, &mut va), (b, &mut vb)] {
+        let rows = pattern.symbolic().row_idx();
+        let mut values = vec![[0.0; 2]; rows.len()];
+        for (slot, m) in [a, b].into_iter().enumerate() {
             for (i, j, v) in entries(m) {
                 let range = col_ptr[j]..col_ptr[j + 1];
-                let p = range.start + row_idx[range].binary_search(&i).expect("entry in the union pattern");
-                vals[p] += v;
+                let p = range.start + rows[range].binary_search(&i).expect("entry in the union pattern");
+                values[p][slot] += v;
             }
         }
-        Ok(Self { col_ptr, row_idx, a: va, b: vb })
+        let row_idx = rows.iter().map(|&i| i as u32).collect();
+        Ok(Self { col_ptr, row_idx, values })
     }
 
-    /// `y −= A x + B z`. Allocation-free.
-    pub fn sub_mul_vec(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
+    /// `y −= A x + B z`, with `xz[i] = (xᵢ, zᵢ)`. Allocation-free.
+    pub fn sub_mul_pairs(&self, xz: &[[f64; 2]], y: &mut [f64]) {
+        let xz = &xz[..y.len()];
         for (j, yj) in y.iter_mut().enumerate() {
             let (start, end) = (self.col_ptr[j], self.col_ptr[j + 1]);
-            let (mut sa, mut sb) = (0.0, 0.0);
-            for p in start..end {
-                let i = self.row_idx[p];
-                sa += self.a[p] * x[i];
-                sb += self.b[p] * z[i];
+            let (rows, values) = (&self.row_idx[start..end], &self.values[start..end]);
+            // Two accumulators of pairs, kept in registers: the adds of consecutive entries
+            // do not wait on each other.
+            let (mut s0, mut s1) = ([0.0f64; 2], [0.0f64; 2]);
+            let (rc, vc) = (rows.chunks_exact(2), values.chunks_exact(2));
+            if let (Some(&i), Some(v)) = (rc.remainder().first(), vc.remainder().first()) {
+                let x = xz[i as usize];
+                s0 = [v[0] * x[0], v[1] * x[1]];
             }
-            *yj -= sa + sb;
+            for (r, v) in rc.zip(vc) {
+                let (x, z) = (xz[r[0] as usize], xz[r[1] as usize]);
+                s0 = [s0[0] + v[0][0] * x[0], s0[1] + v[0][1] * x[1]];
+                s1 = [s1[0] + v[1][0] * z[0], s1[1] + v[1][1] * z[1]];
+            }
+            *yj -= (s0[0] + s1[0]) + (s0[1] + s1[1]);
         }
+    }
+
+    /// `y −= A x + B z`. Allocation-free, but interleaves `x` and `z` into `scratch` first;
+    /// [`Self::sub_mul_pairs`] takes them paired already.
+    pub fn sub_mul_vec(&self, x: &[f64], z: &[f64], scratch: &mut Vec<[f64; 2]>, y: &mut [f64]) {
+        scratch.clear();
+        scratch.extend(x.iter().zip(z).map(|(&a, &b)| [a, b]));
+        self.sub_mul_pairs(scratch, y);
     }
 }
 
@@ -212,24 +238,24 @@ pub struct BandedLdlt {
     d_inv: Vec<f64>,
 }
 
-/// `Σ_{k<B−1} row[k]·x[k]` (all but the last term) over four accumulators.
-#[inline(always)]
-fn fixed_dot_but_last<const B: usize>(row: &[f64; B], x: &[f64; B]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    for k in 0..B - 1 {
-        acc[k % 4] += row[k] * x[k];
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
-}
+/// How many of the newest unknowns a fixed-width sweep keeps in registers (see
+/// [`BandedLdlt::solve_fixed`]).
+const NEWEST: usize = 4;
 
-/// `Σ_{k≥1} row[k]·x[k]` (all but the first term) over four accumulators.
+/// `Σ_{k<m} row[k]·x[k]` over two accumulators, `m ≤ B` known at compile time once inlined.
 #[inline(always)]
-fn fixed_dot_but_first<const B: usize>(row: &[f64; B], x: &[f64; B]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    for k in 1..B {
-        acc[k % 4] += row[k] * x[k];
+fn fixed_partial_dot<const B: usize>(row: &[f64; B], x: &[f64; B], from: usize, to: usize) -> f64 {
+    let (mut a0, mut a1) = (0.0f64, 0.0f64);
+    let mut k = from;
+    while k + 1 < to {
+        a0 += row[k] * x[k];
+        a1 += row[k + 1] * x[k + 1];
+        k += 2;
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
+    if k < to {
+        a0 += row[k] * x[k];
+    }
+    a0 + a1
 }
 
 /// `Σ row[k]·x[k]` over four accumulators (the two slices have the same length).
@@ -319,38 +345,63 @@ impl BandedLdlt {
         }
     }
 
-    /// [`Self::solve_any`] for a band width `B` fixed at compile time: the full rows (all but
-    /// the first and last `B`) as fixed-size dot products over four accumulators, so that
-    /// only the newest x is on the critical path from one row to the next.
+    /// [`Self::solve_any`] for a band width `B` fixed at compile time.
+    ///
+    /// Each sweep is a chain: row i needs the unknowns just solved. What bounds it is the
+    /// latency from one unknown to the next, not the arithmetic, so the row's sum is ordered
+    /// by age: the older terms (read from memory, solved ≥ [`NEWEST`] rows ago) in two
+    /// accumulators first, then the newest unknowns — carried in registers, never reloaded
+    /// from a store just made — oldest first. The unknown of row i − k then enters k
+    /// multiply-adds before the end of row i, so the chain costs one multiply-add per row
+    /// (3.3 ns per row at half band 10 against 5.9 ns with the older terms summed in one tree
+    /// and only the newest carried; `BENCHMARKS.md`).
     fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
         let n = self.n;
         if n <= 2 * B {
             return self.solve_any(x);
         }
+        let r = NEWEST.min(B);
         for i in 0..B {
             x[i] -= band_dot(&self.lower[i * B + (B - i)..(i + 1) * B], &x[..i]);
         }
-        // The newest x is carried in a register: only its one multiply-add is on the path from
-        // row to row; the older terms are summed while it is computed.
-        let mut prev = x[B - 1];
+        // `recent[q]` = x[i − 1 − q].
+        let mut recent = [0.0f64; NEWEST];
+        for (q, v) in recent.iter_mut().enumerate().take(r) {
+            *v = x[B - 1 - q];
+        }
         for i in B..n {
             let row: &[f64; B] = self.lower[i * B..(i + 1) * B].try_into().expect("B entries");
             let xs: &[f64; B] = x[i - B..i].try_into().expect("B entries");
-            let older = fixed_dot_but_last(row, xs);
-            prev = (x[i] - older) - row[B - 1] * prev;
-            x[i] = prev;
+            let mut s = x[i] - fixed_partial_dot(row, xs, 0, B - r);
+            for q in (0..r).rev() {
+                s -= row[B - 1 - q] * recent[q];
+            }
+            for q in (1..r).rev() {
+                recent[q] = recent[q - 1];
+            }
+            recent[0] = s;
+            x[i] = s;
         }
         for i in (n - B..n).rev() {
             let m = n - 1 - i;
             x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * B..i * B + m], &x[i + 1..]);
         }
-        let mut next = x[n - B];
+        // Mirrored: `upper` row i multiplies x[i+1..i+1+B], its first entry the newest.
+        for (q, v) in recent.iter_mut().enumerate().take(r) {
+            *v = x[n - B + q];
+        }
         for i in (0..n - B).rev() {
             let row: &[f64; B] = self.upper[i * B..(i + 1) * B].try_into().expect("B entries");
             let xs: &[f64; B] = x[i + 1..i + 1 + B].try_into().expect("B entries");
-            let older = fixed_dot_but_first(row, xs);
-            next = (x[i] * self.d_inv[i] - older) - row[0] * next;
-            x[i] = next;
+            let mut s = x[i] * self.d_inv[i] - fixed_partial_dot(row, xs, r, B);
+            for q in (0..r).rev() {
+                s -= row[q] * recent[q];
+            }
+            for q in (1..r).rev() {
+                recent[q] = recent[q - 1];
+            }
+            recent[0] = s;
+            x[i] = s;
         }
     }
 }
@@ -498,7 +549,7 @@ mod tests {
         let (mut y1, mut y2) = (vec![1.0; 70], vec![1.0; 70]);
         mul_vec_add(&a, &x, -1.0, &mut y1);
         mul_vec_add(&b, &z, -1.0, &mut y1);
-        SymmetricPair::new(&a, &b).unwrap().sub_mul_vec(&x, &z, &mut y2);
+        SymmetricPair::new(&a, &b).unwrap().sub_mul_vec(&x, &z, &mut Vec::new(), &mut y2);
         let err = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
         assert!(err < 1e-13, "{err}");
     }
