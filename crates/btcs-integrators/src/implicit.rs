@@ -59,6 +59,8 @@ pub struct ImplicitStepper<'s> {
     u_pred: Vec<f64>,
     v_pred: Vec<f64>,
     work: Vec<f64>,
+    /// `((1−α_f) ũ + α_f uₙ, (1−α_f) ṽ + α_f vₙ)` per DOF, paired for the K and C product.
+    kc_arg: Vec<[f64; 2]>,
     rhs: Vec<f64>,
     a_new: Vec<f64>,
 }
@@ -170,6 +172,7 @@ impl<'s> ImplicitStepper<'s> {
             u_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
             work: vec![0.0; n],
+            kc_arg: vec![[0.0; 2]; n],
             rhs,
             a_new: vec![0.0; n],
         })
@@ -267,21 +270,31 @@ impl Stepper for ImplicitStepper<'_> {
         let st = &self.state;
         // One pass: predictors, the load terms of r, the vectors the K and C products need
         // (C's in `a_new`, free until the solve) and ‖f‖∞, the nonlinear tolerance's scale.
-        let mut f_scale = 0.0f64;
-        for i in 0..st.u.len() {
-            f_scale = f_scale.max(self.f_next[i].abs());
-            let u_pred = st.u[i] + dt * st.v[i] + p_u * st.a[i];
-            let v_pred = st.v[i] + p_v * st.a[i];
-            self.u_pred[i] = u_pred;
-            self.v_pred[i] = v_pred;
-            self.rhs[i] = w * self.f_next[i] + alpha_f * self.f_now[i];
-            self.work[i] = w * u_pred + alpha_f * st.u[i];
-            self.a_new[i] = w * v_pred + alpha_f * st.v[i];
+        // Slices of one length, bound before the loop: no bounds checks and no reloads of
+        // the vectors' addresses inside it, so it vectorises.
+        let n = st.u.len();
+        let (u, v, a) = (&st.u[..n], &st.v[..n], &st.a[..n]);
+        let (f_next, f_now) = (&self.f_next[..n], &self.f_now[..n]);
+        let (u_pred, v_pred) = (&mut self.u_pred[..n], &mut self.v_pred[..n]);
+        let (rhs, kc_arg) = (&mut self.rhs[..n], &mut self.kc_arg[..n]);
+        let f_scale = max_abs(f_next);
+        for i in 0..n {
+            let up = u[i] + dt * v[i] + p_u * a[i];
+            let vp = v[i] + p_v * a[i];
+            u_pred[i] = up;
+            v_pred[i] = vp;
+            rhs[i] = w * f_next[i] + alpha_f * f_now[i];
+            kc_arg[i] = [w * up + alpha_f * u[i], w * vp + alpha_f * v[i]];
         }
         // r −= K [(1−α_f) ũ + α_f uₙ] + C [(1−α_f) ṽ + α_f vₙ] + α_m M aₙ
         match &self.stiffness_damping {
-            Some(kc) => kc.sub_mul_vec(&self.work, &self.a_new, &mut self.rhs),
-            None => sym_mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs),
+            Some(kc) => kc.sub_mul_pairs(&self.kc_arg, &mut self.rhs),
+            None => {
+                for (w, p) in self.work.iter_mut().zip(&self.kc_arg) {
+                    *w = p[0];
+                }
+                sym_mul_vec_add(self.system.stiffness(), &self.work, -1.0, &mut self.rhs)
+            }
         }
         if alpha_m != 0.0 {
             sym_mul_vec_add(self.system.mass(), &st.a, -alpha_m, &mut self.rhs);
@@ -329,14 +342,16 @@ impl Stepper for ImplicitStepper<'_> {
         // The update, with the finiteness check of the new acceleration in the same pass.
         let (c_u, c_v) = self.scheme.update(dt);
         let st = &mut self.state;
-        let mut sum = 0.0;
-        for i in 0..st.u.len() {
-            let a = self.a_new[i];
-            sum += a;
-            st.a[i] = a;
-            st.u[i] = self.u_pred[i] + c_u * a;
-            st.v[i] = self.v_pred[i] + c_v * a;
+        let n = st.u.len();
+        let (u, v, a) = (&mut st.u[..n], &mut st.v[..n], &mut st.a[..n]);
+        let (a_new, u_pred, v_pred) = (&self.a_new[..n], &self.u_pred[..n], &self.v_pred[..n]);
+        for i in 0..n {
+            let x = a_new[i];
+            a[i] = x;
+            u[i] = u_pred[i] + c_u * x;
+            v[i] = v_pred[i] + c_v * x;
         }
+        let sum = sum(a_new);
         if !sum.is_finite() {
             let dof = self.a_new.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(IntegrationError::Divergence {
@@ -354,6 +369,36 @@ impl Stepper for ImplicitStepper<'_> {
         self.stats.steps += 1;
         Ok(())
     }
+}
+
+/// `max |xᵢ|` over four lanes (one chain of maxima would bound the pass; NaN is not
+/// propagated, a non-finite load shows up in the acceleration's check).
+fn max_abs(x: &[f64]) -> f64 {
+    let mut m = [0.0f64; 4];
+    let chunks = x.chunks_exact(4);
+    for &v in chunks.remainder() {
+        m[0] = if v.abs() > m[0] { v.abs() } else { m[0] };
+    }
+    for c in chunks {
+        for l in 0..4 {
+            m[l] = if c[l].abs() > m[l] { c[l].abs() } else { m[l] };
+        }
+    }
+    m.into_iter().fold(0.0, |a, b| if b > a { b } else { a })
+}
+
+/// `Σ xᵢ` over four lanes: finite exactly when every xᵢ is finite (and the sum does not
+/// overflow, which an acceleration near 10³⁰⁸ is as good as).
+fn sum(x: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let chunks = x.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for l in 0..4 {
+            s[l] += c[l];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 impl ImplicitStepper<'_> {
