@@ -190,6 +190,36 @@ proptest! {
         prop_assert!((kv.reaction(d, rate, 2.0).force - (1.2e8 * d + 1e3 * rate)).abs() <= 1e-6);
         prop_assert!(kv.is_linear() && !b.is_linear());
     }
+
+    /// Each law's reference region (`FoundationLaw::reference_region`, which the active-set
+    /// solver tests instead of calling the law) holds: inside it the reaction *is* the
+    /// reference, force and tangents, bit for bit; and it is tight — just outside its closure
+    /// bound (or with the reference force ≤ its bound) the law departs for some state.
+    #[test]
+    fn reference_regions_hold_and_are_tight(d in -1e-3..1e-3f64, rate in -1.0..1.0f64, k in 1e6..1e9f64, c in 0.0..1e5f64, g in 0.3..3.0f64) {
+        let laws: [Box<dyn FoundationLaw>; 4] = [
+            Box::new(Tensionless { stiffness: k, damping: c }),
+            Box::new(DirectionDependent { stiffness: k, damping: c, friction: 5e3, regularisation_velocity: 0.01 }),
+            Box::new(Bilinear { compression_stiffness: k, tension_stiffness: 0.2 * k, damping: c }),
+            Box::new(KelvinVoigt { stiffness: k, damping: c }),
+        ];
+        for law in &laws {
+            let Some(region) = law.reference_region(g) else {
+                prop_assert!(law.is_linear(), "{law:?}: a nonlinear bundled law states a region");
+                continue;
+            };
+            let (k0, c0) = law.reference(g);
+            let inside = d >= region.closure_from && k0 * d + c0 * rate > region.force_from;
+            let r = law.reaction(d, rate, g);
+            if inside {
+                prop_assert_eq!(r.force, k0 * d + c0 * rate, "{:?} at δ = {}, δ̇ = {}", law, d, rate);
+                prop_assert_eq!((r.stiffness, r.damping), (k0, c0));
+            }
+            // Tight: an open layer (δ < 0, below every bundled region) departs.
+            let open = law.reaction(-1e-4, 0.0, g);
+            prop_assert!(open.force != -1e-4 * k0, "{law:?}: no departure below its region");
+        }
+    }
 }
 
 /// Extent of the contact zone around the load: the first x to the right of the load where

@@ -48,7 +48,7 @@ pub use schemes::newmark::{Newmark, NewmarkVariant};
 pub use statics::static_equilibrium;
 pub use stepper::{Integrator, NonlinearSolverChoice, StepOptions, StepStats, Stepper};
 pub use system::{
-    FieldPoints, LinearSystem, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
+    FieldPoints, FieldRegion, LinearSystem, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
     SecondOrderSystem, State, add_point_forces, mechanical_energy,
 };
 

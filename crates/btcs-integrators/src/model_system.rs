@@ -8,7 +8,8 @@ use btcs_model::{Model, ProbeRecorder};
 
 use crate::executor::Observer;
 use crate::system::{
-    FieldPoints, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces, SecondOrderSystem, State,
+    FieldPoints, FieldRegion, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
+    SecondOrderSystem, State,
 };
 
 impl SecondOrderSystem for Model {
@@ -99,6 +100,15 @@ impl FieldPoints for Model {
     }
     fn field_point_law(&self, i: usize, closure: f64, rate: f64) -> (f64, f64, f64) {
         self.structure.connections.departure(self.nonlinear_connections[i], closure, rate)
+    }
+    fn field_point_region(&self, i: usize) -> Option<FieldRegion> {
+        let ((k0, c0), r) = self.structure.connections.reference_region(self.nonlinear_connections[i])?;
+        Some(FieldRegion {
+            closure_from: r.closure_from,
+            stiffness: k0,
+            damping: c0,
+            force_from: r.force_from,
+        })
     }
 }
 

@@ -110,6 +110,38 @@ pub trait FieldPoints {
     fn field_point_terms(&self, i: usize, terms: &mut [(usize, f64); MAX_FIELD_TERMS]) -> usize;
     /// `(hᵢ, ∂hᵢ/∂δ, ∂hᵢ/∂δ̇)` of field point `i` at closure δ and rate δ̇.
     fn field_point_law(&self, i: usize, closure: f64, rate: f64) -> (f64, f64, f64);
+    /// A region of (δ, δ̇) where field point `i`'s `hᵢ` and its slopes are exactly zero, if
+    /// known: the solver then tests it inline instead of calling
+    /// [`field_point_law`](Self::field_point_law). `None` (the default): no such shortcut.
+    fn field_point_region(&self, _i: usize) -> Option<FieldRegion> {
+        None
+    }
+}
+
+/// Where a field point is on its reference (`h = 0`, zero slopes): `δ ≥ closure_from` and
+/// `stiffness·δ + damping·δ̇ > force_from`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldRegion {
+    /// Least closure of the region.
+    pub closure_from: f64,
+    /// Coefficient of δ in the force condition.
+    pub stiffness: f64,
+    /// Coefficient of δ̇ in the force condition.
+    pub damping: f64,
+    /// The force condition's bound (`-∞`: none).
+    pub force_from: f64,
+}
+
+impl FieldRegion {
+    /// A region no state is in (for points without one).
+    pub const EMPTY: Self =
+        Self { closure_from: f64::INFINITY, stiffness: 0.0, damping: 0.0, force_from: f64::INFINITY };
+
+    /// Whether (δ, δ̇) lies in the region (NaN never does).
+    #[inline]
+    pub fn contains(&self, closure: f64, rate: f64) -> bool {
+        closure >= self.closure_from && self.stiffness * closure + self.damping * rate > self.force_from
+    }
 }
 
 /// No point nonlinearities: the view a solver uses where a system has none.

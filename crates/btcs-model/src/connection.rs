@@ -8,7 +8,7 @@
 //! assembled into K and C; [`ConnectionSet::add_pseudo_forces`] returns the rest, so the
 //! time stepper iterates only on what is actually nonlinear.
 
-use crate::foundation::{FoundationLaw, Reaction};
+use crate::foundation::{FoundationLaw, Reaction, ReferenceRegion};
 
 /// One connection's parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,6 +137,14 @@ impl ConnectionSet {
         let r = law.reaction(closure, rate, it.gamma);
         let w = it.weight;
         (w * (r.force - k0 * closure - c0 * rate), w * (r.stiffness - k0), w * (r.damping - c0))
+    }
+
+    /// Connection `c`'s reference `(k₀, c₀)` and the region of states where its law equals
+    /// it exactly ([`FoundationLaw::reference_region`]), if the law states one.
+    pub fn reference_region(&self, c: usize) -> Option<((f64, f64), ReferenceRegion)> {
+        let it = &self.items[c];
+        let law = &self.laws[it.law];
+        law.reference_region(it.gamma).map(|r| (law.reference(it.gamma), r))
     }
 
     /// Adds the pseudo-forces `Σ weight · (r − k₀δ − c₀δ̇) · w` of the nonlinear connections

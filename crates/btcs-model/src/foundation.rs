@@ -40,6 +40,18 @@ pub struct Reaction {
     pub damping: f64,
 }
 
+/// A region of states where a law's reaction equals its linear reference exactly:
+/// `δ ≥ closure_from` and `k₀δ + c₀δ̇ > force_from` (with `(k₀, c₀)` the law's
+/// [`FoundationLaw::reference`]). The time stepper's active-set solver tests it inline for the
+/// thousands of bed connections far from the wheels, instead of evaluating the law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceRegion {
+    /// Least closure of the region, m.
+    pub closure_from: f64,
+    /// The reference force `k₀δ + c₀δ̇` exceeds this in the region, N (`-∞`: no condition).
+    pub force_from: f64,
+}
+
 /// A foundation law (an extension point; see the module docs).
 #[typetag::serde(tag = "type")]
 pub trait FoundationLaw: Debug + DynClone + Send + Sync {
@@ -51,6 +63,13 @@ pub trait FoundationLaw: Debug + DynClone + Send + Sync {
     /// `true` when `reaction` equals the reference everywhere (no pseudo-force needed).
     fn is_linear(&self) -> bool {
         false
+    }
+    /// A region where `reaction` equals the reference exactly (force and tangents), if the
+    /// law knows one; `None` (the default) makes the solver evaluate the law at every state.
+    /// Claiming a region the law does not honour would hide its departures from the solver:
+    /// `tests/foundation_regions.rs` checks every bundled law's claim.
+    fn reference_region(&self, _gamma: f64) -> Option<ReferenceRegion> {
+        None
     }
     /// Power dissipated (W per support) at this state; default `c_t δ̇²` from the damping
     /// tangent, exact for viscous laws.
@@ -127,6 +146,10 @@ pub struct Tensionless {
 /// iteration can resolve; 1 µm is below the settlement of an unloaded rail seat (≈ 5 µm).
 pub const CONTACT_RAMP: f64 = 1e-6;
 
+/// Where [`contact`] is its reference: past the damping's ramp, pushing (at a force of
+/// exactly 0 the force agrees, the tangents do not).
+const CONTACT_REGION: ReferenceRegion = ReferenceRegion { closure_from: CONTACT_RAMP, force_from: 0.0 };
+
 /// `max(0, kδ + c s(δ) δ̇)` for δ > 0, else 0, `s = min(1, δ/δᵣ)`, with its tangents:
 /// contact that never pulls and whose reaction is continuous at δ = 0.
 fn contact(k: f64, c: f64, d: f64, rate: f64) -> Reaction {
@@ -149,6 +172,9 @@ impl FoundationLaw for Tensionless {
     }
     fn reference(&self, gamma: f64) -> (f64, f64) {
         (gamma * self.stiffness, self.damping)
+    }
+    fn reference_region(&self, _gamma: f64) -> Option<ReferenceRegion> {
+        Some(CONTACT_REGION)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -216,6 +242,9 @@ impl FoundationLaw for DirectionDependent {
     fn reference(&self, gamma: f64) -> (f64, f64) {
         (gamma * self.stiffness, self.damping)
     }
+    fn reference_region(&self, _gamma: f64) -> Option<ReferenceRegion> {
+        Some(CONTACT_REGION)
+    }
     fn dissipation(&self, d: f64, rate: f64, gamma: f64) -> f64 {
         if d > 0.0 {
             contact(gamma * self.stiffness, self.damping, d, rate).damping * rate * rate
@@ -271,6 +300,10 @@ impl FoundationLaw for Bilinear {
     }
     fn reference(&self, gamma: f64) -> (f64, f64) {
         (gamma * self.compression_stiffness, self.damping)
+    }
+    fn reference_region(&self, _gamma: f64) -> Option<ReferenceRegion> {
+        // δ > 0 in the law; at δ = 0 both branches give the same force (cδ̇).
+        Some(ReferenceRegion { closure_from: f64::MIN_POSITIVE, force_from: f64::NEG_INFINITY })
     }
     fn is_linear(&self) -> bool {
         self.compression_stiffness == self.tension_stiffness

@@ -54,7 +54,7 @@ pub use beam::{BeamSpec, Damping, EndCondition, PointSpring};
 pub use controls::{Control, ControlsSpec};
 pub use element::{BeamElement, EulerBernoulli};
 pub use error::{Issue, KeyPath, ModelError};
-pub use foundation::FoundationLaw;
+pub use foundation::{FoundationLaw, ReferenceRegion};
 pub use load::{Load, MovingForce, MovingHarmonicForce};
 pub use model::{Model, ModelSpec, StructureSpec};
 pub use probe::{ProbeSpec, Quantity};
