@@ -37,7 +37,7 @@ use super::dense::{lu_apply, lu_factor};
 use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
 use crate::stepper::{StepOptions, StepStats};
-use crate::system::{MAX_FIELD_TERMS, SecondOrderSystem, State};
+use crate::system::{FieldRegion, MAX_FIELD_TERMS, SecondOrderSystem, State};
 
 /// Terms of the largest point (a bed connection between a rail and a deck element).
 const TERMS: usize = MAX_FIELD_TERMS;
@@ -114,6 +114,9 @@ pub(crate) struct ActiveSet {
     points: usize,
     field_terms: Vec<[(usize, f64); TERMS]>,
     field_len: Vec<usize>,
+    /// Where each connection is on its reference ([`FieldRegion::EMPTY`] where its law
+    /// states none): tested inline before its law is called.
+    regions: Vec<FieldRegion>,
     /// Force of every point (contacts, then connections) at the last converged state; a
     /// connection with force 0 is inactive.
     last: Vec<f64>,
@@ -129,7 +132,8 @@ pub(crate) struct ActiveSet {
     z: Vec<f64>,
     z_stamp: Vec<u64>,
     stamp: u64,
-    /// Clustering: every item's DOFs `(dof, item, column)` sorted, union–find parents.
+    /// Clustering: every item's DOFs with the end of their columns' near reach
+    /// `(dof, near_hi, item)`, sorted; union–find parents.
     dofs: Vec<(usize, usize, usize)>,
     parent: Vec<usize>,
     cluster_ptr: Vec<usize>,
@@ -171,6 +175,7 @@ impl ActiveSet {
         if fields == 0 && forces.has_field_forces() {
             return None;
         }
+        let regions = (0..fields).map(|j| fv.field_point_region(j).unwrap_or(FieldRegion::EMPTY)).collect();
         let n = system.dim();
         let mut last = vec![0.0; points + fields];
         let mut t5 = [(0usize, 0.0f64); crate::system::MAX_POINT_TERMS];
@@ -203,6 +208,7 @@ impl ActiveSet {
             points,
             field_terms,
             field_len,
+            regions,
             last,
             in_set: vec![false; fields],
             history,
@@ -259,42 +265,32 @@ impl ActiveSet {
     /// each cluster's W.
     fn cluster(&mut self) {
         let m = self.items.len();
-        // Two items interact where S⁻¹ couples a DOF of one to a DOF of the other by more than
-        // [`INTERACTION`] times the larger of the two diagonals. Items sharing a DOF interact;
-        // for every distinct DOF the items' DOFs after it inside its column's near interval
-        // are tested (S⁻¹ is symmetric: one direction suffices, and beyond the interval the
-        // entries are below the threshold for the column's own diagonal already).
+        // Two items interact where S⁻¹ couples a DOF d of one to a later DOF e of the other by
+        // more than [`INTERACTION`] times d's diagonal: e then lies in d's near reach
+        // `[d, near_hi)` (S⁻¹ is symmetric, so looking forward from each DOF suffices). Items
+        // whose DOFs' reaches overlap — found in one sweep over the DOFs in order — join one
+        // cluster: a little more merging than an entry-by-entry test (an overlap whose entry
+        // itself is below the threshold), never less, for a sort of the items' DOFs instead
+        // of a scan of each one's neighbours (half the time of the clustering).
         self.dofs.clear();
         for (i, it) in self.items.iter().enumerate() {
             for l in 0..it.len {
-                self.dofs.push((it.terms[l].0, i, it.col[l]));
+                let d = it.terms[l].0;
+                self.dofs.push((d, self.columns.span(it.col[l]).near_hi.max(d + 1), i));
             }
         }
         self.dofs.sort_unstable();
         self.parent.clear();
         self.parent.extend(0..m);
-        let q = self.dofs.len();
-        for k in 0..q {
-            let (d, i, col) = self.dofs[k];
-            if k > 0 && self.dofs[k - 1].0 == d {
-                union(&mut self.parent, self.dofs[k - 1].1, i);
-                continue;
+        // `reach`: the end of the run of overlapping reaches so far; `holder`: an item in it.
+        let (mut reach, mut holder) = (0usize, usize::MAX);
+        for &(d, hi, i) in &self.dofs {
+            if holder != usize::MAX && d < reach {
+                union(&mut self.parent, holder, i);
+            } else {
+                holder = i;
             }
-            let span = self.columns.span(col);
-            let (lo, values) = self.columns.values(col);
-            let own = span.diagonal.abs();
-            for &(e, j, col_e) in &self.dofs[k + 1..] {
-                if e >= span.near_hi {
-                    break;
-                }
-                if e == d || j == i {
-                    continue;
-                }
-                let x = values.get(e - lo).map_or(0.0, |x| x.abs());
-                if x > INTERACTION * own || x > INTERACTION * self.columns.span(col_e).diagonal.abs() {
-                    union(&mut self.parent, i, j);
-                }
-            }
+            reach = reach.max(hi);
         }
         for i in 0..m {
             let root = find(&mut self.parent, i);
@@ -591,7 +587,9 @@ impl ActiveSet {
                 let (d, r) = closure_at(terms, eq, eq.a_start);
                 let [d1, r1, d0, r0] = self.history[j];
                 let (d2, r2) = (d + 2.0 * (d1 - d0), r + 2.0 * (r1 - r0));
-                fv.field_point_law(j, d, r).0.abs() > zero || fv.field_point_law(j, d2, r2).0.abs() > zero
+                let region = &self.regions[j];
+                (!region.contains(d, r) && fv.field_point_law(j, d, r).0.abs() > zero)
+                    || (!region.contains(d2, r2) && fv.field_point_law(j, d2, r2).0.abs() > zero)
             };
             self.in_set[j] = active;
             if active {
@@ -659,6 +657,9 @@ impl ActiveSet {
             let terms = &self.field_terms[j][..self.field_len[j]];
             let (d, r) = closure_at(terms, eq, a);
             self.closure_now[j] = (d, r);
+            if self.regions[j].contains(d, r) {
+                continue;
+            }
             let h = fv.field_point_law(j, d, r).0;
             // NaN is never below a bound: it is seen, and joins.
             let size = if h.is_nan() { f64::INFINITY } else { h.abs() };

@@ -13,8 +13,10 @@
 
 use btcs_model::linalg::LinearSolver;
 
-/// Relative size below which a column's far entries are dropped.
-pub(crate) const TRUNCATION: f64 = 1e-14;
+/// Relative size below which a column's far entries are dropped: five orders below the
+/// nonlinear tolerance's default (1e-6), so the check at the true state never sees it, and
+/// 28 % shorter columns than at 1e-14 (docs/time-integration.md).
+pub(crate) const TRUNCATION: f64 = 1e-11;
 
 /// Most values kept at once, to begin with (256 MiB); doubled when one step alone needs more.
 const BUDGET_VALUES: usize = 1 << 25;
@@ -29,8 +31,6 @@ pub(crate) struct Span {
     /// One past the last entry above `interaction` times the diagonal: beyond it the column
     /// couples nothing that matters.
     pub near_hi: usize,
-    /// The diagonal entry.
-    pub diagonal: f64,
     start: usize,
 }
 
@@ -77,8 +77,7 @@ impl Columns {
         let lo = x.iter().position(|v| v.abs() > floor).unwrap_or(dof).min(dof);
         let hi = (x.iter().rposition(|v| v.abs() > floor).unwrap_or(dof).max(dof)) + 1;
         let near = interaction * x[dof].abs();
-        let last = x.iter().rposition(|v| v.abs() > near).unwrap_or(dof);
-        let (near_hi, diagonal) = (last.max(dof) + 1, x[dof]);
+        let near_hi = x.iter().rposition(|v| v.abs() > near).unwrap_or(dof).max(dof) + 1;
         let mut cleared = false;
         if self.values.len() + (hi - lo) > self.budget {
             self.clear();
@@ -87,7 +86,7 @@ impl Columns {
         let start = self.values.len();
         self.values.extend_from_slice(&self.scratch[lo..hi]);
         self.span_of[dof] = self.spans.len();
-        self.spans.push(Span { lo, hi, near_hi, diagonal, start });
+        self.spans.push(Span { lo, hi, near_hi, start });
         (self.spans.len() - 1, cleared)
     }
 
