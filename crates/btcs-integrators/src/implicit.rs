@@ -134,7 +134,7 @@ impl<'s> ImplicitStepper<'s> {
             None
         } else {
             let active = match options.nonlinear {
-                NonlinearSolverChoice::ActiveSet => ActiveSet::new(system, &initial, t0, options),
+                NonlinearSolverChoice::ActiveSet => ActiveSet::new(system, &s, &initial, t0, options),
                 NonlinearSolverChoice::PseudoForce => None,
             };
             match active {

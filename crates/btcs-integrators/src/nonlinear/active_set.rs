@@ -30,7 +30,7 @@
 //! (`δ⁰ = δ(a)`, `p⁰` the forces a was solved with), followed by one more solve. So the set
 //! only decides how much work a step takes, never its answer.
 
-use btcs_model::linalg::LinearSolver;
+use btcs_model::linalg::{LinearSolver, SparseMatrix};
 
 use super::columns::Columns;
 use super::dense::{lu_apply, lu_factor};
@@ -52,11 +52,15 @@ const NEWTON_FRACTION: f64 = 1e-3;
 /// A chord step that shrinks the residual by less than this factor gets a fresh Jacobian.
 const CHORD_CONTRACTION: f64 = 0.25;
 
-/// Entries of S⁻¹ below this fraction of the larger of their two diagonal entries couple
-/// nothing in the small problem: points coupled only that weakly are solved in separate
-/// clusters (the final check at the true state bounds what that leaves out; at 1e-10 it is
-/// far below the tolerance).
-const INTERACTION: f64 = 1e-10;
+/// Entries of S⁻¹ below this fraction of the geometric mean of their two DOFs' compliances
+/// couple nothing in the small problem: points coupled only that weakly are solved in
+/// separate clusters. What that leaves out is bounded by the final check at the true state,
+/// which would send a step that missed by more than the tolerance into a further pass. On the
+/// 8-car passage (measured, BENCHMARKS.md): 1e-10 and 1e-8 merge whole bridge spans into
+/// clusters of 64–150 points; 1e-6 splits them with no further pass and criteria within 5e-9
+/// of 1e-10's, 17.1 → 14.3 s; 1e-5 needs 425 further passes and moves criteria by 5e-6, and
+/// 1e-4 34 600 passes.
+const INTERACTION: f64 = 1e-6;
 
 /// A force is "zero" (its connection on the reference branch) below this fraction of the
 /// step's tolerance: round-off of `k δ + c δ̇ − k₀ δ − c₀ δ̇` on the reference branch is far
@@ -156,6 +160,7 @@ impl ActiveSet {
     /// takes over). The warm start is the forces at the initial state.
     pub(crate) fn new(
         system: &dyn SecondOrderSystem,
+        effective: &SparseMatrix,
         initial: &State,
         t0: f64,
         options: &StepOptions,
@@ -214,7 +219,7 @@ impl ActiveSet {
             history,
             closure_now: vec![(0.0, 0.0); fields],
             items: Vec::with_capacity(capacity),
-            columns: Columns::new(n, (4096usize).min(n) * 512),
+            columns: Columns::new(n, (4096usize).min(n) * 512, effective),
             z: vec![0.0; n],
             z_stamp: vec![0; n],
             stamp: 0,
@@ -266,7 +271,8 @@ impl ActiveSet {
     fn cluster(&mut self) {
         let m = self.items.len();
         // Two items interact where S⁻¹ couples a DOF d of one to a later DOF e of the other by
-        // more than [`INTERACTION`] times d's diagonal: e then lies in d's near reach
+        // more than [`INTERACTION`] (relative to the two DOFs' compliances): e then lies in d's
+        // near reach
         // `[d, near_hi)` (S⁻¹ is symmetric, so looking forward from each DOF suffices). Items
         // whose DOFs' reaches overlap — found in one sweep over the DOFs in order — join one
         // cluster: a little more merging than an entry-by-entry test (an overlap whose entry

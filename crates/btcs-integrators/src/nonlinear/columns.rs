@@ -11,7 +11,7 @@
 //! [`BUDGET_VALUES`]); entries beyond the support are taken as zero, an approximation the
 //! active-set solver's final check against the true state would catch.
 
-use btcs_model::linalg::LinearSolver;
+use btcs_model::linalg::{LinearSolver, SparseMatrix, entries};
 
 /// Relative size below which a column's far entries are dropped: five orders below the
 /// nonlinear tolerance's default (1e-6), so the check at the true state never sees it, and
@@ -40,6 +40,9 @@ pub(crate) struct Columns {
     spans: Vec<Span>,
     values: Vec<f64>,
     scratch: Vec<f64>,
+    /// `1/Sₖₖ`: the scale of DOF k's own compliance (S⁻¹ₖₖ ≈ 1/Sₖₖ where inertia dominates), so
+    /// that a coupling is judged against both DOFs' scales, whatever their units.
+    scale: Vec<f64>,
     /// Columns computed so far (each one solve).
     pub solves: usize,
     /// Most values kept before the store is cleared.
@@ -48,8 +51,15 @@ pub(crate) struct Columns {
 
 impl Columns {
     /// An empty store for a system of `n` DOFs, with room reserved for `expected` values.
-    pub(crate) fn new(n: usize, expected: usize) -> Self {
+    pub(crate) fn new(n: usize, expected: usize, effective: &SparseMatrix) -> Self {
+        let mut scale = vec![0.0; n];
+        for (i, j, v) in entries(effective) {
+            if i == j && v > 0.0 {
+                scale[i] = 1.0 / v;
+            }
+        }
         Self {
+            scale,
             span_of: vec![NONE; n],
             spans: Vec::with_capacity(n.min(1 << 16)),
             values: Vec::with_capacity(expected.min(BUDGET_VALUES)),
@@ -67,6 +77,7 @@ impl Columns {
         if k != NONE {
             return (k, false);
         }
+        let n = self.scratch.len();
         let x = &mut self.scratch;
         x.iter_mut().for_each(|v| *v = 0.0);
         x[dof] = 1.0;
@@ -76,8 +87,15 @@ impl Columns {
         let floor = TRUNCATION * peak;
         let lo = x.iter().position(|v| v.abs() > floor).unwrap_or(dof).min(dof);
         let hi = (x.iter().rposition(|v| v.abs() > floor).unwrap_or(dof).max(dof)) + 1;
-        let near = interaction * x[dof].abs();
-        let near_hi = x.iter().rposition(|v| v.abs() > near).unwrap_or(dof).max(dof) + 1;
+        // Near: |S⁻¹ₑₖ| above `interaction` times the geometric mean of the two DOFs'
+        // compliances, a test of the coupling independent of units (a rotation's, a heavy
+        // deck's and a rail's compliances differ by orders).
+        let own = x[dof].abs();
+        let near_hi = (dof..n)
+            .rev()
+            .find(|&e| x[e] * x[e] > interaction * interaction * own * self.scale[e])
+            .unwrap_or(dof)
+            + 1;
         let mut cleared = false;
         if self.values.len() + (hi - lo) > self.budget {
             self.clear();
