@@ -2,7 +2,9 @@
 
 use btcs_criteria::CriterionError;
 use btcs_integrators::model_system::ModelRecorder;
-use btcs_integrators::{IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor};
+use btcs_integrators::{
+    DivergenceGuard, IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor,
+};
 use btcs_model::error::{Issue, KeyPath, ModelError};
 use btcs_model::{Model, ProbeRecorder, Response};
 use serde::Serialize;
@@ -54,6 +56,9 @@ pub struct RunInfo {
     pub refactorisations: usize,
     /// Steps taken in halves because their nonlinear iteration did not converge.
     pub subdivided_steps: usize,
+    /// Largest departure of a displacement DOF from its static state seen over the run
+    /// (every 10 steps), m: its margin to `analysis.divergence_limit`.
+    pub largest_departure: f64,
     /// Wall-clock time of assembly, factorisation and stepping, s.
     pub wall_s: f64,
 }
@@ -255,10 +260,23 @@ impl Prepared<'_> {
             s.analysis.integrator.prepare(&self.model, dt, 0.0, initial, &options)?;
         let recorder = ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
         let mut recorder = ModelRecorder { model: &self.model, recorder };
+        // Every displacement DOF watched against its static state (docs/time-integration.md).
+        let translations = self
+            .model
+            .structure
+            .dofs
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.component == "w")
+            .map(|(k, _)| k)
+            .collect();
+        let mut guard =
+            DivergenceGuard::new(&self.model, &stepper.state().u, translations, s.analysis.divergence_limit);
         let stats = {
-            let mut observers: [&mut dyn Observer; 2] = [&mut recorder, observer];
+            let mut observers: [&mut dyn Observer; 3] = [&mut guard, &mut recorder, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
+        guard.verdict()?;
         let step_stats = stepper.stats();
         let solver = stepper.solver_name().to_string();
         drop(stepper);
@@ -292,6 +310,7 @@ impl Prepared<'_> {
                 active_points: step_stats.active_points as f64 / step_stats.steps.max(1) as f64,
                 refactorisations: step_stats.refactorisations,
                 subdivided_steps: step_stats.subdivided_steps,
+                largest_departure: guard.largest_departure(),
                 wall_s: self.started.elapsed().as_secs_f64(),
             },
         })

@@ -124,6 +124,17 @@ pub struct AnalysisSpec {
     /// (docs/time-integration.md).
     #[serde(default)]
     pub nonlinear_solver: NonlinearSolverChoice,
+    /// Largest departure of any displacement DOF (rail, deck, sleeper, ballast, vehicle
+    /// bounce) from its static state before the run is stopped as diverged, m (default 1:
+    /// the bundled passages stay below 2 cm; raise it for a structure that really moves more,
+    /// e.g. a long suspended span). Catches solutions that run away while staying finite.
+    #[serde(default = "default_divergence_limit")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub divergence_limit: f64,
+}
+
+fn default_divergence_limit() -> f64 {
+    1.0
 }
 
 fn default_tolerance() -> f64 {
@@ -150,6 +161,7 @@ impl AnalysisSpec {
             static_initialisation: true,
             local_correction: true,
             nonlinear_solver: NonlinearSolverChoice::ActiveSet,
+            divergence_limit: default_divergence_limit(),
         }
     }
 }
@@ -227,6 +239,12 @@ impl Scenario {
         if !(self.analysis.free_vibration.is_finite() && self.analysis.free_vibration >= 0.0) {
             v.push(Issue::new(a.key("free_vibration"), "free-vibration time must be ≥ 0 s"));
         }
+        require_positive(
+            &mut v,
+            a.key("divergence_limit"),
+            self.analysis.divergence_limit,
+            "divergence limit (m)",
+        );
         v.extend(self.analysis.integrator.validate(&a.key("integrator")));
         let mut names = Vec::new();
         for (i, c) in self.criteria.iter().enumerate() {

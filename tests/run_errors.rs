@@ -17,6 +17,60 @@ fn divergence_names_time_beam_and_position() {
     assert!(err.contains("beam `bridge`, x = "), "{err}");
 }
 
+/// A wheel of 1 000 kg on a bilateral contact of 1.25e12 N/m under Newmark's linear-acceleration
+/// scheme at Δt = 1e-4 s: the contact's ωΔt = 3.5 is just past the scheme's limit 2√3, which
+/// the set-up check cannot see (the contact is not in K). The solution grows by a few per cent
+/// a step and stays finite: without the divergence guard the run ended normally with a
+/// mid-span deflection of −9.8e279 m. It must stop, early, with the time, step and place.
+const RUNAWAY: &str = r#"
+speed = 40.0
+gravity = 9.81
+[[structure.beams]]
+name = "b"
+length = 25.0
+element_length = 5.0
+left_end = "pinned"
+right_end = "pinned"
+element = { type = "euler-bernoulli", youngs_modulus = 2.943e10, second_moment = 2.9, mass_per_length = 2303.0 }
+[[vehicles]]
+vehicle = { type = "moving-mass", mass = 1000.0 }
+[contact]
+law = { type = "bilateral", stiffness = 1.25e12 }
+[analysis]
+time_step = 1.0e-4
+duration = 0.5
+integrator = { type = "newmark", variant = "linear-acceleration" }
+[[probes]]
+name = "mid"
+beam = "b"
+x = 12.5
+quantity = "displacement"
+"#;
+
+#[test]
+fn a_finite_runaway_is_stopped_with_time_step_and_place() {
+    let err = btcs::simulate(&common::parse(RUNAWAY)).expect_err("a runaway must not pass").to_string();
+    assert!(err.contains("numerical divergence at t = "), "{err}");
+    assert!(err.contains("vehicle `vehicle1`, wheel1 moved"), "{err}");
+    assert!(err.contains("analysis.divergence_limit"), "{err}");
+    // Stopped within the first tenth of the run, long before the numbers overflow.
+    let step: usize = err.split("(step ").nth(1).and_then(|r| r.split(')').next()).unwrap().parse().unwrap();
+    assert!(step <= 500, "stopped only at step {step}: {err}");
+}
+
+#[test]
+fn the_divergence_limit_is_the_users_and_a_sound_run_reports_its_margin() {
+    // The same run with the limit raised past 1e300 m ends "normally" with garbage — what the
+    // guard exists to prevent; and a sound passage reports how far it stayed from its limit.
+    let lax = RUNAWAY.replace("duration = 0.5", "duration = 0.5\ndivergence_limit = 1e300");
+    let garbage = btcs::simulate(&common::parse(&lax)).expect("no guard, no error");
+    assert!(garbage.run.largest_departure > 1e100, "{}", garbage.run.largest_departure);
+    let sound = RUNAWAY.replace(r#"variant = "linear-acceleration""#, r#"variant = "average-acceleration""#);
+    let out = btcs::simulate(&common::parse(&sound)).expect("unconditionally stable: no runaway");
+    let d = out.run.largest_departure;
+    assert!(d > 0.0 && d < 1e-2, "largest departure {d} m");
+}
+
 #[test]
 fn unstable_explicit_like_scheme_is_refused_before_running() {
     let text = include_str!("../examples/verification/fryba.toml")

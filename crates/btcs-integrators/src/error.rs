@@ -15,6 +15,26 @@ pub enum IntegrationError {
         /// Subsystem and place of the first offending degree of freedom.
         location: String,
     },
+    /// The solution ran away while staying finite: a DOF left its reference (static) state by
+    /// more than the divergence limit.
+    #[error(
+        "numerical divergence at t = {time:.6} s (step {step}): {location} moved {departure:.3e} m from \
+         its static position, beyond the limit of {limit} m (`analysis.divergence_limit`): a contact \
+         or layer stiffer than the scheme resolves at this time step? Try a smaller time step or an \
+         unconditionally stable scheme"
+    )]
+    Runaway {
+        /// Time reached, s.
+        time: f64,
+        /// Step number.
+        step: usize,
+        /// Departure of the DOF from its reference, m.
+        departure: f64,
+        /// The limit, m.
+        limit: f64,
+        /// Subsystem and place of the DOF.
+        location: String,
+    },
     /// The nonlinear iteration of a step did not converge.
     #[error(
         "nonlinear iteration did not converge at t = {time:.6} s (step {step}) after {iterations} iterations: \

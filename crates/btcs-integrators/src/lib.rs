@@ -29,6 +29,7 @@
 
 pub mod error;
 pub mod executor;
+pub mod guard;
 pub mod implicit;
 pub mod model_system;
 mod nonlinear;
@@ -40,6 +41,7 @@ pub mod system;
 
 pub use error::IntegrationError;
 pub use executor::{NoObserver, Observer, Observers, RunStats};
+pub use guard::DivergenceGuard;
 pub use implicit::{ImplicitStepper, NewmarkStepper};
 pub use scheme::ImplicitScheme;
 pub use schemes::generalised_alpha::GeneralisedAlpha;
