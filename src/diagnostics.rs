@@ -98,6 +98,22 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     parse(&text, &file, Format::from_path(path))
 }
 
+/// Locates `issues` found after loading (by the assembly or the run's set-up, e.g. a
+/// criterion naming a probe the model does not record) in the scenario file `path`, as
+/// [`parse`] locates its own.
+pub fn locate(path: &Path, issues: Vec<Issue>) -> ScenarioError {
+    let file = path.display().to_string();
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(source) => return ScenarioError::Io { file, source },
+    };
+    let locator = Locator::new(&text, Format::from_path(path));
+    let mut diagnostics: Vec<Diagnostic> =
+        issues.into_iter().map(|i| locator.diagnostic(&file, &i.path, i.message)).collect();
+    diagnostics.sort_by_key(|d| (d.line, d.column));
+    ScenarioError::Invalid { file, source_text: text, diagnostics }
+}
+
 /// Parses and validates scenario text; `file` is used in messages only.
 pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, ScenarioError> {
     let locator = Locator::new(text, format);

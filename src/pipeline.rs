@@ -1,6 +1,6 @@
 //! The pipeline: scenario → model assembly → time integration → response → criteria.
 
-use btcs_criteria::CriterionError;
+use btcs_criteria::{CriterionError, Span};
 use btcs_integrators::model_system::ModelRecorder;
 use btcs_integrators::{
     DivergenceGuard, IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor,
@@ -190,8 +190,65 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
             message,
         )]));
     }
+    unknown_probes(scenario, &model)?;
+    windows_outside_the_run(scenario, &model, duration)?;
     let steps = bounded_steps(scenario, &model, duration, dt)?;
     Ok(Prepared { scenario, model, steps, duration, started })
+}
+
+/// Every probe a criterion reads by name must be recorded (a probe of the scenario, or a
+/// channel the model records by itself, such as a wheel's contact force): otherwise the run
+/// would fail only after the whole integration.
+fn unknown_probes(scenario: &Scenario, model: &Model) -> Result<(), RunError> {
+    let known: Vec<&str> = model.probes.iter().map(|p| p.name.as_str()).collect();
+    let mut issues = Vec::new();
+    for (i, c) in scenario.criteria.iter().enumerate() {
+        for (key, name) in c.reads() {
+            if !known.contains(&name.as_str()) {
+                let path =
+                    key.split('[').fold(KeyPath::root().key("criteria").index(i), |p, part| {
+                        match part.strip_suffix(']').and_then(|n| n.parse().ok()) {
+                            Some(n) => p.index(n),
+                            None => p.key(part),
+                        }
+                    });
+                issues.push(Issue::new(
+                    path,
+                    format!("no probe named `{name}` is recorded; the probes are: {}", known.join(", ")),
+                ));
+            }
+        }
+    }
+    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
+}
+
+/// Every criterion's time window must meet the run: a window after its end (or a passage
+/// the train does not reach in it) would give an empty history — or a zero integral, a
+/// "perfect" design — after the whole integration.
+fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64) -> Result<(), RunError> {
+    let mut issues = Vec::new();
+    let mut on_passage = Vec::new();
+    for (i, c) in scenario.criteria.iter().enumerate() {
+        match c.span() {
+            Span::Window([a, b]) if b < 0.0 || a > duration => issues.push(Issue::new(
+                KeyPath::root().key("criteria").index(i).key("window"),
+                format!("the window [{a}, {b}] s lies outside the run [0, {duration}] s"),
+            )),
+            Span::Passage => on_passage.push(format!("`{}`", c.name())),
+            _ => {}
+        }
+    }
+    if let Some([enter, _]) = model.passage.filter(|p| p[0] >= duration && !on_passage.is_empty()) {
+        issues.push(Issue::new(
+            KeyPath::root().key("analysis").key("duration"),
+            format!(
+                "the run ends at {duration} s, before the train enters the zone of interest at t = {enter:.4} s: \
+                 the criteria {} read the passage and would see nothing",
+                on_passage.join(", ")
+            ),
+        ));
+    }
+    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }
 
 /// Most time steps a run may take: 1e9 steps of even a one-DOF model take hours.

@@ -209,3 +209,49 @@ fn absurd_irregularity_tables_are_refused_with_their_key() {
         }
     }
 }
+
+/// The issues `btcs::prepare` (the run's set-up, which `btcs check` runs) finds in a scenario
+/// that loads: `(key, message)`.
+fn setup_issues(text: &str) -> Vec<(String, String)> {
+    match btcs::prepare(&common::parse(text)) {
+        Err(btcs::RunError::Invalid(issues)) => {
+            issues.into_iter().map(|i| (i.path.to_string(), i.message)).collect()
+        }
+        Err(e) => panic!("expected located issues, got {e}"),
+        Ok(_) => Vec::new(),
+    }
+}
+
+#[test]
+fn a_criterion_window_the_run_never_reaches_is_refused_before_the_run() {
+    // Before, d23 came out 0.0 (a "perfect" design) and R_min "the response is empty", after
+    // the whole integration.
+    let study = include_str!("../examples/paper/bridge-zone-optimise.toml");
+    let short = study.replace("duration = 1.14 ", "duration = 0.02 ");
+    let issues = setup_issues(&short);
+    let (key, message) = issues.iter().find(|(k, _)| k == "analysis.duration").expect("the duration named");
+    assert!(message.contains("`d23`") && message.contains("0.0450 s"), "{key}: {message}");
+    assert!(setup_issues(study).is_empty(), "the bundled study itself is sound");
+    let late = study.replacen(
+        "type = \"min-contact-force\"",
+        "type = \"min-contact-force\"\nwindow = [5.0, 6.0]",
+        1,
+    );
+    let issues = setup_issues(&late);
+    assert!(
+        issues.iter().any(|(k, m)| k.ends_with("].window") && m.contains("outside the run [0, 1.14] s")),
+        "{issues:?}"
+    );
+}
+
+#[test]
+fn a_criterion_on_a_probe_that_is_not_recorded_is_refused_before_the_run() {
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    let ghost = format!(
+        "{fryba}\n[[criteria]]\ntype = \"probe-statistic\"\nprobe = \"ghost\"\nstatistic = \"max\"\n"
+    );
+    let issues = setup_issues(&ghost);
+    assert_eq!(issues.len(), 1, "{issues:?}");
+    assert_eq!(issues[0].0, "criteria[1].probe");
+    assert!(issues[0].1.contains("no probe named `ghost`"), "{issues:?}");
+}

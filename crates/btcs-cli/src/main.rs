@@ -234,6 +234,14 @@ fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>
 }
 
 /// One miette report per located problem, each with the offending line underlined.
+/// Assembles a loaded scenario; what the assembly finds wrong in the file is located in it.
+fn prepare<'s>(file: &Path, s: &'s btcs::Scenario) -> Result<btcs::Prepared<'s>, Vec<Report>> {
+    btcs::prepare(s).map_err(|e| match e {
+        btcs::RunError::Invalid(issues) => scenario_reports(diagnostics::locate(file, issues)),
+        e => vec![Report::msg(e.to_string())],
+    })
+}
+
 fn scenario_reports(e: ScenarioError) -> Vec<Report> {
     match e {
         ScenarioError::Io { .. } => vec![Report::msg(e.to_string())],
@@ -253,7 +261,7 @@ fn scenario_reports(e: ScenarioError) -> Vec<Report> {
 
 fn check(file: &Path, overrides: &[String]) -> CliResult {
     let s = load(file, overrides)?;
-    let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
+    let prepared = prepare(file, &s)?;
     out!(
         "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s",
         file.display(),
@@ -296,7 +304,7 @@ fn simulate(
 ) -> Result<bool, Vec<Report>> {
     let _lock = lock_out(out, file, overrides)?;
     let s = load(file, overrides)?;
-    let prepared = btcs::prepare(&s).map_err(|e| vec![Report::msg(e.to_string())])?;
+    let prepared = prepare(file, &s)?;
     let mut progress = Progress::new(prepared.steps as u64, quiet);
     let outcome =
         prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;

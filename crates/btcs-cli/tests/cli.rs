@@ -92,6 +92,28 @@ fn check_reports_line_and_key_and_fails() {
 }
 
 #[test]
+fn check_finds_a_criterion_on_a_missing_probe_with_its_line() {
+    // Before, `check` said "ok" and the run failed only after the whole integration.
+    let dir = scratch("missing-probe");
+    let file = dir.join("ghost.toml");
+    let base = std::fs::read_to_string(root().join("examples/verification/fryba.toml")).unwrap();
+    let lines = base.lines().count();
+    std::fs::write(
+        &file,
+        format!("{base}\n[[criteria]]\ntype = \"probe-statistic\"\nprobe = \"no_such_probe\"\nstatistic = \"max\"\n"),
+    )
+    .unwrap();
+    let o = btcs(&["check", file.to_str().unwrap()]);
+    assert!(!o.status.success());
+    // miette wraps long messages: compare with the wrapping undone.
+    let e = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    let at = format!("ghost.toml:{}:1: key `criteria[1].probe`: no probe named `no_such_probe`", lines + 4);
+    assert!(e.contains(&at), "`{at}` not in:\n{e}");
+    assert!(e.contains("midspan_w, midspan_moment"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     let base = scratch("fail");
     let out = base.join("out");

@@ -37,6 +37,18 @@ pub enum CriterionError {
     Empty(String),
 }
 
+/// Which part of a run a criterion reads, so that a window the run never reaches is refused
+/// before the run instead of giving an empty or zero value after it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Span {
+    /// The whole run.
+    Run,
+    /// Its own window `[t_from, t_to]`, s.
+    Window([f64; 2]),
+    /// The passage: the train in the zone of interest (the whole run without one).
+    Passage,
+}
+
 /// A scalar measure of one passage (an extension point).
 #[typetag::serde(tag = "type")]
 pub trait Criterion: Debug + DynClone + Send + Sync {
@@ -55,6 +67,16 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
     /// history of the scenario's own probes holds). Default: none.
     fn probes(&self) -> Vec<ProbeSpec> {
         Vec::new()
+    }
+    /// The user's probes this criterion reads by name, with the key that names each (e.g.
+    /// `("probe", "midspan_w")`), so that a scenario naming a probe it does not define is
+    /// refused before the run. Default: none.
+    fn reads(&self) -> Vec<(String, String)> {
+        Vec::new()
+    }
+    /// The part of the run it reads. Default: the whole run.
+    fn span(&self) -> Span {
+        Span::Run
     }
     /// The inequality limits that make this criterion a constraint. Default: none.
     fn limits(&self) -> Limits {
@@ -220,6 +242,9 @@ impl Criterion for ProbeStatistic {
     }
     fn limits(&self) -> Limits {
         Limits { lower: self.lower, upper: self.upper }
+    }
+    fn reads(&self) -> Vec<(String, String)> {
+        vec![("probe".into(), self.probe.clone())]
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         if self.probe.is_empty() {

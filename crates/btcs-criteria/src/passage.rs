@@ -14,7 +14,7 @@ use btcs_model::registry::kind;
 use btcs_model::response::{Channel, Response};
 use serde::{Deserialize, Serialize};
 
-use crate::{Criterion, CriterionError, Limits};
+use crate::{Criterion, CriterionError, Limits, Span};
 
 /// The seed's minimum admissible wheel–rail force, N (derailment safety).
 pub const R_LIMIT: f64 = 23_814.0;
@@ -154,6 +154,9 @@ impl Criterion for BedIntegral {
     fn limits(&self) -> Limits {
         Limits { lower: self.lower, upper: self.upper }
     }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Passage, Span::Window)
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.measure == BedMeasure::Deviation && self.target.is_none() {
@@ -224,6 +227,9 @@ impl Criterion for MinContactForce {
     fn limits(&self) -> Limits {
         Limits { lower: Some(self.lower), upper: None }
     }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Passage, Span::Window)
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.wheel == Some(0) {
@@ -283,6 +289,9 @@ impl Criterion for WheelUnloading {
         } else {
             Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response))
         }
+    }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Passage, Span::Window)
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: self.upper }
@@ -345,6 +354,9 @@ impl Criterion for MaxBodyAcceleration {
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: Some(self.upper) }
+    }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Passage, Span::Window)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -435,6 +447,9 @@ impl Criterion for BedLoadUnderWheels {
     fn limits(&self) -> Limits {
         Limits { lower: self.lower, upper: self.upper }
     }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Passage, Span::Window)
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         check_window(&mut v, path, self.window);
@@ -509,6 +524,9 @@ impl Criterion for DeckAcceleration {
     }
     fn needs_bridge_frequencies(&self) -> bool {
         self.cutoff.is_none()
+    }
+    fn reads(&self) -> Vec<(String, String)> {
+        self.probes.iter().enumerate().map(|(i, p)| (format!("probes[{i}]"), p.clone())).collect()
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: Some(self.upper) }
