@@ -382,6 +382,13 @@ fn measured_profile_from_csv() {
     let err =
         btcs::diagnostics::parse(&text, "m.toml", btcs::diagnostics::Format::Toml).unwrap_err().to_string();
     assert!(err.contains("contact.irregularity.file") && err.contains("cannot read"), "{err}");
+    // A hole in the measurement (`NaN`, `inf` parse as numbers) is named with its line, not
+    // met later as a non-finite rail elevation (issue #13, item 3).
+    let holes = dir.join("holes.csv");
+    std::fs::write(&holes, "x,z\n0.0,0.0\n0.5,NaN\n1.0,0.0\n").unwrap();
+    let m = MeasuredProfile::new(holes.to_string_lossy());
+    let issues = m.validate(&btcs::model::KeyPath::root());
+    assert!(issues.len() == 1 && issues[0].message.contains("line 3: x and z must be finite"), "{issues:?}");
     let _ = std::fs::remove_dir_all(dir);
 }
 

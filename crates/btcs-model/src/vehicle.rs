@@ -1114,7 +1114,15 @@ impl MeasuredProfile {
                 }
                 let mut cols = line.split(',').map(str::trim);
                 match (cols.next().map(str::parse::<f64>), cols.next().map(str::parse::<f64>)) {
-                    (Some(Ok(x)), Some(Ok(z))) => pts.push((x, z)),
+                    (Some(Ok(x)), Some(Ok(z))) if x.is_finite() && z.is_finite() => pts.push((x, z)),
+                    // `NaN` and `inf` parse as numbers: a hole in a measurement, never a header.
+                    (Some(Ok(_)), Some(Ok(_))) => {
+                        return Err(format!(
+                            "`{}` line {}: x and z must be finite numbers (m), found `{line}`",
+                            self.file,
+                            n + 1
+                        ));
+                    }
                     _ if pts.is_empty() => {} // header
                     _ => {
                         return Err(format!(
