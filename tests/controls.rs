@@ -133,3 +133,27 @@ fn controls_by_zone_name() {
     .to_string();
     assert!(err.contains("controls.gamma.zones[1]") && err.contains("no zone named `bridge`"), "{err}");
 }
+
+/// Inconsistent bounds of a controlling function get plain, located messages (issue #13,
+/// item 3): before, `lower > upper` was reported against every value as "outside the bounds
+/// [Some(3.0), Some(0.3)]" and a NaN bound passed (it bounds nothing).
+#[test]
+fn inconsistent_bounds_are_named_plainly() {
+    let crh = include_str!("../examples/train/crh-bridge-400.toml");
+    let messages =
+        |text: &str| match btcs::diagnostics::parse(text, "c.toml", btcs::diagnostics::Format::Toml) {
+            Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
+                diagnostics.into_iter().map(|d| format!("{}: {}", d.key, d.message)).collect::<Vec<_>>()
+            }
+            other => panic!("expected diagnostics, got {other:?}"),
+        };
+    let swapped = messages(&crh.replace("lower = 0.3", "lower = 3.0").replace("upper = 3.0", "upper = 0.3"));
+    assert_eq!(swapped, ["controls.gamma.lower: the lower bound 3 exceeds the upper bound 0.3"]);
+    let nan = messages(&crh.replace("lower = 0.3", "lower = nan"));
+    assert_eq!(nan, ["controls.gamma.lower: the lower bound must be a finite number"]);
+    let narrow = messages(&crh.replace("upper = 3.0", "upper = 0.9"));
+    assert!(
+        narrow.iter().any(|m| m == "controls.gamma.values[0]: 1 lies outside the bounds [0.3, 0.9]"),
+        "{narrow:?}"
+    );
+}

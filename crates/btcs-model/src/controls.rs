@@ -153,15 +153,37 @@ impl Control {
         {
             v.push(Issue::new(path.key("knots"), "knots must be finite and strictly increasing (m)"));
         }
+        // The bounds themselves first: NaN compares false with everything, so a NaN bound would
+        // silently bound nothing.
+        for (key, b) in [("lower", self.lower), ("upper", self.upper)] {
+            if b.is_some_and(|b| !b.is_finite()) {
+                v.push(Issue::new(path.key(key), format!("the {key} bound must be a finite number")));
+            }
+        }
+        let bounds_sound = match (self.lower, self.upper) {
+            (Some(l), Some(u)) if l > u => {
+                v.push(Issue::new(
+                    path.key("lower"),
+                    format!("the lower bound {l} exceeds the upper bound {u}"),
+                ));
+                false
+            }
+            _ => true,
+        };
+        let show = |b: Option<f64>, open: &str| b.map_or(open.to_string(), |b| b.to_string());
         for (i, &x) in self.values.iter().enumerate() {
             let p = path.key("values").index(i);
             if !x.is_finite() {
                 v.push(Issue::new(p.clone(), "values must be finite"));
             }
-            if self.lower.is_some_and(|l| x < l) || self.upper.is_some_and(|u| x > u) {
+            if bounds_sound && (self.lower.is_some_and(|l| x < l) || self.upper.is_some_and(|u| x > u)) {
                 v.push(Issue::new(
                     p.clone(),
-                    format!("{x} lies outside the bounds [{:?}, {:?}]", self.lower, self.upper),
+                    format!(
+                        "{x} lies outside the bounds [{}, {}]",
+                        show(self.lower, "-∞"),
+                        show(self.upper, "∞")
+                    ),
                 ));
             }
             if let Some(c) = &self.catalogue {
