@@ -13,7 +13,7 @@ use btcs_opt::{Constraint, DesignVariable, Domain, Evaluation, EvaluationError, 
 use serde::{Deserialize, Serialize};
 
 use crate::scenario::Scenario;
-use btcs_model::error::{Issue, KeyPath};
+use btcs_model::error::{Issue, KeyPath, require_output_name};
 
 /// The pseudo-criterion of smoothness.
 pub const TOTAL_VARIATION: &str = "total-variation";
@@ -236,7 +236,26 @@ impl OptimiseSpec {
             v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
         }
         for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
+            let mut seen = Vec::new();
             for (i, c) in cases.iter().enumerate() {
+                if let Some(n) = &c.name {
+                    let at = path.key(list).index(i).key("name");
+                    require_output_name(&mut v, at.clone(), n, "load-case name");
+                    // It also names the case's run directory `cases/NAME/`.
+                    if n.contains(['/', '\\']) || n == "." || n == ".." {
+                        v.push(Issue::new(
+                            at.clone(),
+                            format!("load-case name `{n}` names the directory `{list}/{n}/`: no slashes, not `.` or `..`"),
+                        ));
+                    }
+                    if seen.contains(&n) {
+                        v.push(Issue::new(
+                            at,
+                            format!("duplicate name `{n}`: each case writes its own `{list}/{n}/`"),
+                        ));
+                    }
+                    seen.push(n);
+                }
                 if let Some(t) = &c.train {
                     let at = path.key(list).index(i).key("train");
                     if btcs_model::trains::find(t).is_none() {

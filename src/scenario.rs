@@ -7,7 +7,7 @@
 
 use btcs_criteria::Criterion;
 use btcs_integrators::{Integrator, Newmark, NonlinearSolverChoice};
-use btcs_model::error::{Issue, KeyPath, require_positive};
+use btcs_model::error::{Issue, KeyPath, require_output_name, require_positive};
 use btcs_model::linalg::SolverChoice;
 use btcs_model::{ControlsSpec, Load, ModelSpec, ProbeSpec, StructureSpec, TrackSpec, ZoneSpec};
 use serde::{Deserialize, Serialize};
@@ -251,6 +251,7 @@ impl Scenario {
             let p = root.key("criteria").index(i);
             v.extend(c.validate(&p));
             let n = c.name();
+            require_output_name(&mut v, p.key("name"), &n, "criterion name");
             if names.contains(&n) {
                 v.push(Issue::new(p, format!("duplicate criterion name `{n}`")));
             }

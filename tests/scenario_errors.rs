@@ -255,3 +255,31 @@ fn a_criterion_on_a_probe_that_is_not_recorded_is_refused_before_the_run() {
     assert_eq!(issues[0].0, "criteria[1].probe");
     assert!(issues[0].1.contains("no probe named `ghost`"), "{issues:?}");
 }
+
+#[test]
+fn names_that_would_corrupt_outputs_are_refused() {
+    // A comma shifts every later column of histories.csv or pareto.csv; a duplicate vehicle
+    // overwrites another's channels; a slash in a load case writes outside `cases/`.
+    let keys = |text: &str| -> Vec<String> {
+        match parse(text, "n.toml", Format::Toml) {
+            Err(ScenarioError::Invalid { diagnostics, .. }) => {
+                diagnostics.into_iter().map(|d| d.key).collect()
+            }
+            other => panic!("expected diagnostics, got {:?}", other.map(|_| ())),
+        }
+    };
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    let comma = fryba.replace("name = \"peak_midspan_deflection\"", "name = \"peak,deflection\"");
+    assert_eq!(keys(&comma), ["criteria[0].name"]);
+    let car = "[[structure.beams]]\nname = \"b\"\nlength = 20.0\nelement_length = 0.5\n\
+               element = { type = \"euler-bernoulli\", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }\n\
+               [[vehicles]]\nname = \"twin\"\nvehicle = { type = \"moving-mass\", mass = 1800.0 }\n\
+               [[vehicles]]\nname = \"twin\"\nstart = -5.0\nvehicle = { type = \"moving-mass\", mass = 1800.0 }\n\
+               [analysis]\ntime_step = 1e-4\nduration = 0.1\n";
+    assert_eq!(keys(&format!("speed = 10.0\ngravity = 9.81\n{car}")), ["vehicles[1].name"]);
+    let study = include_str!("../examples/paper/bridge-zone-optimise.toml");
+    assert!(study.contains("name = \"crh-400\""), "the study names its CRH case");
+    let slash = study.replacen("name = \"crh-400\"", "name = \"../crh\"", 1);
+    let k = keys(&slash);
+    assert!(k.len() == 1 && k[0].ends_with("].name") && k[0].starts_with("optimise."), "{k:?}");
+}

@@ -106,6 +106,18 @@ pub fn require_positive(issues: &mut Vec<Issue>, path: KeyPath, value: f64, what
     }
 }
 
+/// Pushes an issue unless `name` can label an output column: non-empty, without commas,
+/// quotes or newlines (a comma would shift every later column of `histories.csv` or
+/// `pareto.csv`).
+pub fn require_output_name(issues: &mut Vec<Issue>, path: KeyPath, name: &str, what: &str) {
+    if name.is_empty() || name.contains([',', '"', '\n', '\r']) {
+        issues.push(Issue::new(
+            path,
+            format!("{what} `{name}` must be non-empty, without commas, quotes or newlines"),
+        ));
+    }
+}
+
 /// Most elements a mesh may have: a 600 m track at 0.3 m has 2 000; a million would take
 /// gigabytes and hours, so more is a mistake of units or of a decimal point.
 pub const MAX_ELEMENTS: f64 = 1e6;

@@ -119,8 +119,16 @@ impl ModelSpec<'_> {
                 ));
             }
         }
+        let mut vehicle_names = Vec::new();
         for (i, veh) in self.vehicles.iter().enumerate() {
             let p = root.key("vehicles").index(i);
+            if let Some(n) = &veh.name {
+                crate::error::require_output_name(&mut v, p.key("name"), n, "vehicle name");
+                if vehicle_names.contains(&n) {
+                    v.push(Issue::new(p.key("name"), format!("duplicate vehicle name `{n}`")));
+                }
+                vehicle_names.push(n);
+            }
             v.extend(veh.vehicle.validate(&p.key("vehicle")));
             if !veh.start.is_finite() {
                 v.push(Issue::new(p.key("start"), "start must be finite (m)"));
@@ -195,12 +203,12 @@ impl ModelSpec<'_> {
                     format!("duplicate probe name `{}`", p.name),
                 ));
             }
-            if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
-                v.push(Issue::new(
-                    root.key("probes").index(i).key("name"),
-                    "probe names must be non-empty, without commas, quotes or newlines",
-                ));
-            }
+            crate::error::require_output_name(
+                &mut v,
+                root.key("probes").index(i).key("name"),
+                &p.name,
+                "probe name",
+            );
             seen.push(&p.name);
             let at = root.key("probes").index(i);
             let mass_group = p.beam.as_deref().is_some_and(|b| ["sleeper", "ballast"].contains(&b));
