@@ -251,6 +251,11 @@ fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64) ->
     if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }
 
+/// A criterion's value, refused when it is not a finite number.
+fn finite(criterion: String, value: f64) -> Result<f64, CriterionError> {
+    if value.is_finite() { Ok(value) } else { Err(CriterionError::NonFinite { criterion, value }) }
+}
+
 /// Most time steps a run may take: 1e9 steps of even a one-DOF model take hours.
 pub const MAX_STEPS: f64 = 1e9;
 
@@ -346,7 +351,7 @@ impl Prepared<'_> {
         for c in &s.criteria {
             criteria.push(CriterionValue {
                 name: c.name(),
-                value: c.evaluate(&response)?,
+                value: finite(c.name(), c.evaluate(&response)?)?,
                 unit: c.unit(&response),
                 limits: c.limits(),
             });

@@ -244,3 +244,29 @@ fn bridge_frequencies_and_the_en1990_cut_off() {
     let cut = btcs::criteria::passage::en1990_cutoff(f);
     assert!((cut - f[2]).abs() < 1e-12 && cut > 30.0);
 }
+
+/// A criterion whose value is NaN (a stand-in for a ratio over a zero reference): the run
+/// must fail naming it, instead of writing `null` into summary.json (issue #13, item 3).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct NotANumber;
+
+#[typetag::serde(name = "test-not-a-number")]
+impl btcs::criteria::Criterion for NotANumber {
+    fn name(&self) -> String {
+        "ratio".into()
+    }
+    fn unit(&self, _: &btcs::model::Response) -> String {
+        "1".into()
+    }
+    fn evaluate(&self, _: &btcs::model::Response) -> Result<f64, btcs::criteria::CriterionError> {
+        Ok(f64::NAN)
+    }
+}
+
+#[test]
+fn a_non_finite_criterion_is_an_error_not_a_null() {
+    let mut s = parse(include_str!("../examples/verification/fryba.toml"));
+    s.criteria.push(Box::new(NotANumber));
+    let err = btcs::simulate(&s).expect_err("NaN must not pass").to_string();
+    assert!(err.contains("criterion `ratio` is NaN: not a finite number"), "{err}");
+}

@@ -32,6 +32,17 @@ pub enum CriterionError {
         /// Probes that exist.
         known: String,
     },
+    /// The value is not a finite number: it would pass as `null` into `summary.json` and as
+    /// a perfect or a meaningless objective into a study.
+    #[error(
+        "criterion `{criterion}` is {value}: not a finite number (a history with non-finite samples, or a zero reference?)"
+    )]
+    NonFinite {
+        /// Criterion name.
+        criterion: String,
+        /// The value.
+        value: f64,
+    },
     /// The response holds no samples.
     #[error("criterion `{0}`: the response is empty")]
     Empty(String),
