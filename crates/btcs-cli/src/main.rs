@@ -5,6 +5,7 @@ mod plot;
 mod plugins;
 mod sweep;
 
+use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -337,12 +338,20 @@ fn simulate(
     Ok(feasible)
 }
 
-/// A progress bar on stderr that appears only for runs longer than about a second.
+/// A progress bar on stderr that appears only for runs longer than about a second; where
+/// stderr is not a terminal (a cluster job's log, a pipe) plain lines instead, one per tenth
+/// of the run and at most one every two seconds.
 struct Progress {
     bar: ProgressBar,
     started: Instant,
     shown: bool,
     quiet: bool,
+    /// Plain lines instead of a bar.
+    plain: bool,
+    steps: u64,
+    /// The next tenth of the run to report, and when the last line was written.
+    next_tenth: u64,
+    last_line: Instant,
 }
 
 impl Progress {
@@ -354,13 +363,41 @@ impl Progress {
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        Self { bar, started: Instant::now(), shown: false, quiet }
+        let plain = !std::io::stderr().is_terminal();
+        let now = Instant::now();
+        Self { bar, started: now, shown: false, quiet, plain, steps, next_tenth: 1, last_line: now }
+    }
+
+    /// One plain progress line, when the run has passed its next tenth.
+    fn line(&mut self, step: usize, t: f64) {
+        let done = step as u64 * 10;
+        if done < self.next_tenth * self.steps.max(1) {
+            return;
+        }
+        self.next_tenth = done / self.steps.max(1) + 1;
+        let elapsed = self.started.elapsed();
+        if elapsed < Duration::from_secs(1) || self.last_line.elapsed() < Duration::from_secs(2) {
+            return;
+        }
+        self.last_line = Instant::now();
+        let fraction = step as f64 / self.steps.max(1) as f64;
+        let left = elapsed.as_secs_f64() * (1.0 - fraction) / fraction.max(1e-9);
+        eprintln!(
+            "btcs: step {step}/{} ({:.0} %), t = {t:.3} s, {:.1} s elapsed, about {left:.0} s left",
+            self.steps,
+            100.0 * fraction,
+            elapsed.as_secs_f64()
+        );
     }
 }
 
 impl Observer for Progress {
     fn observe(&mut self, step: usize, t: f64, _state: &State) -> ControlFlow<()> {
         if step % 512 == 0 && !self.quiet {
+            if self.plain {
+                self.line(step, t);
+                return ControlFlow::Continue(());
+            }
             if !self.shown && self.started.elapsed() > Duration::from_secs(1) {
                 self.bar.set_draw_target(ProgressDrawTarget::stderr());
                 self.shown = true;

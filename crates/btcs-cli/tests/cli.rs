@@ -114,6 +114,29 @@ fn check_finds_a_criterion_on_a_missing_probe_with_its_line() {
 }
 
 #[test]
+fn progress_is_written_as_plain_lines_where_stderr_is_not_a_terminal() {
+    // A cluster job's log got nothing before (the bar hides itself off a terminal).
+    let dir = scratch("plain-progress");
+    let started = std::time::Instant::now();
+    let o =
+        btcs(&["simulate", "examples/track/bridge-zone.toml", "--out", dir.join("run").to_str().unwrap()]);
+    let took = started.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(!e.contains('\r') && !e.contains("\x1b["), "no bar drawing in a log: {e:?}");
+    // Lines start after a second and come at most every two: a run of ≥ 2.5 s shows one.
+    if took >= 2.5 {
+        let line = e
+            .lines()
+            .find(|l| l.starts_with("btcs: step "))
+            .unwrap_or_else(|| panic!("no progress line in {e}"));
+        assert!(line.contains("/18000 (") && line.contains(" %), t = "), "{line}");
+        assert!(line.contains("s elapsed, about "), "{line}");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     let base = scratch("fail");
     let out = base.join("out");
