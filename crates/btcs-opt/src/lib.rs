@@ -238,6 +238,23 @@ mod tests {
     }
 
     #[test]
+    fn failed_evaluations_survive_a_checkpoint_bit_for_bit() {
+        // JSON has no NaN or infinity: a failed evaluation must come back as it went, or a
+        // study with one could not be resumed (issue #13, item 3).
+        let e = Evaluation {
+            objectives: vec![f64::NAN, 1.0 / 3.0],
+            constraints: vec![f64::INFINITY, f64::NEG_INFINITY],
+        };
+        let text = serde_json::to_string(&e).unwrap();
+        let back: Evaluation = serde_json::from_str(&text).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert!(back.objectives[0].is_nan() && back.objectives[1].to_bits() == (1.0f64 / 3.0).to_bits());
+        assert_eq!(bits(&back.constraints), bits(&e.constraints));
+        // A hand-edited value is an error, not a panic.
+        assert!(serde_json::from_str::<Evaluation>(r#"{"objectives":["lots"],"constraints":[]}"#).is_err());
+    }
+
+    #[test]
     fn violation_is_zero_only_when_satisfied() {
         let rmin = Constraint { name: "R_min".into(), limit: 23_814.0, lower_bound: true };
         assert_eq!(rmin.violation(30_000.0), 0.0);
