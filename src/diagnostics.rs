@@ -114,7 +114,8 @@ pub fn locate(path: &Path, issues: Vec<Issue>) -> ScenarioError {
     ScenarioError::Invalid { file, source_text: text, diagnostics }
 }
 
-/// Parses and validates scenario text; `file` is used in messages only.
+/// Parses and validates scenario text; `file` names it in messages, and its folder is where
+/// relative file paths inside it (a measured profile) are read from.
 pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, ScenarioError> {
     let locator = Locator::new(text, format);
     let fail = |diagnostics: Vec<Diagnostic>| ScenarioError::Invalid {
@@ -186,7 +187,13 @@ pub fn parse(text: &str, file: &str, format: Format) -> Result<Scenario, Scenari
         }
     };
 
-    // 4. Consistency.
+    // 4. Files the scenario names are relative to its own folder.
+    let mut scenario = scenario;
+    if let Some(base) = Path::new(file).parent().filter(|b| !b.as_os_str().is_empty()) {
+        scenario.contact.irregularity.resolve_paths(base);
+    }
+
+    // 5. Consistency.
     let issues = scenario.validate();
     if !issues.is_empty() {
         return Err(fail(located(issues)));

@@ -392,6 +392,29 @@ fn measured_profile_from_csv() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// A measured profile named by a relative path is read beside the scenario file, not from
+/// the working directory (issue #13, item 3): a scenario and its CSV copied together work from
+/// anywhere.
+#[test]
+fn a_relative_profile_path_is_read_beside_its_scenario() {
+    let dir = std::env::temp_dir().join(format!("btcs-relative-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("bump.csv"), "x,z\n0.0,0.0\n1.0,0.001\n2.0,0.0\n").unwrap();
+    let text = format!(
+        "speed = 30.0\ngravity = 9.81\n{FAR_BEAM}\n[[vehicles]]\nvehicle = {{ type = \"moving-mass\", mass = 1800.0 }}\n[contact]\nirregularity = {{ type = \"measured\", file = \"bump.csv\" }}\n[analysis]\ntime_step = 1e-4\nduration = 0.01"
+    );
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, &text).unwrap();
+    // The working directory of a test is the package root, which holds no bump.csv.
+    assert!(!std::path::Path::new("bump.csv").exists());
+    let s = btcs::diagnostics::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert!((s.contact.irregularity.elevation(1.0) - 0.001).abs() < 1e-15);
+    // The same text parsed without a folder still reads from the working directory.
+    let err = btcs::diagnostics::parse(&text, "scenario.toml", btcs::diagnostics::Format::Toml).unwrap_err();
+    assert!(err.to_string().contains("cannot read `bump.csv`"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 #[test]
 fn moving_force_limit_of_the_vehicle_model() {
     // A 1000 kg moving mass on a very stiff bilateral contact over a beam 57 000 times its

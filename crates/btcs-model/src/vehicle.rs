@@ -638,6 +638,9 @@ pub trait Irregularity: Debug + DynClone + Send + Sync {
     fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
         Vec::new()
     }
+    /// Makes the relative file paths it reads relative to `base`, the folder of the scenario
+    /// file that names them (not the working directory). Default: it reads no file.
+    fn resolve_paths(&mut self, _base: &std::path::Path) {}
 }
 
 dyn_clone::clone_trait_object!(Irregularity);
@@ -1156,6 +1159,12 @@ impl Irregularity for MeasuredProfile {
         match self.points() {
             Ok(_) => vec![],
             Err(e) => vec![Issue::new(path.key("file"), e.clone())],
+        }
+    }
+    fn resolve_paths(&mut self, base: &std::path::Path) {
+        if std::path::Path::new(&self.file).is_relative() {
+            self.file = base.join(&self.file).to_string_lossy().into_owned();
+            self.points = std::sync::OnceLock::new();
         }
     }
 }
