@@ -6,6 +6,7 @@ use btcs_integrators::{
     DivergenceGuard, IntegrationError, Observer, Observers, State, StepOptions, Stepper, executor,
 };
 use btcs_model::error::{Issue, KeyPath, ModelError};
+use btcs_model::probe::ProbeKind;
 use btcs_model::{Model, ProbeRecorder, Response};
 use serde::Serialize;
 
@@ -192,6 +193,7 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
     }
     unknown_probes(scenario, &model)?;
     windows_outside_the_run(scenario, &model, duration)?;
+    moving_probes_off_their_beam(scenario, &model, duration)?;
     let steps = bounded_steps(scenario, &model, duration, dt)?;
     Ok(Prepared { scenario, model, steps, duration, started })
 }
@@ -247,6 +249,37 @@ fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64) ->
                 on_passage.join(", ")
             ),
         ));
+    }
+    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
+}
+
+/// A probe that travels with the loads must stay on its beam for the whole run: beyond it
+/// it would record zeros that look like a quiet structure.
+fn moving_probes_off_their_beam(scenario: &Scenario, model: &Model, duration: f64) -> Result<(), RunError> {
+    let mut issues = Vec::new();
+    for p in &model.probes {
+        let ProbeKind::MovingBeam { beam, x0, speed } = p.kind else { continue };
+        let b = &model.structure.beams[beam];
+        let (lo, hi) = (b.x0, b.x0 + b.length);
+        let x_end = x0 + speed * duration;
+        if x0.min(x_end) < lo - 1e-9 * b.length || x0.max(x_end) > hi + 1e-9 * b.length {
+            let i = scenario.probes.iter().position(|s| s.name == p.name).unwrap_or(0);
+            let when = if x0 < lo || x0 > hi {
+                "from the start".to_string()
+            } else {
+                let edge = if speed > 0.0 { hi } else { lo };
+                format!("from t = {:.4} s", (edge - x0) / speed)
+            };
+            issues.push(Issue::new(
+                KeyPath::root().key("probes").index(i).key("x"),
+                format!(
+                    "the moving probe `{}` runs from x = {x0} m to {x_end:.3} m, off beam `{}` ([{lo}, {hi}] m) \
+                     {when}, before the run ends at {duration} s: it would record zeros; start it elsewhere or \
+                     shorten the run",
+                    p.name, b.name
+                ),
+            ));
+        }
     }
     if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }

@@ -214,9 +214,9 @@ fn absurd_irregularity_tables_are_refused_with_their_key() {
 /// that loads: `(key, message)`.
 fn setup_issues(text: &str) -> Vec<(String, String)> {
     match btcs::prepare(&common::parse(text)) {
-        Err(btcs::RunError::Invalid(issues)) => {
-            issues.into_iter().map(|i| (i.path.to_string(), i.message)).collect()
-        }
+        Err(
+            btcs::RunError::Invalid(issues) | btcs::RunError::Model(btcs::model::ModelError::Invalid(issues)),
+        ) => issues.into_iter().map(|i| (i.path.to_string(), i.message)).collect(),
         Err(e) => panic!("expected located issues, got {e}"),
         Ok(_) => Vec::new(),
     }
@@ -282,4 +282,27 @@ fn names_that_would_corrupt_outputs_are_refused() {
     let slash = study.replacen("name = \"crh-400\"", "name = \"../crh\"", 1);
     let k = keys(&slash);
     assert!(k.len() == 1 && k[0].ends_with("].name") && k[0].starts_with("optimise."), "{k:?}");
+}
+
+#[test]
+fn moving_probes_that_would_record_nothing_are_refused() {
+    // A probe travelling with the loads past the end of its beam recorded zeros, and
+    // `follow = true` on a sleeper probe was silently ignored (issue #13, item 3).
+    let zone = include_str!("../examples/track/bridge-zone.toml");
+    assert!(setup_issues(zone).is_empty(), "the bundled example is sound");
+    let off = zone.replacen("x = 225.0\nfollow = true", "x = 590.0\nfollow = true", 1);
+    let issues = setup_issues(&off);
+    assert!(
+        issues
+            .iter()
+            .any(|(k, m)| k.starts_with("probes[") && k.ends_with("].x") && m.contains("would record zeros")),
+        "{issues:?}"
+    );
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    let sleeper = format!(
+        "{zone}\n[[probes]]\nname = \"s\"\nbeam = \"sleeper\"\nx = 3.0\nfollow = true\nquantity = \"displacement\"\n"
+    );
+    let issues = setup_issues(&sleeper);
+    assert!(issues.iter().any(|(k, m)| k.ends_with("].follow") && m.contains("cannot travel")), "{issues:?}");
+    assert!(setup_issues(fryba).is_empty());
 }

@@ -238,7 +238,9 @@ fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>
 /// Assembles a loaded scenario; what the assembly finds wrong in the file is located in it.
 fn prepare<'s>(file: &Path, s: &'s btcs::Scenario) -> Result<btcs::Prepared<'s>, Vec<Report>> {
     btcs::prepare(s).map_err(|e| match e {
-        btcs::RunError::Invalid(issues) => scenario_reports(diagnostics::locate(file, issues)),
+        btcs::RunError::Invalid(issues) | btcs::RunError::Model(btcs::model::ModelError::Invalid(issues)) => {
+            scenario_reports(diagnostics::locate(file, issues))
+        }
         e => vec![Report::msg(e.to_string())],
     })
 }

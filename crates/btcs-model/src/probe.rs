@@ -318,6 +318,16 @@ impl CompiledProbe {
                         "a mass has only displacement, velocity and acceleration",
                     ));
                 }
+                if spec.follow {
+                    // It would stand at one mass all the same: say so rather than ignore it.
+                    return Err(Issue::new(
+                        path.key("follow"),
+                        format!(
+                            "a `{group}` probe reads one mass and cannot travel; `follow` applies to beam \
+                             probes and to bed-force probes (`quantity = \"bed-force\"`, `layer = \"{group}\"`)"
+                        ),
+                    ));
+                }
                 let m = model
                     .masses
                     .iter()
