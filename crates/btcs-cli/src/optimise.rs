@@ -232,6 +232,11 @@ pub fn optimise(
         if c.scenario_digest != digest(scenario) {
             return Err(format!("--resume: {} belongs to another scenario or study", ckpt_path.display()));
         }
+        let fits = match &c.optimizer {
+            Search::Nsga2(o) => o.fits(&problem),
+            Search::PatternSearch(o) => o.fits(&problem),
+        };
+        fits.map_err(|e| format!("--resume: {} is inconsistent: {e}", ckpt_path.display()))?;
         c
     } else {
         Checkpoint {

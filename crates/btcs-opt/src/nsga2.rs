@@ -89,6 +89,46 @@ impl Member {
     }
 }
 
+impl Member {
+    /// Whether this member (from a checkpoint, perhaps edited by hand) has the shape of
+    /// `problem`'s designs and evaluations; `Err` says what does not fit.
+    pub fn fits(&self, problem: &dyn Problem) -> Result<(), String> {
+        let n = problem.variables().len();
+        let (o, c) = (problem.objectives().len(), problem.constraints().len());
+        let sizes = [
+            ("genes", self.genes.len(), n),
+            ("design", self.design.len(), n),
+            ("objectives", self.evaluation.objectives.len(), o),
+            ("minimised objectives", self.minimised.len(), o),
+            ("constraints", self.evaluation.constraints.len(), c),
+        ];
+        for (what, got, want) in sizes {
+            if got != want {
+                return Err(format!("a member has {got} {what}, the study {want}"));
+            }
+        }
+        if self.genes.iter().chain(&self.design).any(|x| !x.is_finite()) {
+            return Err("a member's design is not finite".into());
+        }
+        Ok(())
+    }
+}
+
+impl Nsga2 {
+    /// Whether a state read from a checkpoint fits `problem` (population size, every
+    /// member's shape): a hand-edited or foreign checkpoint is an error, never a panic later.
+    pub fn fits(&self, problem: &dyn Problem) -> Result<(), String> {
+        let p = self.settings.population;
+        if p < 4 || p % 2 != 0 {
+            return Err(format!("the population must be even and at least 4, the checkpoint says {p}"));
+        }
+        if !self.population.is_empty() && self.population.len() != p {
+            return Err(format!("{} members for a population of {p}", self.population.len()));
+        }
+        self.population.iter().try_for_each(|m| m.fits(problem))
+    }
+}
+
 impl Scored for Member {
     fn objectives(&self) -> &[f64] {
         &self.minimised

@@ -59,6 +59,19 @@ impl PatternSearch {
         Self { settings, incumbent: None, step, iteration: 0, pending: Vec::new() }
     }
 
+    /// Whether a state read from a checkpoint fits `problem` (the incumbent's shape, a
+    /// positive step, pending designs of the right length).
+    pub fn fits(&self, problem: &dyn Problem) -> Result<(), String> {
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(format!("the step must be a positive number, the checkpoint says {}", self.step));
+        }
+        let n = problem.variables().len();
+        if self.pending.iter().any(|d| d.len() != n) {
+            return Err(format!("a pending design does not have the study's {n} variables"));
+        }
+        self.incumbent.as_ref().map_or(Ok(()), |m| m.fits(problem))
+    }
+
     /// The scalar objective (minimisation form) of a member.
     pub fn score(&self, m: &Member) -> f64 {
         match &self.settings.weights {

@@ -69,6 +69,31 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     assert_eq!(resumed.generation, 11);
 }
 
+#[test]
+fn a_hand_edited_checkpoint_is_an_error_not_a_panic() {
+    // Issue #13, item 3: a checkpoint edited by hand (a gene removed, the population
+    // truncated) must be refused by `fits` before the search touches it.
+    let problem = TestProblem::new(Which::Osy);
+    let mut o = Nsga2::new(Nsga2Settings { population: 8, seed: 3, ..Nsga2Settings::default() });
+    executor::run(&mut o, &problem, 2, |_, _, _| std::ops::ControlFlow::Continue(()));
+    assert_eq!(o.fits(&problem), Ok(()));
+    let mut short_gene = o.clone();
+    short_gene.population[3].genes.pop();
+    let e = short_gene.fits(&problem).unwrap_err();
+    assert!(e.contains("genes"), "{e}");
+    let mut truncated = o.clone();
+    truncated.population.truncate(5);
+    assert!(truncated.fits(&problem).unwrap_err().contains("5 members for a population of 8"));
+    let mut odd = o.clone();
+    odd.settings.population = 7;
+    assert!(odd.fits(&problem).is_err());
+    // Through JSON, as a resume reads it: the edited file still parses, `fits` refuses it.
+    let mut v: serde_json::Value = serde_json::to_value(&o).unwrap();
+    v["population"][0]["evaluation"]["constraints"].as_array_mut().unwrap().clear();
+    let edited: Nsga2 = serde_json::from_value(v).unwrap();
+    assert!(edited.fits(&problem).unwrap_err().contains("constraints"));
+}
+
 struct P(Vec<f64>, f64);
 impl Scored for P {
     fn objectives(&self) -> &[f64] {
