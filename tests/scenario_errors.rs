@@ -306,3 +306,58 @@ fn moving_probes_that_would_record_nothing_are_refused() {
     assert!(issues.iter().any(|(k, m)| k.ends_with("].follow") && m.contains("cannot travel")), "{issues:?}");
     assert!(setup_issues(fryba).is_empty());
 }
+
+/// Every number literal of `text`, as byte ranges (digits with an optional sign, point and
+/// exponent, not inside a name).
+fn number_spans(text: &str) -> Vec<std::ops::Range<usize>> {
+    let b = text.as_bytes();
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts =
+            b[i].is_ascii_digit() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'));
+        if starts {
+            let a = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
+            let mut j = i;
+            while j < b.len() && (b[j].is_ascii_digit() || b".eE+-".contains(&b[j])) {
+                j += 1;
+            }
+            spans.push(a..j);
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    spans
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Issue #13: no number in a bundled scenario, replaced by a huge, tiny, zero, negative or
+    /// non-finite one, makes the set-up that `btcs check` and every run go through panic,
+    /// abort or accept a run past its size limits — it is refused with located diagnostics,
+    /// or accepted with a bounded number of steps.
+    #[test]
+    fn extreme_numbers_never_panic_or_pass_unbounded(which in 0usize..3, pick in 0usize..10_000, value in 0usize..10) {
+        let text = [
+            FRYBA,
+            include_str!("../examples/paper/bridge-zone-optimise.toml"),
+            include_str!("../examples/track/bridge-zone.toml"),
+        ][which];
+        let spans = number_spans(text);
+        let span = spans[pick % spans.len()].clone();
+        let extreme = ["1e300", "-1e300", "1e-300", "0", "-1", "1e9", "nan", "inf", "-inf", "4e-7"][value];
+        let mutated = format!("{}{}{}", &text[..span.start], extreme, &text[span.end..]);
+        match parse(&mutated, "m.toml", Format::Toml) {
+            Ok(s) => match btcs::prepare(&s) {
+                Ok(p) => prop_assert!((p.steps as f64) <= btcs::pipeline::MAX_STEPS),
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            },
+            Err(ScenarioError::Invalid { diagnostics, .. }) => {
+                prop_assert!(!diagnostics.is_empty() && diagnostics.iter().all(|d| d.line >= 1))
+            }
+            Err(e) => prop_assert!(false, "{e}"),
+        }
+    }
+}
