@@ -271,13 +271,13 @@ impl ActiveSet {
     fn cluster(&mut self) {
         let m = self.items.len();
         // Two items interact where S⁻¹ couples a DOF d of one to a later DOF e of the other by
-        // more than [`INTERACTION`] (relative to the two DOFs' compliances): e then lies in d's
-        // near reach
-        // `[d, near_hi)` (S⁻¹ is symmetric, so looking forward from each DOF suffices). Items
-        // whose DOFs' reaches overlap — found in one sweep over the DOFs in order — join one
-        // cluster: a little more merging than an entry-by-entry test (an overlap whose entry
-        // itself is below the threshold), never less, for a sort of the items' DOFs instead
-        // of a scan of each one's neighbours (half the time of the clustering).
+        // more than [`INTERACTION`] (relative to the two DOFs' compliances): e then lies in
+        // d's near reach `[d, near_hi)` (S⁻¹ is symmetric, so looking forward from each DOF
+        // suffices). Items whose DOFs' reaches overlap — found in one sweep over the DOFs in
+        // order — join one cluster: a little more merging than an entry-by-entry test (an
+        // overlap whose entry itself is below the threshold), never less, for a sort of the
+        // items' DOFs instead of a scan of each one's neighbours (clustering with W: 9.4 % →
+        // 6.8 % of the 8-car step).
         self.dofs.clear();
         for (i, it) in self.items.iter().enumerate() {
             for l in 0..it.len {
