@@ -14,12 +14,16 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
 
-/// The seed's derailment limit, N.
-const R_LIMIT: f64 = 23_814.0;
-/// The seed's comfort limit, m/s².
-const W_LIMIT: f64 = 0.35;
-/// EN 1990 A2.4.4.2.1 deck acceleration limit for ballasted track, m/s².
-const DECK_LIMIT: f64 = 3.5;
+/// The limit of the constraint the run states on criterion `criterion` (its `summary.json`
+/// `constraints`), so that a figure draws the limit the verdict used, not a constant of its
+/// own.
+fn limit_of(data: &RunData, criterion: &str) -> Option<f64> {
+    data.summary["constraints"]
+        .as_object()?
+        .values()
+        .find(|c| c["criterion"] == criterion)
+        .and_then(|c| c["limit"].as_f64())
+}
 
 /// The bundled font (DejaVu Sans, see `assets/DejaVuSans.LICENSE`): figures look the same
 /// on every machine and need no system fonts.
@@ -277,7 +281,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             .collect();
         if !forces.is_empty() {
             let span = x_span(&forces);
-            forces.push(horizontal("R_lim = 23.814 kN", R_LIMIT * 1e-3, span, LIMIT_RED));
+            if let Some(r) = limit_of(data, "R_min") {
+                forces.push(horizontal(&format!("R_lim = {:.3} kN", r * 1e-3), r * 1e-3, span, LIMIT_RED));
+            }
             let title = format!("Wheel–rail forces of {name}");
             made.push((
                 stacked(dir, "wheel-forces", &[(title.clone(), "position of the wheel x (m)".into(), "contact force (kN)".into(), forces, zones.clone())])?,
@@ -334,8 +340,10 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             .collect();
         if !acc.is_empty() {
             let span = x_span(&acc);
-            acc.push(horizontal("±W_lim = 0.35 m/s²", W_LIMIT, span, LIMIT_RED));
-            acc.push(Series { label: String::new(), ..horizontal("", -W_LIMIT, span, LIMIT_RED) });
+            if let Some(w) = limit_of(data, "W_max") {
+                acc.push(horizontal(&format!("±W_lim = {w} m/s²"), w, span, LIMIT_RED));
+                acc.push(Series { label: String::new(), ..horizontal("", -w, span, LIMIT_RED) });
+            }
             let title = format!("Car-body vertical acceleration of {name}");
             made.push((
                 stacked(
@@ -363,8 +371,10 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         .collect();
     if !deck.is_empty() {
         let span = range(&deck).0;
-        deck.push(horizontal("±3.5 m/s² (EN 1990 A2, ballasted)", DECK_LIMIT, span, LIMIT_RED));
-        deck.push(Series { label: String::new(), ..horizontal("", -DECK_LIMIT, span, LIMIT_RED) });
+        if let Some(d) = limit_of(data, "deck_a_max") {
+            deck.push(horizontal(&format!("±{d} m/s² (deck_a_max)"), d, span, LIMIT_RED));
+            deck.push(Series { label: String::new(), ..horizontal("", -d, span, LIMIT_RED) });
+        }
         made.push((
             stacked(
                 dir,

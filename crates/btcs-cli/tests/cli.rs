@@ -137,6 +137,24 @@ fn progress_is_written_as_plain_lines_where_stderr_is_not_a_terminal() {
 }
 
 #[test]
+fn figures_draw_the_limits_the_verdicts_used() {
+    // Issue #13, item 7: the limit lines came from constants in plot.rs, so a scenario with
+    // its own R_min limit showed 23.814 kN beside a verdict taken against another value.
+    let dir = scratch("figure-limits");
+    let study = std::fs::read_to_string(root().join("examples/paper/bridge-zone-optimise.toml")).unwrap();
+    let own =
+        study.replacen("type = \"min-contact-force\"", "type = \"min-contact-force\"\nlower = 30000.0", 1);
+    let file = dir.join("limits.toml");
+    std::fs::write(&file, own).unwrap();
+    let out = dir.join("run");
+    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plots", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let svg = std::fs::read_to_string(out.join("wheel-forces.svg")).unwrap();
+    assert!(svg.contains("R_lim = 30.000 kN") && !svg.contains("23.814"), "the figure's limit line");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     let base = scratch("fail");
     let out = base.join("out");
