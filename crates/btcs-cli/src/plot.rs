@@ -390,6 +390,47 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             "Deck vertical accelerations (unfiltered) with the EN 1990 A2 limit for ballasted track.".into(),
         ));
     }
+    // Every probe of the scenario's own (not a vehicle's channels, not a criterion's
+    // accumulator) against time, one panel per unit: a run without vehicles gets its
+    // figure too.
+    let vehicles: Vec<String> = data.summary["layout"]["vehicles"]
+        .as_array()
+        .map(|v| v.iter().filter_map(|e| e["name"].as_str().map(|n| format!("{n}."))).collect())
+        .unwrap_or_default();
+    let mut by_unit: Vec<(String, Vec<Series>)> = Vec::new();
+    for (n, c) in &data.channels {
+        if n.starts_with("criterion.") || vehicles.iter().any(|v| n.starts_with(v.as_str())) {
+            continue;
+        }
+        let unit = units[n]["unit"].as_str().unwrap_or("").to_string();
+        let k = match by_unit.iter().position(|(u, _)| *u == unit) {
+            Some(k) => k,
+            None => {
+                by_unit.push((unit, Vec::new()));
+                by_unit.len() - 1
+            }
+        };
+        let series = &mut by_unit[k].1;
+        series.push(Series {
+            label: n.clone(),
+            points: data.time.iter().copied().zip(c.iter().copied()).collect(),
+            color: PALETTE[series.len() % PALETTE.len()],
+            dashed: false,
+        });
+    }
+    if !by_unit.is_empty() {
+        let charts: Vec<ChartSpec> = by_unit
+            .into_iter()
+            .map(|(unit, series)| {
+                let shown = if unit.is_empty() { "value".to_string() } else { unit.clone() };
+                (format!("Probes in {shown}"), "time t (s)".into(), shown, series, vec![])
+            })
+            .collect();
+        made.push((
+            stacked(dir, "probes", &charts)?,
+            "The scenario's probes against time, one panel per unit (as recorded: every `output.every`-th step).".into(),
+        ));
+    }
     // Controlling functions along the track (figs. 10–12).
     let supports: Vec<[f64; 3]> = data.summary["layout"]["supports"]
         .as_array()

@@ -137,6 +137,26 @@ fn progress_is_written_as_plain_lines_where_stderr_is_not_a_terminal() {
 }
 
 #[test]
+fn a_run_without_vehicles_gets_a_figure_of_its_probes() {
+    // Issue #13, item 7: `fryba.toml --plots` drew nothing.
+    let dir = scratch("probe-figure");
+    let out = dir.join("run");
+    let o = btcs(&[
+        "simulate",
+        "examples/verification/fryba.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--plots",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let svg = std::fs::read_to_string(out.join("probes.svg")).expect("probes.svg");
+    assert!(svg.contains("midspan_w") && svg.contains("midspan_moment"), "both probes drawn");
+    assert!(std::fs::read_to_string(out.join("report.md")).unwrap().contains("probes.png"));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn figures_draw_the_limits_the_verdicts_used() {
     // Issue #13, item 7: the limit lines came from constants in plot.rs, so a scenario with
     // its own R_min limit showed 23.814 kN beside a verdict taken against another value.
