@@ -118,6 +118,16 @@ pub fn tick(v: &f64) -> String {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn ticks_are_plain_and_zero_is_zero() {
+        assert_eq!(super::tick(&0.30000000000000004), "0.3");
+        assert_eq!(super::tick(&9.5e9), "9.500e9");
+        assert_eq!(super::tick(&0.0), "0");
+    }
+}
+
 /// One line of a chart.
 struct Series {
     label: String,
@@ -182,9 +192,13 @@ fn chart<DB: DrawingBackend>(
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
+    // A tick within round-off of zero (−1.110e-16 on an axis of ±1e-4) reads as zero.
+    let snapped =
+        |lo: f64, hi: f64| move |v: &f64| tick(&if v.abs() <= 1e-9 * (hi - lo).abs() { 0.0 } else { *v });
+    let (y_tick, x_tick) = (snapped(y0, y1), snapped(x0, x1));
     c.configure_mesh()
-        .y_label_formatter(&tick)
-        .x_label_formatter(&tick)
+        .y_label_formatter(&y_tick)
+        .x_label_formatter(&x_tick)
         .x_desc(x_label)
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
