@@ -118,14 +118,10 @@ pub fn tick(v: &f64) -> String {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn ticks_are_plain_and_zero_is_zero() {
-        assert_eq!(super::tick(&0.30000000000000004), "0.3");
-        assert_eq!(super::tick(&9.5e9), "9.500e9");
-        assert_eq!(super::tick(&0.0), "0");
-    }
+/// A tick value within round-off of zero on an axis from `lo` to `hi` (−1.110e-16 on an axis
+/// of ±1e-4) is zero.
+fn snap(v: f64, lo: f64, hi: f64) -> f64 {
+    if v.abs() <= 1e-9 * (hi - lo).abs() { 0.0 } else { v }
 }
 
 /// One line of a chart.
@@ -192,9 +188,7 @@ fn chart<DB: DrawingBackend>(
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
-    // A tick within round-off of zero (−1.110e-16 on an axis of ±1e-4) reads as zero.
-    let snapped =
-        |lo: f64, hi: f64| move |v: &f64| tick(&if v.abs() <= 1e-9 * (hi - lo).abs() { 0.0 } else { *v });
+    let snapped = |lo: f64, hi: f64| move |v: &f64| tick(&snap(*v, lo, hi));
     let (y_tick, x_tick) = (snapped(y0, y1), snapped(x0, x1));
     c.configure_mesh()
         .y_label_formatter(&y_tick)
@@ -566,4 +560,15 @@ pub fn write_figures_and_report(data: &RunData, dir: &Path, vehicle: Option<&str
     let figures = plot_run(data, dir, vehicle)?;
     std::fs::write(dir.join("report.md"), report(data, &figures)).map_err(|e| format!("report.md: {e}"))?;
     Ok(figures.len())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn ticks_are_plain_and_round_off_at_zero_is_zero() {
+        assert_eq!(super::tick(&0.30000000000000004), "0.3");
+        assert_eq!(super::tick(&9.5e9), "9.500e9");
+        assert_eq!(super::tick(&super::snap(-1.1102230246251565e-16, -1e-4, 1e-4)), "0");
+        assert_eq!(super::tick(&super::snap(-2e-5, -1e-4, 1e-4)), "-2.000e-5");
+    }
 }
