@@ -53,8 +53,8 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
-        /// Override a controlling function from a CSV file of `x,value` rows:
-        /// `--set gamma=pads.csv` (gamma, delta or alpha; repeatable).
+        /// Override a controlling function from a CSV file of `x,value` rows (or a study's
+        /// `function,x,value` file): `--set gamma=pads.csv` (gamma, delta or alpha; repeatable).
         #[arg(long = "set", value_name = "NAME=FILE")]
         set: Vec<String>,
         /// Also draw the figures (PNG and SVG) and write DIR/report.md.
@@ -219,7 +219,7 @@ fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>
             interpolation: btcs::model::controls::Interpolation::Linear,
             ..btcs::model::Control::constant(1.0)
         });
-        control.set_from_csv(&text).map_err(|e| vec![Report::msg(format!("{path}: {e}"))])?;
+        control.set_from_csv(name, &text).map_err(|e| vec![Report::msg(format!("{path}: {e}"))])?;
         *slot = Some(control);
     }
     if !overrides.is_empty() {

@@ -217,6 +217,17 @@ fn set_overrides_a_controlling_function_and_checks_its_bounds() {
     assert!(text(&o.stderr).contains("controls.gamma.values[1]"), "{}", text(&o.stderr));
     let o = btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("beta={}", good.display())]);
     assert!(!o.status.success() && text(&o.stderr).contains("known: gamma, delta, alpha"));
+    // A study's simplest.csv / compromise.csv (`function,x,value`) goes straight back in
+    // (issue #13, item 6): before, every row was taken for a header and nothing was set.
+    let chosen = base.join("simplest.csv");
+    std::fs::write(&chosen, "function,x,value\ngamma,200,1\ngamma,250,0.7\ngamma,346,0.7\ngamma,396,1\n")
+        .unwrap();
+    let o =
+        btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("gamma={}", chosen.display())]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o =
+        btcs(&["check", "examples/track/bridge-zone.toml", "--set", &format!("delta={}", chosen.display())]);
+    assert!(!o.status.success() && text(&o.stderr).contains("delta,x,value"), "{}", text(&o.stderr));
     let _ = std::fs::remove_dir_all(base);
 }
 

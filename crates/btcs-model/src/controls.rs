@@ -84,26 +84,44 @@ impl Control {
         }
     }
 
-    /// Replaces knots and values from CSV text with rows `x,value` (a header row is allowed).
-    pub fn set_from_csv(&mut self, text: &str) -> Result<(), String> {
+    /// Replaces knots and values from CSV text with rows `x,value`, or rows
+    /// `function,x,value` of which those of `name` are taken (the form of a study's
+    /// `compromise.csv` and `simplest.csv`, so a chosen design goes straight back into a
+    /// run); a header row is allowed.
+    pub fn set_from_csv(&mut self, name: &str, text: &str) -> Result<(), String> {
         let (mut knots, mut values) = (Vec::new(), Vec::new());
+        let mut rows = 0;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let mut cols = line.split(',').map(str::trim);
-            let (Some(a), Some(b)) = (cols.next(), cols.next()) else {
-                return Err(format!("line {}: expected `x,value`", n + 1));
+            let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+            let pair = match cols.as_slice() {
+                [x, y] => Some((*x, *y)),
+                [f, x, y] if f.parse::<f64>().is_err() => {
+                    if *f != name {
+                        rows += 1; // a header, or another function's row
+                        continue;
+                    }
+                    Some((*x, *y))
+                }
+                _ => None,
+            };
+            let Some((a, b)) = pair else {
+                return Err(format!("line {}: expected `x,value` or `function,x,value`", n + 1));
             };
             match (a.parse::<f64>(), b.parse::<f64>()) {
                 (Ok(x), Ok(y)) => {
                     knots.push(x);
                     values.push(y);
                 }
-                _ if knots.is_empty() => continue, // header
+                _ if knots.is_empty() && rows == 0 => rows += 1, // header
                 _ => return Err(format!("line {}: `{line}` is not two numbers", n + 1)),
             }
+        }
+        if knots.is_empty() {
+            return Err(format!("no `x,value` rows (nor `{name},x,value` rows)"));
         }
         self.knots = knots;
         self.values = values;
@@ -287,8 +305,14 @@ mod tests {
         assert_eq!((c.at(-1.0), c.at(5.0), c.at(15.0), c.at(30.0)), (1.0, 1.5, 1.25, 0.5));
         c.interpolation = Interpolation::Constant;
         assert_eq!((c.at(-1.0), c.at(5.0), c.at(10.0), c.at(30.0)), (1.0, 1.0, 2.0, 0.5));
-        c.set_from_csv("x,gamma\n0,1\n100,0.7\n").unwrap();
+        c.set_from_csv("gamma", "x,gamma\n0,1\n100,0.7\n").unwrap();
         assert_eq!((c.knots.clone(), c.values.clone()), (vec![0.0, 100.0], vec![1.0, 0.7]));
-        assert!(c.set_from_csv("0,1\n5,abc\n").is_err());
+        assert!(c.set_from_csv("gamma", "0,1\n5,abc\n").is_err());
+        // A study's compromise.csv / simplest.csv: the rows of the function asked for.
+        c.set_from_csv("gamma", "function,x,value\ngamma,60,1\ndelta,60,0.6\ngamma,67,2.76\n").unwrap();
+        assert_eq!((c.knots.clone(), c.values.clone()), (vec![60.0, 67.0], vec![1.0, 2.76]));
+        assert!(
+            c.set_from_csv("alpha", "function,x,value\ngamma,60,1\n").unwrap_err().contains("alpha,x,value")
+        );
     }
 }
