@@ -191,9 +191,14 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
             message,
         )]));
     }
-    unknown_probes(scenario, &model)?;
-    windows_outside_the_run(scenario, &model, duration)?;
-    moving_probes_off_their_beam(scenario, &model, duration)?;
+    // What the assembled model shows wrong in the file, all of it in one report.
+    let mut issues = Vec::new();
+    unknown_probes(scenario, &model, &mut issues);
+    windows_outside_the_run(scenario, &model, duration, &mut issues);
+    moving_probes_off_their_beam(scenario, &model, duration, &mut issues);
+    if !issues.is_empty() {
+        return Err(RunError::Invalid(issues));
+    }
     let steps = bounded_steps(scenario, &model, duration, dt)?;
     Ok(Prepared { scenario, model, steps, duration, started })
 }
@@ -201,19 +206,11 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
 /// Every probe a criterion reads by name must be recorded (a probe of the scenario, or a
 /// channel the model records by itself, such as a wheel's contact force): otherwise the run
 /// would fail only after the whole integration.
-fn unknown_probes(scenario: &Scenario, model: &Model) -> Result<(), RunError> {
+fn unknown_probes(scenario: &Scenario, model: &Model, issues: &mut Vec<Issue>) {
     let known: Vec<&str> = model.probes.iter().map(|p| p.name.as_str()).collect();
-    let mut issues = Vec::new();
     for (i, c) in scenario.criteria.iter().enumerate() {
-        for (key, name) in c.reads() {
+        for (path, name) in c.reads(&KeyPath::root().key("criteria").index(i)) {
             if !known.contains(&name.as_str()) {
-                let path =
-                    key.split('[').fold(KeyPath::root().key("criteria").index(i), |p, part| {
-                        match part.strip_suffix(']').and_then(|n| n.parse().ok()) {
-                            Some(n) => p.index(n),
-                            None => p.key(part),
-                        }
-                    });
                 issues.push(Issue::new(
                     path,
                     format!("no probe named `{name}` is recorded; the probes are: {}", known.join(", ")),
@@ -221,14 +218,12 @@ fn unknown_probes(scenario: &Scenario, model: &Model) -> Result<(), RunError> {
             }
         }
     }
-    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }
 
 /// Every criterion's time window must meet the run: a window after its end (or a passage
 /// the train does not reach in it) would give an empty history — or a zero integral, a
 /// "perfect" design — after the whole integration.
-fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64) -> Result<(), RunError> {
-    let mut issues = Vec::new();
+fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64, issues: &mut Vec<Issue>) {
     let mut on_passage = Vec::new();
     for (i, c) in scenario.criteria.iter().enumerate() {
         match c.span() {
@@ -250,13 +245,11 @@ fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64) ->
             ),
         ));
     }
-    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }
 
 /// A probe that travels with the loads must stay on its beam for the whole run: beyond it
 /// it would record zeros that look like a quiet structure.
-fn moving_probes_off_their_beam(scenario: &Scenario, model: &Model, duration: f64) -> Result<(), RunError> {
-    let mut issues = Vec::new();
+fn moving_probes_off_their_beam(scenario: &Scenario, model: &Model, duration: f64, issues: &mut Vec<Issue>) {
     for p in &model.probes {
         let ProbeKind::MovingBeam { beam, x0, speed } = p.kind else { continue };
         let b = &model.structure.beams[beam];
@@ -281,7 +274,6 @@ fn moving_probes_off_their_beam(scenario: &Scenario, model: &Model, duration: f6
             ));
         }
     }
-    if issues.is_empty() { Ok(()) } else { Err(RunError::Invalid(issues)) }
 }
 
 /// A criterion's value, refused when it is not a finite number.

@@ -79,10 +79,11 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
     fn probes(&self) -> Vec<ProbeSpec> {
         Vec::new()
     }
-    /// The user's probes this criterion reads by name, with the key that names each (e.g.
-    /// `("probe", "midspan_w")`), so that a scenario naming a probe it does not define is
-    /// refused before the run. Default: none.
-    fn reads(&self) -> Vec<(String, String)> {
+    /// The user's probes this criterion reads by name, each with the key that names it
+    /// (`path` points at the criterion's table, as in [`validate`](Self::validate)), so that
+    /// a scenario naming a probe it does not record is refused before the run. Default: none.
+    fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
+        let _ = path;
         Vec::new()
     }
     /// The part of the run it reads. Default: the whole run.
@@ -254,8 +255,8 @@ impl Criterion for ProbeStatistic {
     fn limits(&self) -> Limits {
         Limits { lower: self.lower, upper: self.upper }
     }
-    fn reads(&self) -> Vec<(String, String)> {
-        vec![("probe".into(), self.probe.clone())]
+    fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
+        vec![(path.key("probe"), self.probe.clone())]
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         if self.probe.is_empty() {

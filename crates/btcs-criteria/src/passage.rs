@@ -525,8 +525,8 @@ impl Criterion for DeckAcceleration {
     fn needs_bridge_frequencies(&self) -> bool {
         self.cutoff.is_none()
     }
-    fn reads(&self) -> Vec<(String, String)> {
-        self.probes.iter().enumerate().map(|(i, p)| (format!("probes[{i}]"), p.clone())).collect()
+    fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
+        self.probes.iter().enumerate().map(|(i, p)| (path.key("probes").index(i), p.clone())).collect()
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: Some(self.upper) }
