@@ -9,8 +9,8 @@ mod common;
 
 use std::hint::black_box;
 
-use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions};
-use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
+use btcs::integrators::{ImplicitScheme, Integrator, Newmark, State, StepOptions};
+use btcs::model::linalg::{SolverChoice, factorise};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn linear_zone() -> btcs::Scenario {
@@ -30,12 +30,7 @@ fn bench(c: &mut Criterion) {
     let model = btcs::prepare(&s).unwrap().model;
     let n = model.structure.dim();
     let dt = s.analysis.time_step;
-    let eff = linear_combination(&[
-        (1.0, model.mass()),
-        (0.5 * dt, model.damping()),
-        (0.25 * dt * dt, model.stiffness()),
-    ])
-    .unwrap();
+    let eff = ImplicitScheme::newmark(0.25, 0.5).effective_matrix(&model, dt).unwrap();
     for choice in [SolverChoice::Banded, SolverChoice::SparseCholesky] {
         let name = if choice == SolverChoice::Banded { "banded" } else { "faer-sparse" };
         g.bench_function(BenchmarkId::new("factorise", name), |b| {

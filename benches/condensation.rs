@@ -18,10 +18,8 @@ mod common;
 
 use std::hint::black_box;
 
-use btcs::integrators::SecondOrderSystem;
-use btcs::model::linalg::{
-    BandedLdlt, LinearSolver, SparseMatrix, entries, linear_combination, sparse_from_triplets,
-};
+use btcs::integrators::ImplicitScheme;
+use btcs::model::linalg::{BandedLdlt, LinearSolver, SparseMatrix, entries, sparse_from_triplets};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 /// An eliminated DOF: its index, its diagonal and its couplings `(kept DOF, S_de)`.
@@ -104,12 +102,7 @@ fn compare(c: &mut Criterion, group: &str, text: &str) {
     let s = btcs::diagnostics::parse(text, "s.toml", btcs::diagnostics::Format::Toml).unwrap();
     let model = btcs::prepare(&s).unwrap().model;
     let dt = s.analysis.time_step;
-    let eff = linear_combination(&[
-        (1.0, model.mass()),
-        (0.5 * dt, model.damping()),
-        (0.25 * dt * dt, model.stiffness()),
-    ])
-    .unwrap();
+    let eff = ImplicitScheme::newmark(0.25, 0.5).effective_matrix(&model, dt).unwrap();
     let sleepers: Vec<usize> =
         model.structure.masses.iter().filter(|m| m.group == "sleeper").map(|m| m.dof).collect();
     let mut full = BandedLdlt::new(&eff).unwrap();

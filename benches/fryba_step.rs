@@ -6,8 +6,8 @@
 
 use std::hint::black_box;
 
-use btcs::integrators::{Integrator, Newmark, SecondOrderSystem, State, StepOptions};
-use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
+use btcs::integrators::{ImplicitScheme, Integrator, Newmark, State, StepOptions};
+use btcs::model::linalg::{SolverChoice, factorise};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn scenario(elements: usize) -> btcs::Scenario {
@@ -41,13 +41,7 @@ fn bench(c: &mut Criterion) {
             g.bench_function(BenchmarkId::new("newmark_step", &label), |b| {
                 b.iter(|| stepper.step().unwrap())
             });
-            let (b_, g_) = (0.25, 0.5);
-            let eff = linear_combination(&[
-                (1.0, model.mass()),
-                (g_ * dt, model.damping()),
-                (b_ * dt * dt, model.stiffness()),
-            ])
-            .unwrap();
+            let eff = ImplicitScheme::newmark(0.25, 0.5).effective_matrix(&model, dt).unwrap();
             let mut solver = factorise(&eff, choice).unwrap();
             // A fresh right-hand side each time (repeated in-place solves drift towards
             // subnormal numbers, whose arithmetic is many times slower).

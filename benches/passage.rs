@@ -24,8 +24,8 @@
 
 use std::hint::black_box;
 
-use btcs::integrators::SecondOrderSystem;
-use btcs::model::linalg::{SolverChoice, factorise, linear_combination};
+use btcs::integrators::{ImplicitScheme, SecondOrderSystem};
+use btcs::model::linalg::{SolverChoice, factorise};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn parse(text: &str, name: &str) -> btcs::Scenario {
@@ -35,14 +35,7 @@ fn parse(text: &str, name: &str) -> btcs::Scenario {
 /// One solve with the HHT-α (α = −0.05) effective matrix of `s`'s model, banded.
 fn solve_only(c: &mut Criterion, group: &str, s: &btcs::Scenario) {
     let model = btcs::prepare(s).unwrap().model;
-    let (dt, alpha) = (s.analysis.time_step, -0.05);
-    let (beta, gamma) = ((1.0 - alpha) * (1.0 - alpha) / 4.0, 0.5 - alpha);
-    let eff = linear_combination(&[
-        (1.0, model.mass()),
-        ((1.0 + alpha) * gamma * dt, model.damping()),
-        ((1.0 + alpha) * beta * dt * dt, model.stiffness()),
-    ])
-    .unwrap();
+    let eff = ImplicitScheme::hht(-0.05).effective_matrix(&model, s.analysis.time_step).unwrap();
     let mut solver = factorise(&eff, SolverChoice::Banded).unwrap();
     // A fresh right-hand side each time (repeated in-place solves drift towards subnormals).
     let fresh: Vec<f64> = (0..model.dim()).map(|i| (i as f64).sin()).collect();

@@ -16,8 +16,7 @@
 //! Equations, accuracy and stability: `docs/time-integration.md`.
 
 use btcs_model::linalg::{
-    LinearSolver, SolverChoice, SymmetricPair, factorise, linear_combination, mul_vec, mul_vec_add,
-    sym_mul_vec_add,
+    LinearSolver, SolverChoice, SymmetricPair, factorise, mul_vec, mul_vec_add, sym_mul_vec_add,
 };
 
 use crate::error::IntegrationError;
@@ -102,8 +101,7 @@ impl<'s> ImplicitStepper<'s> {
                 "initial state has the wrong dimension (system has {n} DOF)"
             )));
         }
-        let (cm, cc, ck) = scheme.effective(dt);
-        let s = linear_combination(&[(cm, system.mass()), (cc, system.damping()), (ck, system.stiffness())])?;
+        let s = scheme.effective_matrix(system, dt)?;
         let mut solver = factorise(&s, choice)?;
 
         // Initial acceleration from equilibrium: M a₀ = f(t₀) − C v₀ − K u₀ − g(u₀, v₀).

@@ -57,6 +57,21 @@ impl ImplicitScheme {
         (1.0 - self.alpha_m, w * self.gamma * dt, w * self.beta * dt * dt)
     }
 
+    /// The effective matrix S of `system` at time step `dt` (the matrix the stepper
+    /// factorises once; benches and tests that time or check its solve build it here too).
+    pub fn effective_matrix(
+        &self,
+        system: &dyn crate::system::SecondOrderSystem,
+        dt: f64,
+    ) -> Result<btcs_model::linalg::SparseMatrix, btcs_model::ModelError> {
+        let (cm, cc, ck) = self.effective(dt);
+        btcs_model::linalg::linear_combination(&[
+            (cm, system.mass()),
+            (cc, system.damping()),
+            (ck, system.stiffness()),
+        ])
+    }
+
     /// Weight `1 − α_f` of the new forces (elastic, viscous, nonlinear, external).
     pub fn new_weight(&self) -> f64 {
         1.0 - self.alpha_f
