@@ -22,6 +22,12 @@ fn text(o: &[u8]) -> String {
     String::from_utf8_lossy(o).into_owned()
 }
 
+/// A miette report with its wrapping undone (box-drawing gutters and line breaks as single
+/// spaces), so that a message can be looked for whole.
+fn unwrapped(o: &[u8]) -> String {
+    text(o).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 #[test]
 fn plugins_lists_every_kind_and_the_external_plugin() {
     let o = btcs(&["plugins"]);
@@ -105,8 +111,7 @@ fn check_finds_a_criterion_on_a_missing_probe_with_its_line() {
     .unwrap();
     let o = btcs(&["check", file.to_str().unwrap()]);
     assert!(!o.status.success());
-    // miette wraps long messages: compare with the wrapping undone.
-    let e = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    let e = unwrapped(&o.stderr);
     let at = format!("ghost.toml:{}:1: key `criteria[1].probe`: no probe named `no_such_probe`", lines + 4);
     assert!(e.contains(&at), "`{at}` not in:\n{e}");
     assert!(e.contains("midspan_w, midspan_moment"), "{e}");
@@ -488,7 +493,7 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
     // with it the earlier study's files are removed before the new one begins.
     let before = std::fs::read_to_string(b.join("pareto.csv")).unwrap();
     let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "-q"]);
-    let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    let said = unwrapped(&o.stderr);
     assert!(!o.status.success() && said.contains("holds a study") && said.contains("--force"), "{said}");
     assert_eq!(std::fs::read_to_string(b.join("pareto.csv")).unwrap(), before);
     std::fs::write(b.join("stale-figure.png"), "from the earlier study").unwrap();
@@ -637,7 +642,7 @@ fn out_never_destroys_what_btcs_did_not_write() {
         let o = btcs(&["simulate", s, "--out", out, "-q"]);
         assert!(!o.status.success(), "--out {out} was accepted");
         // The report wraps its lines: compare the words.
-        let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+        let said = unwrapped(&o.stderr);
         assert!(said.contains(expected), "--out {out}: {said}");
     }
     assert_eq!(std::fs::read_to_string(&scenario).unwrap(), fryba);
@@ -655,7 +660,7 @@ fn out_never_destroys_what_btcs_did_not_write() {
     let lock = base.join(".out.lock");
     std::fs::write(&lock, "1\n").unwrap();
     let o = btcs(&["simulate", s, "--out", out.to_str().unwrap(), "-q"]);
-    let said = text(&o.stderr).replace('│', " ").split_whitespace().collect::<Vec<_>>().join(" ");
+    let said = unwrapped(&o.stderr);
     assert!(!o.status.success() && said.contains("another btcs run"), "{said}");
     // A dead writer's lock and staging directories are an earlier run's leftovers: removed.
     std::fs::write(&lock, "4000000000\n").unwrap();
