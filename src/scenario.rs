@@ -126,7 +126,7 @@ pub struct AnalysisSpec {
     pub nonlinear_solver: NonlinearSolverChoice,
     /// Largest departure of any displacement DOF (rail, deck, sleeper, ballast, vehicle
     /// bounce) from its static state before the run is stopped as diverged, m (default 1:
-    /// the bundled passages stay below 2 cm; raise it for a structure that really moves more,
+    /// the bundled runs stay below 4 cm, a span at resonance included; raise it for a structure that really moves more,
     /// e.g. a long suspended span). Catches solutions that run away while staying finite.
     #[serde(default = "default_divergence_limit")]
     #[schemars(extend("exclusiveMinimum" = 0))]

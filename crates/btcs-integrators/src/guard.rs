@@ -6,7 +6,8 @@
 //! guard watches the departure of the chosen DOFs (the translations) from a reference state
 //! (the static start) and stops the run, with time, step and place, once one exceeds a limit
 //! no physical passage reaches (`analysis.divergence_limit`, 1 m by default: the bundled
-//! passages stay below 2 cm of their static state, docs/time-integration.md).
+//! runs stay below 4 cm of their static state, a span at resonance included:
+//! docs/time-integration.md).
 
 use std::ops::ControlFlow;
 

@@ -353,8 +353,9 @@ impl BandedLdlt {
     /// accumulators first, then the newest unknowns — carried in registers, never reloaded
     /// from a store just made — oldest first. The unknown of row i − k then enters k
     /// multiply-adds before the end of row i, so the chain costs one multiply-add per row
-    /// (3.3 ns per row at half band 10 against 5.9 ns with the older terms summed in one tree
-    /// and only the newest carried; `BENCHMARKS.md`).
+    /// (the bridge zone's solve, half band 10: 40.5 µs, 3.2 ns per row and sweep, against
+    /// 65.3 µs, 5.2 ns, with the older terms summed in one tree and only the newest carried;
+    /// `cargo bench --bench bridge_zone`, BENCHMARKS.md).
     fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
         let n = self.n;
         if n <= 2 * B {

@@ -56,8 +56,8 @@ const CHORD_CONTRACTION: f64 = 0.25;
 /// couple nothing in the small problem: points coupled only that weakly are solved in
 /// separate clusters. What that leaves out is bounded by the final check at the true state,
 /// which would send a step that missed by more than the tolerance into a further pass. On the
-/// 8-car passage (measured, BENCHMARKS.md): 1e-10 and 1e-8 merge whole bridge spans into
-/// clusters of 64–150 points; 1e-6 splits them with no further pass and criteria within 5e-9
+/// 8-car passage (measured, BENCHMARKS.md): 1e-10 merges whole bridge spans into clusters of
+/// 64–150 points, 1e-8 is no faster; 1e-6 splits them with no further pass and criteria within 5e-9
 /// of 1e-10's, 17.1 → 14.3 s; 1e-5 needs 425 further passes and moves criteria by 5e-6, and
 /// 1e-4 34 600 passes.
 const INTERACTION: f64 = 1e-6;
