@@ -3,7 +3,7 @@
 //! scenario once per load case, the objectives are criteria aggregated over the cases (worst
 //! case by default), and every criterion with limits is a constraint required in every case.
 //!
-//! The seed's point is kept: objectives are never summed into one goal; the optimiser sees
+//! The reference paper's point is kept: objectives are never summed into one goal; the optimiser sees
 //! them side by side and returns the compromise set. `total-variation` (Σ|vₖ₊₁ − vₖ| over the
 //! design variables of each function) is available as an objective to prefer technically
 //! reasonable, smooth functions; a `catalogue` on a control restricts its values to graded,
@@ -37,7 +37,7 @@ pub struct OptimiseSpec {
     pub cases: Vec<LoadCase>,
     /// Check cases: run on the design as written and on the chosen design only, after the
     /// search, and reported with their constraints — e.g. a lighter train on a design found
-    /// for a heavy one (the seed checks the CRH380 on the track optimised for its
+    /// for a heavy one (the reference paper checks the CRH380 on the track optimised for its
     /// "perspective" train). They cost two runs each, not one per evaluation.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub checks: Vec<LoadCase>,

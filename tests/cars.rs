@@ -194,7 +194,7 @@ proptest! {
         prop_assert!(b.error < 5e-3, "energy balance error {:e} (dissipated share {})", b.error, b.dissipated_share);
     }
 
-    /// Over the seed's nonlinear bed (direction-dependent pads, tensionless ballast) and a
+    /// Over the reference paper's nonlinear bed (direction-dependent pads, tensionless ballast) and a
     /// deep short dip that makes wheels lift off at speed, the contact invariants hold at
     /// every step and wheel, through the engine's own run loop.
     #[test]

@@ -1,4 +1,4 @@
-//! The criteria of a passage against closed forms: the seed's D₂ integrals (d21, d22, d23) for
+//! The criteria of a passage against closed forms: the reference paper's D₂ integrals (d21, d22, d23) for
 //! a load moving slowly over a rail on a Winkler bed, with their discretisation convergence;
 //! R_min, W_max and ΔQ/Q against the extrema of the probe histories.
 
@@ -176,7 +176,7 @@ fn r_min_w_max_and_unloading_are_the_extrema_of_the_histories() {
         "coach over a 1.5 mm dip at 70 m/s: R_min {:.0} N, W_max {:.3} m/s², ΔQ/Q {:.3}, max bed load {:.0} N",
         min_all, w, dq, bed_max
     );
-    // The constraints carry the seed's limits.
+    // The constraints carry the reference paper's limits.
     let rmin = o.criteria.iter().find(|c| c.name == "R_min").unwrap();
     assert_eq!(rmin.limits.lower, Some(23_814.0));
     let wmax = o.criteria.iter().find(|c| c.name == "W_max").unwrap();

@@ -7,7 +7,7 @@ mod common;
 
 fn run(local: bool) -> btcs::Outcome {
     // The bundled study's first 0.5 s: two heavy cars at 400 km/h entering the bridge zone
-    // over the seed's direction-dependent pads (lifting and landing ahead of and behind the
+    // over the reference paper's direction-dependent pads (lifting and landing ahead of and behind the
     // wheels) and tensionless ballast, with the default friction regularisation v₀ = 0.01 m/s,
     // whose stiff tangent is what the correction is for.
     let text = include_str!("../examples/paper/bridge-zone-optimise.toml")

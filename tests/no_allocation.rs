@@ -102,7 +102,7 @@ fn a_car_over_the_track_steps_without_allocating() {
     );
 }
 
-/// The seed's nonlinear bed — pads that lift onto their fastening's friction (v₀ = 0.01 m/s),
+/// The reference paper's nonlinear bed — pads that lift onto their fastening's friction (v₀ = 0.01 m/s),
 /// tensionless ballast — under the same car: with the local correction of the bed's forces
 /// the iteration needs no refactorisation, so it allocates nothing either.
 #[test]

@@ -2,7 +2,7 @@
 //! (`btcs optimise examples/paper/bridge-zone-optimise.toml`, the γ knot values of
 //! `compromise-gamma.csv`, recorded in VALIDATION.md): the initial design is unsafe for both
 //! trains at the bridge's exit, the compromise is safe for both and lowers the rail-bed load's
-//! scatter and peak — the seed's trends (its figs. 3–5, 7–9).
+//! scatter and peak — the reference paper's trends (its figs. 3–5, 7–9).
 
 mod common;
 

@@ -173,7 +173,7 @@ fn compromise(opt: &Search) -> &Member {
 /// The simplest design near the compromise: among the feasible designs whose every objective
 /// (minimisation form) is within `within` (a fraction) of the compromise's, the one of least
 /// total variation of its knot values — a smoother, more buildable function that costs little
-/// (the seed's figures 10–11 compare the optimum with such a simplification).
+/// (the reference paper's figures 10–11 compare the optimum with such a simplification).
 fn simplest<'a>(opt: &'a Search, problem: &ScenarioProblem, chosen: &'a Member, within: f64) -> &'a Member {
     let near =
         |m: &Member| m.minimised.iter().zip(&chosen.minimised).all(|(a, c)| *a <= c + within * c.abs());
@@ -599,7 +599,7 @@ fn figures(
     let (png, svg) = (out.join("history.png"), out.join("history.svg"));
     history_chart(BitMapBackend::new(&png, size).into_drawing_area(), history, problem, units)?;
     history_chart(SVGBackend::new(&svg, size).into_drawing_area(), history, problem, units)?;
-    made.push(("history.png".into(), "Per generation: the best value of each objective among the feasible designs, each constraint's value for the leading design (the best feasible one in the first objective, else the least infeasible) against its limit (dashed), and the feasible fraction of the population (seed fig. 6).".into()));
+    made.push(("history.png".into(), "Per generation: the best value of each objective among the feasible designs, each constraint's value for the leading design (the best feasible one in the first objective, else the least infeasible) against its limit (dashed), and the feasible fraction of the population (reference paper, fig. 6).".into()));
     Ok(made)
 }
 

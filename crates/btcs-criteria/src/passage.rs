@@ -1,7 +1,7 @@
-//! The criteria of a train passage (seed paper, section 3; `docs/criteria.md`): the D₂ vector
+//! The criteria of a train passage (the reference paper (Poliakov), section 3; `docs/criteria.md`): the D₂ vector
 //! of space–time integrals of the rail-bed load (d21, d22, d23), the derailment safety R_min
 //! and the wheel unloading ΔQ/Q, the comfort W_max, and the statistics of the rail-bed load
-//! under the wheels of one car (the seed's figures 7–9).
+//! under the wheels of one car (the reference paper's figures 7–9).
 //!
 //! Every criterion reads the [`Response`] only. The integrals need the bed force at every
 //! support and every step, which no probe history holds, so those criteria ask the model stage
@@ -16,9 +16,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Criterion, CriterionError, Limits, Span};
 
-/// The seed's minimum admissible wheel–rail force, N (derailment safety).
+/// The reference paper's minimum admissible wheel–rail force, N (derailment safety).
 pub const R_LIMIT: f64 = 23_814.0;
-/// The seed's maximum car-body vertical acceleration, m/s² (comfort).
+/// The reference paper's maximum car-body vertical acceleration, m/s² (comfort).
 pub const W_LIMIT: f64 = 0.35;
 
 fn missing(criterion: &str, what: &str, response: &Response) -> CriterionError {
@@ -84,7 +84,7 @@ fn check_window(v: &mut Vec<Issue>, path: &KeyPath, window: Option<[f64; 2]>) {
     }
 }
 
-/// One of the seed's D₂ integrals over a zone and the time the train is in it:
+/// One of the reference paper's D₂ integrals over a zone and the time the train is in it:
 /// d21 = ∫∫ U² dx dt (`load`), d22 = ∫∫ (c_p(ẏ_rail − ẏ_bed))² dx dt (`damping`),
 /// d23 = ∫∫ (U − Q)² dx dt (`deviation`), U the rail-bed load per metre (N/m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -171,12 +171,12 @@ register_plugin! {
     kind: kind::CRITERION,
     name: "bed-integral",
     ty: BedIntegral,
-    summary: "the seed's d21 (load), d22 (damping) or d23 (deviation from Q) over a zone and the passage, N² s/m",
+    summary: "the reference paper's d21 (load), d22 (damping) or d23 (deviation from Q) over a zone and the passage, N² s/m",
     example: r#"{ type = "bed-integral", measure = "deviation", target = 1.0e5 }"#,
 }
 
 /// R_min: the smallest wheel–rail contact force over the whole train, one vehicle or one
-/// wheel, N. Default constraint: R_min ≥ 23 814 N (the seed's derailment limit).
+/// wheel, N. Default constraint: R_min ≥ 23 814 N (the reference paper's derailment limit).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MinContactForce {
@@ -386,7 +386,7 @@ pub enum LoadStatistic {
 }
 
 /// Mean, standard deviation or maximum of the rail-bed load directly under the wheels of one
-/// vehicle (the `<vehicle>.wheel<j>.bed-load` histories), N per support — the seed's
+/// vehicle (the `<vehicle>.wheel<j>.bed-load` histories), N per support — the reference paper's
 /// figures 7–9.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -461,7 +461,7 @@ register_plugin! {
     kind: kind::CRITERION,
     name: "bed-load-under-wheels",
     ty: BedLoadUnderWheels,
-    summary: "mean, std or max of the rail-bed load under the wheels of one vehicle, N (seed figs. 7–9)",
+    summary: "mean, std or max of the rail-bed load under the wheels of one vehicle, N (reference paper, figs. 7–9)",
     example: r#"{ type = "bed-load-under-wheels", vehicle = "car2", statistic = "std" }"#,
 }
 

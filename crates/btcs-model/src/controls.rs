@@ -1,6 +1,6 @@
 //! Controlling functions: properties that vary along the track but not in time.
 //!
-//! The seed paper's designer levers are γ(x) (pad or under-sleeper-pad stiffness multiplier),
+//! The reference paper's (Poliakov) designer levers are γ(x) (pad or under-sleeper-pad stiffness multiplier),
 //! δ(x) (sleeper spacing, m) and α(x) (bridge section scale: EI × α⁴, mass × α²). Each is a
 //! function of x given by knots and values, piecewise constant or piecewise linear, with
 //! technological bounds and optionally a catalogue of admissible values (graded,

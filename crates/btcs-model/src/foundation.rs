@@ -6,7 +6,7 @@
 //! `δ = w_lower − w_upper` (m): positive when the layer is compressed, i.e. the upper body has
 //! moved down towards the lower one. The **reaction** `r` (N for a discrete support, N/m for a
 //! distributed bed) is positive in compression: it pushes the upper body up and the lower body
-//! down. This `r` is the seed paper's "rail-bed load" `U`.
+//! down. This `r` is the reference paper's (Poliakov) "rail-bed load" `U`.
 //!
 //! Every law has a linear *reference* `(k₀, c₀)` that is assembled into K and C; the time
 //! stepper treats only the deviation `r − (k₀δ + c₀δ̇)` as a pseudo-force, so a linear law
@@ -191,7 +191,7 @@ register_plugin! {
     example: r#"{ type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }"#,
 }
 
-/// The seed paper's direction-dependent rail bed: compressed, it reacts elastically and
+/// The reference paper's (Poliakov) direction-dependent rail bed: compressed, it reacts elastically and
 /// viscously; once the rail has risen above its bed (δ ≤ 0), its further *upward* motion
 /// (δ̇ < 0) meets only friction, a regularised Coulomb force `F tanh(δ̇ / v₀)` whose
 /// magnitude never exceeds `F`, while its motion back down meets nothing until contact. Both
@@ -271,7 +271,7 @@ register_plugin! {
     kind: FOUNDATION_LAW,
     name: "direction-dependent",
     ty: DirectionDependent,
-    summary: "seed rail bed: elastic-viscous when compressed, only friction F·tanh(δ̇/v₀) once the rail has risen off it",
+    summary: "the reference paper's rail bed: elastic-viscous when compressed, only friction F·tanh(δ̇/v₀) once the rail has risen off it",
     example: r#"{ type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }"#,
 }
 

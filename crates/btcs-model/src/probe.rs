@@ -36,13 +36,13 @@ pub enum Quantity {
     /// static wheel loads at their current positions, by reciprocity from one influence line.
     /// The reference of a dynamic amplification factor.
     StaticDisplacement,
-    /// The seed's space–time integrals of the rail-bed load over a zone, accumulated from the
+    /// The reference paper's space–time integrals of the rail-bed load over a zone, accumulated from the
     /// start of the window to the time of the record (`measure`: d21 `load`, d22 `damping`,
     /// d23 `deviation`); the last value is the criterion. Unit N² s/m.
     BedIntegral,
 }
 
-/// Which integrand of the seed's D₂ vector a `bed-integral` probe accumulates, with U(x, t) the
+/// Which integrand of the reference paper's D₂ vector a `bed-integral` probe accumulates, with U(x, t) the
 /// rail-bed load per metre of track (N/m, positive in compression).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]

@@ -8,7 +8,7 @@
 //!   each sleeper sits on a node; each rail seat is a chain of layers with masses between:
 //!   rail –pad– sleeper [–ballast– ballast block] [–subgrade–] base, optional shear springs
 //!   between neighbouring ballast blocks;
-//! * **continuous** — the seed paper's eq. (1): the rail on a distributed bed whose reaction
+//! * **continuous** — the reference paper's (Poliakov) eq. (1): the rail on a distributed bed whose reaction
 //!   per metre is the per-support `bed` law divided by δ(x), integrated at four Gauss points
 //!   per rail element, acting on `w_base − w_rail`; the rail carries the extra track mass
 //!   `sleeper_mass / δ(x)` per metre.
@@ -34,7 +34,7 @@ pub enum BedFormulation {
     /// Supports at sleeper positions, with sleeper and ballast masses.
     #[default]
     Discrete,
-    /// Distributed bed under the rail (seed eq. 1).
+    /// Distributed bed under the rail (reference paper, eq. 1).
     Continuous,
 }
 

@@ -144,7 +144,7 @@ fn shinkansen_300() -> Car {
     }
 }
 
-/// The seed's heavier "perspective" train: the CRH motor car with its body made heavier so
+/// The reference paper's heavier "perspective" train: the CRH motor car with its body made heavier so
 /// that the axle load is 17 t (body 52 000 kg, pitch inertia scaled with the mass).
 fn perspective() -> Car {
     let m = crh_motor();

@@ -1,5 +1,5 @@
 //! A single-objective constrained local method: compass (pattern) search with Deb's
-//! feasibility rules, in ask/tell form — for refining one compromise design and for the seed's
+//! feasibility rules, in ask/tell form — for refining one compromise design and for the reference paper's
 //! iteration history (criterion and R_min per iteration, its figure 6).
 //!
 //! Each iteration polls the 2n points incumbent ± step·(upperᵢ − lowerᵢ)·eᵢ (a catalogue or
