@@ -5,7 +5,7 @@
 use btcs::criteria::{ProbeStatistic, Statistic};
 use btcs::integrators::HhtAlpha;
 use btcs::model::{
-    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity, StructureSpec,
+    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity, Share, StructureSpec,
 };
 use btcs::{AnalysisSpec, OutputSpec, Scenario};
 
@@ -37,6 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         speed: 300.0 / 3.6,
         gravity: 0.0,
         structure_weight: true,
+        // The deck is the whole cross-section and the axle loads are whole axles (explicit
+        // loads are applied as written; a library train would be applied in full too).
+        share: Share::WholeTrack,
         structure: StructureSpec { beams: vec![deck] },
         track: None,
         zones: vec![],

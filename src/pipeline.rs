@@ -95,6 +95,9 @@ pub struct Layout {
     pub supports: Vec<[f64; 3]>,
     /// The bridge section scale α at every deck element centre: x (m), α.
     pub sections: Vec<[f64; 2]>,
+    /// What the structure stands for (`one-rail`, `whole-track`): whether the forces and
+    /// library loads are one rail's share or the whole track's.
+    pub share: btcs_model::Share,
 }
 
 /// One vehicle's kinematics.
@@ -144,6 +147,7 @@ impl Layout {
             passage: model.passage,
             supports,
             sections,
+            share: scenario.share,
         }
     }
 }

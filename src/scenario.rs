@@ -33,6 +33,14 @@ pub struct Scenario {
     /// deck whose self-weight deflection is built out of the rail profile.
     #[serde(default = "yes")]
     pub structure_weight: bool,
+    /// What the structure stands for: `one-rail` (default; one rail's share of track and
+    /// deck: library trains put half of each axle load on it, 10-DOF cars run with half of
+    /// every mass, stiffness and damping) or `whole-track` (the whole deck under both rails:
+    /// library trains and cars in full, each modelled wheel a wheelset whose contact acts on
+    /// both wheels). Explicit `loads`, `moving-mass` and `sprung-mass` vehicles are applied
+    /// as written either way.
+    #[serde(default)]
+    pub share: btcs_model::Share,
     /// Explicitly described beams with their supports, springs and damping.
     #[serde(default)]
     pub structure: StructureSpec,
@@ -207,6 +215,7 @@ impl Scenario {
             vehicles: &self.vehicles,
             train: self.train.as_ref(),
             contact: &self.contact,
+            share: self.share,
             derived_probes: self
                 .criteria
                 .iter()

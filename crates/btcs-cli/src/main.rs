@@ -266,14 +266,15 @@ fn check(file: &Path, overrides: &[String]) -> CliResult {
     let s = load(file, overrides)?;
     let prepared = prepare(file, &s)?;
     out!(
-        "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s",
+        "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s; structure: {}",
         file.display(),
         prepared.model.structure.beams.len(),
         prepared.model.structure.dim(),
         s.loads.len(),
         s.probes.len(),
         prepared.steps,
-        s.analysis.time_step
+        s.analysis.time_step,
+        s.share.describe()
     );
     Ok(())
 }
@@ -444,7 +445,7 @@ fn print_trains() {
         );
     }
     out!(
-        "\nlength: first to last axle. Multi-body trains run as 10-DOF cars (one rail: half of every\nmass, stiffness and axle load); HSLM-A trains as moving axle forces."
+        "\nlength: first to last axle; axle loads: the whole axle (both wheels). Multi-body trains run as\n10-DOF cars, HSLM-A trains as moving axle forces. With `share = \"one-rail\"` (the default:\nthe structure is one rail's share) half of every axle load, car mass, stiffness and damping\nreaches the model, e.g. 85 kN per HSLM wheel; with `share = \"whole-track\"` all of it."
     );
 }
 

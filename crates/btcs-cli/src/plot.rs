@@ -1,5 +1,5 @@
 //! Figures and the report of a run: wheel–rail forces against position with the derailment
-//! limit (seed figs. 3–5), rail-bed load under the wheels with its mean and ±σ (figs. 7–9),
+//! limit (reference paper, figs. 3–5), rail-bed load under the wheels with its mean and ±σ (figs. 7–9),
 //! the controlling functions along the track (figs. 10–12), car-body and deck accelerations
 //! with their limits; `report.md` puts them together with the criteria and constraints.
 //!
@@ -95,7 +95,7 @@ impl RunData {
         self.channels.iter().find(|c| c.0 == name).map(|c| c.1.as_slice())
     }
 
-    /// The vehicle to draw: `wanted`, else `car2` (the seed's figures), else the first.
+    /// The vehicle to draw: `wanted`, else `car2` (the reference paper's figures), else the first.
     pub fn vehicle(&self, wanted: Option<&str>) -> Option<&Value> {
         let list = self.summary["layout"]["vehicles"].as_array()?;
         let by_name = |n: &str| list.iter().find(|v| v["name"] == n);
@@ -276,7 +276,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             data.time.iter().zip(values).map(|(t, y)| (start + speed * t - offsets[j], y * scale)).collect()
         };
         let x_span = |s: &[Series]| range(s).0;
-        // Wheel–rail forces against position with R_lim (seed figs. 3–5).
+        // Wheel–rail forces against position with R_lim (reference paper, figs. 3–5).
         let mut forces: Vec<Series> = (0..offsets.len())
             .filter_map(|j| {
                 data.channel(&format!("{name}.wheel{}.contact", j + 1)).map(|c| Series {
@@ -295,7 +295,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             let title = format!("Wheel–rail forces of {name}");
             made.push((
                 stacked(dir, "wheel-forces", &[(title.clone(), "position of the wheel x (m)".into(), "contact force (kN)".into(), forces, zones.clone())])?,
-                format!("{title} against the wheel's position, with the derailment limit R_lim (red); grey lines mark the zone edges."),
+                format!("{title} against the wheel's position, with the derailment limit R_lim (red); grey lines mark the zone edges. Structure and loads: {}.", share_note(data)),
             ));
         }
         // Rail-bed load under the wheels with mean and ±σ (figs. 7–9).
@@ -330,7 +330,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             let title = format!("Rail-bed load under the wheels of {name} (max {max:.1} kN)");
             made.push((
                 stacked(dir, "bed-load", &[(title.clone(), "position of the wheel x (m)".into(), "rail-bed load per support (kN)".into(), bed, zones.clone())])?,
-                format!("{title}: the top layer's reaction at the support under each wheel, with the mean and ±σ over the wheels while the train is in the bridge zone."),
+                format!("{title}: the top layer's reaction at the support under each wheel, with the mean and ±σ over the wheels while the train is in the bridge zone. Structure and loads: {}.", share_note(data)),
             ));
         }
         // Car-body accelerations against time with ±W_lim.
@@ -436,7 +436,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             .collect();
         made.push((
             stacked(dir, "probes", &charts)?,
-            "The scenario's probes against time, one panel per unit (as recorded: every `output.every`-th step).".into(),
+            format!("The scenario's probes against time, one panel per unit (as recorded: every `output.every`-th step). Structure and loads: {}.", share_note(data)),
         ));
     }
     // Controlling functions along the track (figs. 10–12).
@@ -492,12 +492,25 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
     Ok(made)
 }
 
+/// What the structure and the forces stand for, from `summary.json`'s `layout.share`.
+fn share_note(data: &RunData) -> &'static str {
+    match data.summary["layout"]["share"].as_str() {
+        Some("whole-track") => {
+            "the whole track (share = whole-track: library axle loads and cars in full, forces of both rails)"
+        }
+        _ => {
+            "one rail's share (share = one-rail: half of each library axle load and car, forces of one rail)"
+        }
+    }
+}
+
 /// `report.md`: run description, criteria, constraints and the figures.
 pub fn report(data: &RunData, figures: &[(String, String)]) -> String {
     let s = &data.summary;
     let mut r = String::new();
     let _ = writeln!(r, "# {}\n", s["title"].as_str().unwrap_or("btcs run"));
     let run = &s["run"];
+    let _ = writeln!(r, "Structure and loads: {}.\n", share_note(data));
     let _ = writeln!(
         r,
         "{} DOF, {} steps of {} s ({} s simulated), {} with {}; {} solves, {} refactorisations, {} s wall.\n",

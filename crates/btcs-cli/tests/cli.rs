@@ -70,6 +70,7 @@ fn simulate_writes_the_output_contract() {
         assert!(!summary["run"][k].is_null(), "{k}");
     }
     assert_eq!(summary["run"]["steps"], 5000);
+    assert_eq!(summary["layout"]["share"], "one-rail");
     // The criterion is the extreme of the probe history, and the binary gives the library's numbers.
     let peak = summary["criteria"]["peak_midspan_deflection"]["value"].as_f64().unwrap();
     assert_eq!(peak, -w["min"].as_f64().unwrap());
@@ -94,7 +95,7 @@ fn check_reports_line_and_key_and_fails() {
     }
     let ok = btcs(&["check", "examples/verification/fryba.toml"]);
     assert!(ok.status.success());
-    assert!(text(&ok.stdout).contains("ok"));
+    assert!(text(&ok.stdout).contains("ok") && text(&ok.stdout).contains("one rail's share"));
 }
 
 #[test]
@@ -248,6 +249,11 @@ fn trains_lists_the_library_with_key_figures() {
     assert!(a1.contains(" 50 ") && a1.contains("397.525") && a1.contains("170.0"), "{a1}");
     let p = s.lines().find(|l| l.starts_with("perspective")).unwrap();
     assert!(p.contains("166.8"), "{p}"); // 17 t axles
+    // The loads listed are whole axles; what reaches a one-rail model is said beside them.
+    assert!(
+        s.contains("whole axle") && s.contains("85 kN per HSLM wheel") && s.contains("whole-track"),
+        "{s}"
+    );
 }
 
 #[test]

@@ -78,7 +78,7 @@ impl PointForces for Model {
         self.structure.wheel_terms(v, j, t, terms)
     }
     fn point_law(&self, _i: usize, closure: f64) -> (f64, f64) {
-        self.structure.contact.as_ref().map_or((0.0, 0.0), |c| c.law.force(closure))
+        self.structure.contact.as_ref().map_or((0.0, 0.0), |c| c.force(closure))
     }
     fn describe_point(&self, i: usize, t: f64) -> String {
         let (v, j) = self.structure.wheel_of(i);

@@ -125,6 +125,24 @@ pub struct Contact {
     pub law: Box<dyn crate::vehicle::ContactLaw>,
     /// Rail-top irregularity.
     pub irregularity: Box<dyn crate::vehicle::Irregularity>,
+    /// Real wheels each modelled contact stands for ([`crate::share::Share`]): 1 on one
+    /// rail, 2 (a wheelset) on the whole track.
+    pub wheels: f64,
+}
+
+impl Contact {
+    /// `(P, dP/dδ)` of one modelled contact at penetration `δ`: the law's, times the wheels
+    /// it stands for.
+    pub fn force(&self, penetration: f64) -> (f64, f64) {
+        let (p, k) = self.law.force(penetration);
+        (self.wheels * p, self.wheels * k)
+    }
+
+    /// The contact stiffness for the static start at a modelled wheel load `load` (N), shared
+    /// by its wheels.
+    pub fn nominal_stiffness(&self, load: f64) -> f64 {
+        self.wheels * self.law.nominal_stiffness(load / self.wheels)
+    }
 }
 
 /// A vehicle mounted on the structure.

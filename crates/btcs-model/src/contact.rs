@@ -116,7 +116,7 @@ impl StructuralModel {
     /// Contact force of wheel `j` of vehicle `v` at time `t`, N (≥ 0 for unilateral laws).
     pub fn contact_force(&self, v: usize, j: usize, t: f64, u: &[f64]) -> f64 {
         match (self.wheel_point(v, j, t, u), &self.contact) {
-            (Some(p), Some(c)) => c.law.force(p.penetration).0,
+            (Some(p), Some(c)) => c.force(p.penetration).0,
             _ => 0.0,
         }
     }
@@ -127,7 +127,7 @@ impl StructuralModel {
         for (v, veh) in self.vehicles.iter().enumerate() {
             for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
                 let Some(p) = self.wheel_point(v, j, t, u) else { continue };
-                let (force, _) = contact.law.force(p.penetration);
+                let (force, _) = contact.force(p.penetration);
                 if force != 0.0 {
                     out[dof] -= force;
                     for &(d, w) in &p.rail[..p.len] {
@@ -147,9 +147,9 @@ impl StructuralModel {
             for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
                 let Some(p) = self.wheel_point(v, j, t, u) else { continue };
                 let k = if nominal {
-                    contact.law.nominal_stiffness(veh.nominal_load)
+                    contact.nominal_stiffness(veh.nominal_load)
                 } else {
-                    contact.law.force(p.penetration).1
+                    contact.force(p.penetration).1
                 };
                 if k == 0.0 {
                     continue;

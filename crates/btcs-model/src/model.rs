@@ -47,6 +47,9 @@ pub struct ModelSpec<'a> {
     pub train: Option<&'a crate::trains::TrainSpec>,
     /// Wheel–rail contact.
     pub contact: &'a crate::vehicle::ContactSpec,
+    /// What the structure stands for: one rail's share or the whole track; library trains
+    /// and whole-vehicle cars follow it ([`crate::share`]).
+    pub share: crate::Share,
     /// Probes that later stages need (a criterion's space–time integral), each with the key
     /// path of what asked for it, for error reports. Recorded after `probes`.
     pub derived_probes: Vec<(KeyPath, ProbeSpec)>,
@@ -178,6 +181,13 @@ impl ModelSpec<'_> {
                 }
             }
         }
+        if self.share == crate::Share::WholeTrack && self.track.is_some() {
+            v.push(Issue::new(
+                root.key("share"),
+                "the layered `track` is described per rail (half a sleeper per rail seat, one rail), \
+                 so it needs `share = \"one-rail\"`; describe a whole deck with `structure.beams`",
+            ));
+        }
         if !self.vehicles.is_empty() || self.train.is_some() {
             v.extend(self.contact.law.validate(&root.key("contact").key("law")));
             v.extend(self.contact.irregularity.validate(&root.key("contact").key("irregularity")));
@@ -256,10 +266,15 @@ impl ModelSpec<'_> {
         let beam_of = |b: &Option<String>| {
             b.as_ref().and_then(|name| input.beams.iter().position(|x| &x.name == name)).unwrap_or(0)
         };
+        let whole = self.share.whole_vehicle_factor();
         for (i, veh) in self.vehicles.iter().enumerate() {
+            let mut matrices = veh.vehicle.matrices();
+            if veh.vehicle.halves_for_one_rail() {
+                matrices.scale(whole);
+            }
             input.vehicles.push(crate::assembly::VehicleInput {
                 name: veh.name.clone().unwrap_or_else(|| format!("vehicle{}", i + 1)),
-                matrices: veh.vehicle.matrices(),
+                matrices,
                 start: veh.start,
                 speed: self.speed,
                 beam: beam_of(&veh.beam),
@@ -274,9 +289,11 @@ impl ModelSpec<'_> {
                     crate::trains::TrainModel::Cars(cars) => {
                         for (k, (car, off)) in cars.into_iter().take(t.cars.unwrap_or(usize::MAX)).enumerate()
                         {
+                            let mut matrices = crate::vehicle::Vehicle::matrices(&car);
+                            matrices.scale(whole);
                             input.vehicles.push(crate::assembly::VehicleInput {
                                 name: format!("car{}", k + 1),
-                                matrices: crate::vehicle::Vehicle::matrices(&car),
+                                matrices,
                                 start: t.start - off,
                                 speed: self.speed,
                                 beam,
@@ -285,10 +302,10 @@ impl ModelSpec<'_> {
                         }
                     }
                     crate::trains::TrainModel::Forces { axle_load, axles } => {
-                        // One rail of two: half of each axle load.
+                        // One rail of two: half of each axle load; the whole track: all.
                         train_loads.push(BoundLoad {
                             load: Box::new(crate::load::MovingForce {
-                                load: 0.5 * axle_load,
+                                load: self.share.of_axle_load() * axle_load,
                                 offsets: axles,
                                 start: t.start,
                                 beam: None,
@@ -303,6 +320,7 @@ impl ModelSpec<'_> {
             input.contact = Some(crate::assembly::Contact {
                 law: self.contact.law.clone(),
                 irregularity: self.contact.irregularity.clone(),
+                wheels: self.share.wheels_per_contact(),
             });
         }
         let structure = StructuralModel::assemble_input(&input)?;

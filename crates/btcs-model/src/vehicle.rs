@@ -49,6 +49,13 @@ pub struct VehicleMatrices {
 }
 
 impl VehicleMatrices {
+    /// Multiplies every mass, damping and stiffness by `factor` (frequencies unchanged).
+    pub fn scale(&mut self, factor: f64) {
+        for m in [&mut self.mass, &mut self.damping, &mut self.stiffness] {
+            m.iter_mut().for_each(|x| *x *= factor);
+        }
+    }
+
     fn new(n: usize) -> Self {
         Self {
             n,
@@ -85,6 +92,12 @@ pub trait Vehicle: Debug + DynClone + Send + Sync {
     fn matrices(&self) -> VehicleMatrices;
     /// Semantic checks; `path` points at the vehicle's table.
     fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+    /// `true` when the parameters are whole-vehicle values that [`Vehicle::matrices`] halves
+    /// for one rail (the 10-DOF car); a whole-track model ([`crate::share::Share`]) then
+    /// doubles them back. Default `false`: the parameters are applied as written.
+    fn halves_for_one_rail(&self) -> bool {
+        false
+    }
 }
 
 dyn_clone::clone_trait_object!(Vehicle);
@@ -270,6 +283,9 @@ impl Vehicle for Car {
         v.wheels = vec![(6, 0.0), (7, 2.0 * lt), (8, 2.0 * lc), (9, 2.0 * (lc + lt))];
         v
     }
+    fn halves_for_one_rail(&self) -> bool {
+        true
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         for (k, x) in [
@@ -449,6 +465,9 @@ impl Vehicle for Articulated {
             }
         }
         v
+    }
+    fn halves_for_one_rail(&self) -> bool {
+        true
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
