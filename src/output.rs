@@ -3,13 +3,15 @@
 //! * `histories.csv` — header `t` then one column per probe; SI units; one row per recorded
 //!   step; numbers in Rust's shortest round-trip form.
 //! * `summary.json` — `{"title", "probes": {NAME: {"max", "min", "t_max", "t_min", "rms",
-//!   "unit"}}, "criteria": {NAME: {"value", "unit"}}, "constraints": {NAME: {"criterion",
+//!   "unit"}}, "criteria": {NAME: {"value", "unit", "type", "channels" (what it read),
+//!   "window" ([t_from, t_to] s, when it reads part of the run), "cutoff_hz" (when it
+//!   low-pass filters)}}, "constraints": {NAME: {"criterion",
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
 //!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
 //!   "integrator", "solver", "iterations", "column_solves", "active_points", "refactorisations",
 //!   "subdivided_steps", "wall_s"},
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
-//!   "supports": [[x, γ, δ]], "sections": [[x, α]]}}`.
+//!   "supports": [[x, γ, δ]], "sections": [[x, α]], "share"}}`.
 //!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
@@ -57,7 +59,15 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
     let mut criteria = Map::new();
     let mut constraints = Map::new();
     for c in &outcome.criteria {
-        criteria.insert(c.name.clone(), json!({"value": c.value, "unit": c.unit}));
+        let mut entry =
+            json!({"value": c.value, "unit": c.unit, "type": c.kind, "channels": c.basis.channels});
+        if let Some(w) = c.basis.window {
+            entry["window"] = json!(w);
+        }
+        if let Some(f) = c.basis.cutoff {
+            entry["cutoff_hz"] = json!(f);
+        }
+        criteria.insert(c.name.clone(), entry);
         for check in c.limits.check(c.value) {
             let key = if c.limits.lower.is_some() && c.limits.upper.is_some() {
                 format!("{}.{}", c.name, check.kind)

@@ -75,6 +75,10 @@ pub struct CriterionValue {
     pub unit: String,
     /// Its limits, if it is a constraint.
     pub limits: btcs_criteria::Limits,
+    /// Its plugin type (`max-body-acceleration`, …).
+    pub kind: String,
+    /// What it read: channels, time window, low-pass cutoff (for reports and figures).
+    pub basis: btcs_criteria::Basis,
 }
 
 /// Where things are: what reports and plots need to put the histories in space.
@@ -378,11 +382,18 @@ impl Prepared<'_> {
         }
         let mut criteria = Vec::new();
         for c in &s.criteria {
+            // The plugin type through the serialised form (typetag's tag).
+            let kind = serde_json::to_value(c)
+                .ok()
+                .and_then(|v| v["type"].as_str().map(String::from))
+                .unwrap_or_default();
             criteria.push(CriterionValue {
                 name: c.name(),
                 value: finite(c.name(), c.evaluate(&response)?)?,
                 unit: c.unit(&response),
                 limits: c.limits(),
+                kind,
+                basis: c.basis(&response),
             });
         }
         Ok(Outcome {

@@ -25,6 +25,54 @@ fn limit_of(data: &RunData, criterion: &str) -> Option<f64> {
         .and_then(|c| c["limit"].as_f64())
 }
 
+/// The criteria of plugin type `kind` in `summary.json`, as `(name, entry)`: each entry
+/// says what the criterion read (`channels`, `window`, `cutoff_hz`), so a figure draws that.
+fn criteria_of<'a>(data: &'a RunData, kind: &'a str) -> impl Iterator<Item = (&'a str, &'a Value)> + 'a {
+    data.summary["criteria"]
+        .as_object()
+        .into_iter()
+        .flat_map(|m| m.iter())
+        .filter(move |(_, c)| c["type"] == kind)
+        .map(|(n, c)| (n.as_str(), c))
+}
+
+/// The first criterion of type `kind` that read `channel`: its name and entry.
+fn reader_of<'a>(data: &'a RunData, kind: &'a str, channel: &str) -> Option<(&'a str, &'a Value)> {
+    criteria_of(data, kind).find(|(_, c)| {
+        c["channels"].as_array().is_some_and(|a| a.iter().any(|x| x.as_str() == Some(channel)))
+    })
+}
+
+/// A criterion entry's time window, s.
+fn window_of(entry: &Value) -> Option<(f64, f64)> {
+    Some((entry["window"][0].as_f64()?, entry["window"][1].as_f64()?))
+}
+
+/// A history drawn against `points[i]` (recorded at `time[i]`) in `color`, split at a
+/// criterion's time window: what the criterion read in colour, the parts before and after it
+/// in grey, so the figure shows which samples the value was taken from.
+fn split_at_window(
+    label: String,
+    time: &[f64],
+    points: Vec<(f64, f64)>,
+    window: Option<(f64, f64)>,
+    color: RGBColor,
+) -> Vec<Series> {
+    let Some((t0, t1)) = window else {
+        return vec![Series { label, points, color, dashed: false }];
+    };
+    let part = |keep: &dyn Fn(f64) -> bool| -> Vec<(f64, f64)> {
+        time.iter().zip(&points).filter(|(t, _)| keep(**t)).map(|(_, p)| *p).collect()
+    };
+    let mut v = vec![Series { label, points: part(&|t| (t0..=t1).contains(&t)), color, dashed: false }];
+    for outside in [part(&|t| t < t0), part(&|t| t > t1)] {
+        if !outside.is_empty() {
+            v.push(Series { label: String::new(), points: outside, color: GREY, dashed: false });
+        }
+    }
+    v
+}
+
 /// The bundled font (DejaVu Sans, see `assets/DejaVuSans.LICENSE`): figures look the same
 /// on every machine and need no system fonts.
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -277,25 +325,46 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         };
         let x_span = |s: &[Series]| range(s).0;
         // Wheel–rail forces against position with R_lim (reference paper, figs. 3–5).
-        let mut forces: Vec<Series> = (0..offsets.len())
-            .filter_map(|j| {
-                data.channel(&format!("{name}.wheel{}.contact", j + 1)).map(|c| Series {
-                    label: format!("wheel {}", j + 1),
-                    points: along(j, c, 1e-3),
-                    color: PALETTE[j % PALETTE.len()],
-                    dashed: false,
-                })
-            })
-            .collect();
+        // Each wheel in colour where R_min read it (its time window), grey elsewhere.
+        let mut r_min: Option<(&str, &Value)> = None;
+        let mut forces: Vec<Series> = Vec::new();
+        for j in 0..offsets.len() {
+            let channel = format!("{name}.wheel{}.contact", j + 1);
+            let Some(c) = data.channel(&channel) else { continue };
+            let reader = reader_of(data, "min-contact-force", &channel);
+            r_min = r_min.or(reader);
+            let label = format!("wheel {}", j + 1);
+            let window = reader.and_then(|r| window_of(r.1));
+            forces.extend(split_at_window(
+                label,
+                &data.time,
+                along(j, c, 1e-3),
+                window,
+                PALETTE[j % PALETTE.len()],
+            ));
+        }
         if !forces.is_empty() {
             let span = x_span(&forces);
-            if let Some(r) = limit_of(data, "R_min") {
-                forces.push(horizontal(&format!("R_lim = {:.3} kN", r * 1e-3), r * 1e-3, span, LIMIT_RED));
+            let mut read = String::new();
+            if let Some((criterion, entry)) = r_min {
+                if let Some(r) = limit_of(data, criterion) {
+                    forces.push(horizontal(
+                        &format!("R_lim = {:.3} kN", r * 1e-3),
+                        r * 1e-3,
+                        span,
+                        LIMIT_RED,
+                    ));
+                }
+                if let Some((t0, t1)) = window_of(entry) {
+                    read = format!(
+                        " Coloured: the samples {criterion} reads (t in [{t0:.3}, {t1:.3}] s); grey: outside its window."
+                    );
+                }
             }
             let title = format!("Wheel–rail forces of {name}");
             made.push((
                 stacked(dir, "wheel-forces", &[(title.clone(), "position of the wheel x (m)".into(), "contact force (kN)".into(), forces, zones.clone())])?,
-                format!("{title} against the wheel's position, with the derailment limit R_lim (red); grey lines mark the zone edges. Structure and loads: {}.", share_note(data)),
+                format!("{title} against the wheel's position, with the derailment limit R_lim (red); grey lines mark the zone edges.{read} Structure and loads: {}.", share_note(data)),
             ));
         }
         // Rail-bed load under the wheels with mean and ±σ (figs. 7–9).
@@ -334,53 +403,128 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             ));
         }
         // Car-body accelerations against time with ±W_lim.
-        let mut acc: Vec<Series> = data
+        // What W_max reads (the centres only with `centre_only`) in colour inside its window;
+        // a body point it does not read, and the samples outside its window, in grey.
+        let body: Vec<&(String, Vec<f64>)> = data
             .channels
             .iter()
             .filter(|(n, _)| n.starts_with(&format!("{name}.body")) && n.contains(".acceleration"))
-            .enumerate()
-            .map(|(k, (n, c))| Series {
-                label: n[name.len() + 1..].to_string(),
-                points: data.time.iter().copied().zip(c.iter().copied()).collect(),
-                color: PALETTE[k % PALETTE.len()],
-                dashed: false,
-            })
             .collect();
+        let w_max = body.iter().find_map(|(n, _)| reader_of(data, "max-body-acceleration", n));
+        let mut acc: Vec<Series> = Vec::new();
+        let mut unread = Vec::new();
+        for (k, (n, c)) in body.iter().enumerate() {
+            let points: Vec<(f64, f64)> = data.time.iter().copied().zip(c.iter().copied()).collect();
+            let label = n[name.len() + 1..].to_string();
+            match w_max {
+                Some((criterion, _)) if reader_of(data, "max-body-acceleration", n).is_none() => {
+                    unread.push(label.clone());
+                    acc.push(Series {
+                        label: format!("{label} (not read by {criterion})"),
+                        points,
+                        color: GREY,
+                        dashed: false,
+                    });
+                }
+                _ => {
+                    let window = w_max.and_then(|r| window_of(r.1));
+                    acc.extend(split_at_window(
+                        label,
+                        &data.time,
+                        points,
+                        window,
+                        PALETTE[k % PALETTE.len()],
+                    ));
+                }
+            }
+        }
         if !acc.is_empty() {
             let span = x_span(&acc);
-            if let Some(w) = limit_of(data, "W_max") {
-                acc.push(horizontal(&format!("±W_lim = {w} m/s²"), w, span, LIMIT_RED));
-                acc.push(Series { label: String::new(), ..horizontal("", -w, span, LIMIT_RED) });
+            let mut read = String::new();
+            let mut edges = Vec::new();
+            if let Some((criterion, entry)) = w_max {
+                if let Some(w) = limit_of(data, criterion) {
+                    acc.push(horizontal(&format!("±W_lim = {w} m/s²"), w, span, LIMIT_RED));
+                    acc.push(Series { label: String::new(), ..horizontal("", -w, span, LIMIT_RED) });
+                }
+                if let Some((t0, t1)) = window_of(entry) {
+                    read = format!(
+                        " Coloured: what {criterion} reads (t in [{t0:.3}, {t1:.3}] s, between the grey verticals); grey: outside its window."
+                    );
+                    edges = vec![t0, t1];
+                }
+                if !unread.is_empty() {
+                    read.push_str(&format!(" {criterion} does not read {} (grey).", unread.join(", ")));
+                }
             }
             let title = format!("Car-body vertical acceleration of {name}");
             made.push((
                 stacked(
                     dir,
                     "body-acceleration",
-                    &[(title.clone(), "time t (s)".into(), "acceleration (m/s²)".into(), acc, vec![])],
+                    &[(title.clone(), "time t (s)".into(), "acceleration (m/s²)".into(), acc, edges)],
                 )?,
-                format!("{title} at the centre and over the bogies, with the comfort limit ±W_lim (red)."),
+                format!(
+                    "{title} at the centre and over the bogies, with the comfort limit ±W_lim (red).{read}"
+                ),
             ));
         }
     }
-    // Deck accelerations (probes named `*deck*` in m/s²) with the EN 1990 limit.
+    // Deck accelerations as the deck criterion reads them: low-pass filtered at its cutoff
+    // (EN 1990 A2), the raw history in grey beneath. Without a deck criterion: probes named
+    // `*deck*` in m/s², unfiltered.
     let units = &data.summary["probes"];
-    let mut deck: Vec<Series> = data
-        .channels
-        .iter()
-        .filter(|(n, _)| n.contains("deck") && units[n]["unit"] == "m/s^2")
-        .enumerate()
-        .map(|(k, (n, c))| Series {
-            label: n.clone(),
-            points: data.time.iter().copied().zip(c.iter().copied()).collect(),
-            color: PALETTE[k % PALETTE.len()],
-            dashed: false,
-        })
-        .collect();
+    let mut deck: Vec<Series> = Vec::new();
+    let mut read = String::new();
+    let mut limit = None;
+    let fs = match (data.time.first(), data.time.last()) {
+        (Some(a), Some(b)) if b > a => (data.time.len() - 1) as f64 / (b - a),
+        _ => 0.0,
+    };
+    for (criterion, entry) in criteria_of(data, "deck-acceleration") {
+        let cutoff = entry["cutoff_hz"].as_f64();
+        for n in entry["channels"].as_array().into_iter().flatten().filter_map(Value::as_str) {
+            let Some(c) = data.channel(n) else { continue };
+            let raw: Vec<(f64, f64)> = data.time.iter().copied().zip(c.iter().copied()).collect();
+            deck.push(Series { label: format!("{n}, unfiltered"), points: raw, color: GREY, dashed: false });
+            let filtered = match cutoff {
+                Some(f) if fs > 0.0 => btcs::criteria::passage::low_pass(c, f, fs),
+                _ => c.to_vec(),
+            };
+            let color = PALETTE[(deck.len() / 2) % PALETTE.len()];
+            deck.push(Series {
+                label: format!("{n}, as {criterion} reads it"),
+                points: data.time.iter().copied().zip(filtered).collect(),
+                color,
+                dashed: false,
+            });
+        }
+        limit = limit.or_else(|| limit_of(data, criterion).map(|l| (criterion, l)));
+        if let Some(f) = cutoff {
+            read.push_str(&format!(
+                " {criterion} reads them low-pass filtered at {f:.1} Hz (colour); grey: unfiltered."
+            ));
+        }
+    }
+    if deck.is_empty() {
+        deck = data
+            .channels
+            .iter()
+            .filter(|(n, _)| n.contains("deck") && units[n]["unit"] == "m/s^2")
+            .enumerate()
+            .map(|(k, (n, c))| Series {
+                label: n.clone(),
+                points: data.time.iter().copied().zip(c.iter().copied()).collect(),
+                color: PALETTE[k % PALETTE.len()],
+                dashed: false,
+            })
+            .collect();
+        read = " Unfiltered: no `deck-acceleration` criterion reads them.".into();
+    }
     if !deck.is_empty() {
         let span = range(&deck).0;
-        if let Some(d) = limit_of(data, "deck_a_max") {
-            deck.push(horizontal(&format!("±{d} m/s² (deck_a_max)"), d, span, LIMIT_RED));
+        if let Some((criterion, d)) = limit {
+            deck.push(horizontal(&format!("±{d} m/s² ({criterion})"), d, span, LIMIT_RED));
             deck.push(Series { label: String::new(), ..horizontal("", -d, span, LIMIT_RED) });
         }
         made.push((
@@ -395,7 +539,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
                     vec![],
                 )],
             )?,
-            "Deck vertical accelerations (unfiltered) with the EN 1990 A2 limit for ballasted track.".into(),
+            format!("Deck vertical accelerations with the EN 1990 A2 limit for ballasted track (red).{read}"),
         ));
     }
     // Every probe of the scenario's own (not a vehicle's channels, not a criterion's

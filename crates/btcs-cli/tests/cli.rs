@@ -377,6 +377,68 @@ fn simulate_with_plots_writes_the_figures_and_the_report() {
     assert!(out.join("controls.png").exists());
 }
 
+#[test]
+fn figures_draw_what_the_criteria_read() {
+    // Issue #13, item 7: the deck figure drew the unfiltered acceleration beside a criterion
+    // that filters it; with `centre_only` the body figure drew the bogie-end traces over the
+    // limit while the report said pass; neither marked the criteria's time window.
+    let dir = scratch("criteria-figures");
+    let scenario = dir.join("transition.toml");
+    let base = std::fs::read_to_string(root().join("examples/optimise/pad-transition.toml")).unwrap();
+    let study = base.find("[optimise]").unwrap();
+    std::fs::write(
+        &scenario,
+        format!(
+            "{}\n[[criteria]]\ntype = \"deck-acceleration\"\nprobes = [\"deck_a_mid\"]\ncutoff = 20.0\n",
+            &base[..study]
+        ),
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = btcs(&["simulate", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--plots", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // summary.json says what each criterion read.
+    let w = &summary["criteria"]["W_max"];
+    assert_eq!(w["type"], "max-body-acceleration");
+    let read: Vec<&str> = w["channels"].as_array().unwrap().iter().filter_map(|c| c.as_str()).collect();
+    assert!(
+        read.contains(&"car2.body.acceleration") && !read.iter().any(|c| c.ends_with(".front")),
+        "{read:?}"
+    );
+    let window = [w["window"][0].as_f64().unwrap(), w["window"][1].as_f64().unwrap()];
+    assert_eq!(Some(window[0]), summary["layout"]["passage"][0].as_f64());
+    let deck = &summary["criteria"]["deck_a_max"];
+    assert_eq!(deck["cutoff_hz"], 20.0);
+    // What the deck figure draws in colour — the history filtered at the recorded cutoff —
+    // peaks at exactly the criterion's value.
+    let csv = std::fs::read_to_string(out.join("histories.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "deck_a_mid").unwrap();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let (t, a): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[0], r[col])).unzip();
+    let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+    let filtered = btcs::criteria::passage::low_pass(&a, 20.0, fs);
+    let peak = filtered.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let raw = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    println!("deck: filtered peak {peak} (criterion {}), unfiltered {raw}", deck["value"]);
+    assert_eq!(peak, deck["value"].as_f64().unwrap());
+    assert!(raw > peak, "the filter should lower the peak here ({raw} vs {peak})");
+    let deck_svg = std::fs::read_to_string(out.join("deck-acceleration.svg")).unwrap();
+    assert!(deck_svg.contains("as deck_a_max reads it") && deck_svg.contains("unfiltered"));
+    let body_svg = std::fs::read_to_string(out.join("body-acceleration.svg")).unwrap();
+    assert!(body_svg.contains("(not read by W_max)"), "the bogie-end traces must be marked");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for s in
+        ["low-pass filtered at 20.0 Hz", "Coloured: what W_max reads", "Coloured: the samples R_min reads"]
+    {
+        assert!(report.contains(s), "report.md lacks `{s}`:\n{report}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A tiny study: a force train over a 30 m track, γ at three knots, two bed integrals as
 /// objectives, a deflection limit as constraint.
 const TINY_STUDY: &str = r#"title = "tiny study"

@@ -60,6 +60,30 @@ pub enum Span {
     Passage,
 }
 
+/// What a criterion read of one response: the recorded channels, the time window and the
+/// low-pass cutoff it applied. Reports and figures draw exactly this, so a figure cannot
+/// show a signal the value was not taken from.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Basis {
+    /// The channels read (probe names, `<vehicle>.wheel<j>.contact`, …).
+    pub channels: Vec<String>,
+    /// The time window `[t_from, t_to]`, s; `None`: the whole run.
+    pub window: Option<[f64; 2]>,
+    /// Low-pass cutoff applied to the channels before the value was taken, Hz.
+    pub cutoff: Option<f64>,
+}
+
+impl Basis {
+    /// The window a [`Span`] resolves to on `response`.
+    pub fn window_of(span: Span, response: &Response) -> Option<[f64; 2]> {
+        match span {
+            Span::Run => None,
+            Span::Window(w) => Some(w),
+            Span::Passage => response.window,
+        }
+    }
+}
+
 /// A scalar measure of one passage (an extension point).
 #[typetag::serde(tag = "type")]
 pub trait Criterion: Debug + DynClone + Send + Sync {
@@ -89,6 +113,16 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
     /// The part of the run it reads. Default: the whole run.
     fn span(&self) -> Span {
         Span::Run
+    }
+    /// What it read of `response` (for reports and figures). Default: the probes of
+    /// [`reads`](Self::reads) over the [`span`](Self::span), unfiltered; a criterion that
+    /// reads channels it finds by pattern or filters them says so.
+    fn basis(&self, response: &Response) -> Basis {
+        Basis {
+            channels: self.reads(&KeyPath::root()).into_iter().map(|(_, p)| p).collect(),
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
     }
     /// The inequality limits that make this criterion a constraint. Default: none.
     fn limits(&self) -> Limits {

@@ -14,7 +14,7 @@ use btcs_model::registry::kind;
 use btcs_model::response::{Channel, Response};
 use serde::{Deserialize, Serialize};
 
-use crate::{Criterion, CriterionError, Limits, Span};
+use crate::{Basis, Criterion, CriterionError, Limits, Span};
 
 /// The reference paper's minimum admissible wheel–rail force, N (derailment safety).
 pub const R_LIMIT: f64 = 23_814.0;
@@ -157,6 +157,14 @@ impl Criterion for BedIntegral {
     fn span(&self) -> Span {
         self.window.map_or(Span::Passage, Span::Window)
     }
+    fn basis(&self, response: &Response) -> Basis {
+        // The space–time integral is accumulated over its own window inside the probe.
+        Basis {
+            channels: vec![self.probe_name()],
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.measure == BedMeasure::Deviation && self.target.is_none() {
@@ -230,6 +238,14 @@ impl Criterion for MinContactForce {
     fn span(&self) -> Span {
         self.window.map_or(Span::Passage, Span::Window)
     }
+    fn basis(&self, response: &Response) -> Basis {
+        let channels = wheel_channels(response, self.vehicle.as_deref(), self.wheel, "contact");
+        Basis {
+            channels: channels.map(|c| c.name.clone()).collect(),
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         if self.wheel == Some(0) {
@@ -292,6 +308,14 @@ impl Criterion for WheelUnloading {
     }
     fn span(&self) -> Span {
         self.window.map_or(Span::Passage, Span::Window)
+    }
+    fn basis(&self, response: &Response) -> Basis {
+        let channels = wheel_channels(response, self.vehicle.as_deref(), None, "contact");
+        Basis {
+            channels: channels.map(|c| c.name.clone()).collect(),
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
     }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: self.upper }
@@ -357,6 +381,14 @@ impl Criterion for MaxBodyAcceleration {
     }
     fn span(&self) -> Span {
         self.window.map_or(Span::Passage, Span::Window)
+    }
+    fn basis(&self, response: &Response) -> Basis {
+        let channels = body_channels(response, self.vehicle.as_deref(), self.centre_only);
+        Basis {
+            channels: channels.map(|c| c.name.clone()).collect(),
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -450,6 +482,14 @@ impl Criterion for BedLoadUnderWheels {
     fn span(&self) -> Span {
         self.window.map_or(Span::Passage, Span::Window)
     }
+    fn basis(&self, response: &Response) -> Basis {
+        let channels = wheel_channels(response, Some(&self.vehicle), None, "bed-load");
+        Basis {
+            channels: channels.map(|c| c.name.clone()).collect(),
+            window: Basis::window_of(self.span(), response),
+            cutoff: None,
+        }
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         check_window(&mut v, path, self.window);
@@ -528,6 +568,13 @@ impl Criterion for DeckAcceleration {
     fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
         self.probes.iter().enumerate().map(|(i, p)| (path.key("probes").index(i), p.clone())).collect()
     }
+    fn basis(&self, response: &Response) -> Basis {
+        Basis {
+            channels: self.probes.clone(),
+            window: None,
+            cutoff: Some(self.cutoff.unwrap_or_else(|| en1990_cutoff(&response.bridge_frequencies))),
+        }
+    }
     fn limits(&self) -> Limits {
         Limits { lower: None, upper: Some(self.upper) }
     }
@@ -595,6 +642,10 @@ impl Criterion for DynamicAmplification {
             )));
         }
         Ok(dynamic / stat)
+    }
+    fn basis(&self, _response: &Response) -> Basis {
+        let (dn, sn) = self.probe_names();
+        Basis { channels: vec![dn, sn], window: None, cutoff: None }
     }
     fn probes(&self) -> Vec<ProbeSpec> {
         let (dn, sn) = self.probe_names();
