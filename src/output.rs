@@ -13,6 +13,8 @@
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
 //!   "supports": [[x, γ, δ]], "sections": [[x, α]], "share"}}`.
 //!
+//! With them, [`Provenance`] writes what the run came from (`input/`, `provenance.json`).
+//!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
 //! is replaced only once the new one is whole, and only when it is a previous btcs output
@@ -91,6 +93,48 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         "layout": serde_json::to_value(&outcome.layout).unwrap_or(Value::Null),
         "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
     })
+}
+
+/// Where a run came from, written beside its results (by [`Provenance::write`]) so that a run
+/// directory can be cited and reproduced on its own:
+///
+/// * `input/<file name>` — the scenario file's bytes as they were read;
+/// * `input/scenario-as-run.json` — the scenario as it ran, overrides applied (`btcs simulate`
+///   accepts it as it is);
+/// * `provenance.json` — `{"btcs_version", "scenario_file", "overrides", "arguments"}`.
+///
+/// No clock time is written: the same scenario gives the same directory, byte for byte.
+pub struct Provenance<'a> {
+    /// The scenario as it ran.
+    pub scenario: &'a crate::Scenario,
+    /// The file it was read from, if any.
+    pub source: Option<&'a Path>,
+    /// The overrides applied after reading (`--set` arguments, as given).
+    pub overrides: &'a [String],
+}
+
+impl Provenance<'_> {
+    /// Writes the files listed above into `dir`.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let input = dir.join("input");
+        fs::create_dir_all(&input)?;
+        if let Some(src) = self.source {
+            let name = src.file_name().map_or_else(|| "scenario.toml".into(), |n| n.to_os_string());
+            fs::write(input.join(name), fs::read(src)?)?;
+        }
+        let mut f = fs::File::create(input.join("scenario-as-run.json"))?;
+        serde_json::to_writer_pretty(&mut f, self.scenario)?;
+        writeln!(f)?;
+        let doc = json!({
+            "btcs_version": env!("CARGO_PKG_VERSION"),
+            "scenario_file": self.source.map(|p| p.display().to_string()),
+            "overrides": self.overrides,
+            "arguments": std::env::args().collect::<Vec<_>>(),
+        });
+        let mut f = fs::File::create(dir.join("provenance.json"))?;
+        serde_json::to_writer_pretty(&mut f, &doc)?;
+        writeln!(f)
+    }
 }
 
 /// Writes both files to `dir` atomically (see the module docs).

@@ -161,7 +161,9 @@ fn main() -> ExitCode {
             let spec = s.optimise.clone().ok_or_else(|| {
                 vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]
             })?;
-            optimise::optimise(&s, &spec, &out, resume, stop_after, jobs, quiet)
+            let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
+            let how = optimise::Invocation { resume, stop_after, jobs, quiet, provenance };
+            optimise::optimise(&s, &spec, &out, &how)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Sweep { file, speeds, trains, out, jobs, quiet } => (|| {
@@ -172,7 +174,8 @@ fn main() -> ExitCode {
                 Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
                 None => vec![],
             };
-            sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out)
+            let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &[] };
+            sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Check { file, set } => check(&file, &set),
@@ -313,11 +316,14 @@ fn simulate(
     let outcome =
         prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
     progress.bar.finish_and_clear();
-    btcs::output::write_run_with(out, &outcome, &s.title, |tmp| match plots {
-        None => Ok(()),
-        Some(vehicle) => {
-            let data = plot::RunData::from_outcome(&outcome, &s.title);
-            plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
+    btcs::output::write_run_with(out, &outcome, &s.title, |tmp| {
+        btcs::output::Provenance { scenario: &s, source: Some(file), overrides }.write(tmp)?;
+        match plots {
+            None => Ok(()),
+            Some(vehicle) => {
+                let data = plot::RunData::from_outcome(&outcome, &s.title);
+                plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
+            }
         }
     })
     .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;

@@ -204,17 +204,29 @@ pub fn prepare_study_dir(out: &Path, resume: bool, force: bool) -> Result<(), St
         .map_err(|e| format!("--out {}: cannot remove the earlier study: {e}", out.display()))
 }
 
-/// Runs (or resumes) the study of `scenario` into `out`. `stop_after`: stop after that many
-/// generations in this invocation (what a kill does, tidily), leaving the checkpoint.
+/// How one invocation of a study runs.
+pub struct Invocation<'a> {
+    /// Continue from `DIR/checkpoint.json`.
+    pub resume: bool,
+    /// Stop after that many generations in this invocation (what a kill does, tidily),
+    /// leaving the checkpoint.
+    pub stop_after: Option<usize>,
+    /// Worker threads (0: one per core).
+    pub jobs: usize,
+    /// No progress bar or closing line.
+    pub quiet: bool,
+    /// What the invocation ran, written into the study directory.
+    pub provenance: btcs::output::Provenance<'a>,
+}
+
+/// Runs (or resumes) the study of `scenario` into `out`.
 pub fn optimise(
     scenario: &btcs::Scenario,
     spec: &OptimiseSpec,
     out: &Path,
-    resume: bool,
-    stop_after: Option<usize>,
-    jobs: usize,
-    quiet: bool,
+    how: &Invocation,
 ) -> Result<(), String> {
+    let Invocation { resume, stop_after, jobs, quiet, ref provenance } = *how;
     let problem = ScenarioProblem::new(scenario, spec);
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     // A study directory is a btcs output: later runs may replace it (out_dir.rs).
@@ -223,6 +235,8 @@ pub fn optimise(
         "written by btcs: this directory may be replaced by a later run\n",
     )
     .map_err(|e| format!("{}: {e}", out.display()))?;
+    // What this invocation ran (a resumed study records the invocation that resumed it).
+    provenance.write(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let ckpt_path = out.join("checkpoint.json");
     let mut state = if resume {
         let text = std::fs::read_to_string(&ckpt_path)
@@ -348,6 +362,8 @@ fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
     s
 }
 
+/// The study's final outputs (fronts, compromise, runs, figures, report), written as one set:
+/// into a staging directory first, then moved into `out` by [`publish`].
 fn finish(
     scenario: &btcs::Scenario,
     spec: &OptimiseSpec,
@@ -355,6 +371,80 @@ fn finish(
     state: &Checkpoint,
     out: &Path,
     quiet: bool,
+) -> Result<(), String> {
+    remove_stale_stages(out);
+    let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
+    std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
+    if let Err(e) =
+        write_results(scenario, spec, problem, state, &stage).and_then(|()| publish(&stage, out, state))
+    {
+        let _ = std::fs::remove_dir_all(&stage);
+        return Err(e);
+    }
+    if !quiet {
+        eprintln!("{} evaluations → {}", state.evaluations, out.display());
+    }
+    Ok(())
+}
+
+/// Staging directories of the final outputs: `.results-partial-<process>`.
+const STAGE_PREFIX: &str = ".results-partial-";
+
+/// The manifest of a complete set of final outputs.
+const MANIFEST: &str = "results.json";
+
+/// Removes the staging directories a killed `finish` left (the study's lock is held, so no
+/// live run owns one).
+fn remove_stale_stages(out: &Path) {
+    for e in std::fs::read_dir(out).into_iter().flatten().flatten() {
+        if e.file_name().to_string_lossy().starts_with(STAGE_PREFIX) {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+/// Moves every staged entry onto its namesake in `out` as one set. The previous manifest goes
+/// first, so that a set caught half-moved (a kill between two renames) is not described as
+/// complete; the new manifest, written last, lists the files and the generation and
+/// evaluations they describe.
+fn publish(stage: &Path, out: &Path, state: &Checkpoint) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let manifest = out.join(MANIFEST);
+    match std::fs::remove_file(&manifest) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io(&manifest, e)),
+    }
+    let mut names: Vec<String> = Vec::new();
+    for e in std::fs::read_dir(stage).map_err(|e| io(stage, e))? {
+        let e = e.map_err(|e| io(stage, e))?;
+        names.push(e.file_name().to_string_lossy().into_owned());
+    }
+    names.sort();
+    for name in &names {
+        let (from, to) = (stage.join(name), out.join(name));
+        // The namesake is the previous set's (the study directory is btcs's own and locked).
+        if to.is_dir() {
+            std::fs::remove_dir_all(&to).map_err(|e| io(&to, e))?;
+        }
+        std::fs::rename(&from, &to).map_err(|e| io(&to, e))?;
+    }
+    std::fs::remove_dir(stage).map_err(|e| io(stage, e))?;
+    let doc = serde_json::json!({
+        "complete": true,
+        "generation": state.optimizer.generation(),
+        "evaluations": state.evaluations,
+        "files": names,
+    });
+    write_atomically(&manifest, &serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?)
+}
+
+fn write_results(
+    scenario: &btcs::Scenario,
+    spec: &OptimiseSpec,
+    problem: &ScenarioProblem,
+    state: &Checkpoint,
+    stage: &Path,
 ) -> Result<(), String> {
     let opt = &state.optimizer;
     // pareto.csv: the first front, feasible or not.
@@ -381,22 +471,25 @@ fn finish(
             .collect();
         let _ = writeln!(csv, "{}", cells.join(","));
     }
-    write_atomically(&out.join("pareto.csv"), &csv)?;
+    write_atomically(&stage.join("pareto.csv"), &csv)?;
     let chosen = compromise(opt);
     // The compromise's controlling functions: x, value per knot.
     let best = problem.scenario_for(&chosen.design);
-    write_atomically(&out.join("compromise.csv"), &functions_csv(&best, None))?;
+    write_atomically(&stage.join("compromise.csv"), &functions_csv(&best, None))?;
     // One `x,value` file per function, ready for `--set NAME=FILE`.
     for name in ["gamma", "delta", "alpha"] {
         if best.controls.clone().by_name(name).is_some_and(|c| c.is_some()) {
-            write_atomically(&out.join(format!("compromise-{name}.csv")), &functions_csv(&best, Some(name)))?;
+            write_atomically(
+                &stage.join(format!("compromise-{name}.csv")),
+                &functions_csv(&best, Some(name)),
+            )?;
         }
     }
     // Before and after: the scenario as written and the compromise, each with its figures;
     // then the same pair for every check case.
     let mut runs = Vec::new();
     for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
-        runs.push((dir.to_string(), full_run(&s, &out.join(dir))?));
+        runs.push((dir.to_string(), full_run(&s, &stage.join(dir))?));
     }
     // Every load case that is not the scenario as written, and every check case.
     let initial = problem.design_of(scenario);
@@ -407,7 +500,7 @@ fn finish(
     ] {
         let (before, after) = (before.map_err(|e| e.to_string())?, after.map_err(|e| e.to_string())?);
         for ((name, b), (_, a)) in before.iter().zip(&after) {
-            let dir = out.join(kind).join(name);
+            let dir = stage.join(kind).join(name);
             pairs.push((
                 kind,
                 name.clone(),
@@ -419,7 +512,7 @@ fn finish(
     crate::plot::register_font();
     let units: Vec<(String, String)> =
         runs[0].1.criteria.iter().map(|c| (c.name.clone(), c.unit.clone())).collect();
-    let figs = figures(out, problem, opt, chosen, &state.history, &units)?;
+    let figs = figures(stage, problem, opt, chosen, &state.history, &units)?;
     // report.md
     let mut r = format!("# Optimisation: {}\n\n", scenario.title);
     let _ = writeln!(
@@ -458,7 +551,10 @@ fn finish(
         problem.total_variation(&chosen.design),
         design_list(problem, &simple.design)
     );
-    write_atomically(&out.join("simplest.csv"), &functions_csv(&problem.scenario_for(&simple.design), None))?;
+    write_atomically(
+        &stage.join("simplest.csv"),
+        &functions_csv(&problem.scenario_for(&simple.design), None),
+    )?;
     for (kind, name, before, after) in &pairs {
         let heading = if *kind == "cases" {
             format!(
@@ -482,10 +578,7 @@ fn finish(
         let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
     }
     let _ = writeln!(r, "Before/after figures of each design: `initial/report.md`, `compromise/report.md`.");
-    write_atomically(&out.join("report.md"), &r)?;
-    if !quiet {
-        eprintln!("{} evaluations → {}", state.evaluations, out.display());
-    }
+    write_atomically(&stage.join("report.md"), &r)?;
     Ok(())
 }
 
@@ -493,6 +586,7 @@ fn finish(
 fn full_run(scenario: &btcs::Scenario, dir: &Path) -> Result<btcs::Outcome, String> {
     let outcome = btcs::simulate(scenario).map_err(|e| format!("{}: {e}", dir.display()))?;
     btcs::output::write_run_with(dir, &outcome, &scenario.title, |tmp| {
+        btcs::output::Provenance { scenario, source: None, overrides: &[] }.write(tmp)?;
         let data = crate::plot::RunData::from_outcome(&outcome, &scenario.title);
         crate::plot::write_figures_and_report(&data, tmp, None).map(|_| ()).map_err(std::io::Error::other)
     })

@@ -65,6 +65,7 @@ pub fn sweep(
     jobs: usize,
     quiet: bool,
     out: &Path,
+    provenance: &btcs::output::Provenance,
 ) -> Result<(), String> {
     if !trains.is_empty() && scenario.train.is_none() {
         return Err("--trains replaces the scenario's [train], but it has none".into());
@@ -171,6 +172,7 @@ pub fn sweep(
         let _ = writeln!(report, "| {n} | {v:.5e} | {s} | {} |", results[0].criteria[k].unit);
     }
     btcs::output::write_dir_atomically(out, |tmp| {
+        provenance.write(tmp)?;
         std::fs::write(tmp.join("sweep.csv"), &table)?;
         if train_names.len() > 1 {
             std::fs::write(tmp.join("envelope.csv"), &envelope)?;

@@ -378,6 +378,43 @@ fn simulate_with_plots_writes_the_figures_and_the_report() {
 }
 
 #[test]
+fn a_run_directory_says_what_it_came_from() {
+    // Issue #13, item 5: the scenario as read, the scenario as run (overrides applied) and the
+    // btcs version, beside the results; the scenario as run reproduces them.
+    let dir = scratch("provenance");
+    let file = dir.join("study.toml");
+    std::fs::write(&file, TINY_STUDY).unwrap();
+    let pads = dir.join("pads.csv");
+    std::fs::write(&pads, "x,value\n0,1.0\n15,2.0\n30,1.0\n").unwrap();
+    let out = dir.join("run");
+    let set = format!("gamma={}", pads.display());
+    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", &set, "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("input/study.toml")).unwrap(), TINY_STUDY);
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("provenance.json")).unwrap()).unwrap();
+    assert_eq!(p["btcs_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(p["overrides"][0], set.as_str());
+    assert!(p["scenario_file"].as_str().unwrap().ends_with("study.toml"));
+    // The scenario as run holds the override and gives the same results.
+    let as_run = out.join("input/scenario-as-run.json");
+    let again = dir.join("again");
+    let o = btcs(&["simulate", as_run.to_str().unwrap(), "--out", again.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let criteria = |d: &Path| {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+        v["criteria"].clone()
+    };
+    assert_eq!(criteria(&out), criteria(&again));
+    let plain = dir.join("plain");
+    let o = btcs(&["simulate", file.to_str().unwrap(), "--out", plain.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_ne!(criteria(&out), criteria(&plain), "the override must change the results");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn figures_draw_what_the_criteria_read() {
     // Issue #13, item 7: the deck figure drew the unfiltered acceleration beside a criterion
     // that filters it; with `centre_only` the body figure drew the bogie-end traces over the
@@ -519,6 +556,28 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
     }
     let history = std::fs::read_to_string(a.join("history.csv")).unwrap();
     assert_eq!(history.lines().count(), 1 + 4, "{history}");
+    // The final outputs arrive as one set, described by its manifest (issue #13, item 1), and
+    // every run directory says what it came from (item 5).
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("results.json")).unwrap()).unwrap();
+    assert_eq!(manifest["complete"], true);
+    let files: Vec<&str> = manifest["files"].as_array().unwrap().iter().filter_map(|f| f.as_str()).collect();
+    for f in ["pareto.csv", "compromise.csv", "report.md", "initial", "compromise"] {
+        assert!(files.contains(&f), "{f} not in the manifest {files:?}");
+    }
+    assert_eq!(std::fs::read_to_string(a.join("input/study.toml")).unwrap(), TINY_STUDY);
+    assert!(a.join("compromise/input/scenario-as-run.json").exists());
+    // Finishing again over a complete set (a resumed finished study) replaces it whole and
+    // clears what a killed finish left.
+    let stale = a.join(".results-partial-99999999");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::write(stale.join("pareto.csv"), "half-written").unwrap();
+    let pareto = std::fs::read_to_string(a.join("pareto.csv")).unwrap();
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", a.to_str().unwrap(), "--resume", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!stale.exists(), "a killed finish's staging directory is left");
+    assert_eq!(std::fs::read_to_string(a.join("pareto.csv")).unwrap(), pareto);
+    assert!(a.join("results.json").exists() && a.join("initial/summary.json").exists());
     // The simplest design is reported with its total variation, never above the compromise's.
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
     let line = report.lines().find(|l| l.starts_with("Simplest design within 2 %")).expect("simplest line");
