@@ -25,6 +25,7 @@ pub mod diagnostics;
 pub mod optimise;
 pub mod out_dir;
 pub mod output;
+pub mod overrides;
 pub mod pipeline;
 pub mod scenario;
 mod schema_check;

@@ -53,9 +53,11 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
-        /// Override a controlling function from a CSV file of `x,value` rows (or a study's
-        /// `function,x,value` file): `--set gamma=pads.csv` (gamma, delta or alpha; repeatable).
-        #[arg(long = "set", value_name = "NAME=FILE")]
+        /// Override a key of the scenario, `--set analysis.time_step=1e-4` (the key path as
+        /// `btcs check` names it, the value in TOML), or a controlling function from a CSV file
+        /// of `x,value` rows (or a study's `function,x,value` file), `--set gamma=pads.csv`
+        /// (gamma, delta or alpha). Repeatable, applied in order.
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
         set: Vec<String>,
         /// Also draw the figures (PNG and SVG) and write DIR/report.md.
         #[arg(long)]
@@ -96,6 +98,9 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Override a key or a controlling function (as for `simulate`).
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
+        set: Vec<String>,
     },
     /// Optimise the scenario's controlling functions (its [optimise] study) with NSGA-II:
     /// DIR/pareto.csv, history.csv, compromise.csv, figures, before/after runs, report.md.
@@ -115,9 +120,9 @@ enum Command {
         /// Stop after this many generations in this invocation (the checkpoint stays).
         #[arg(long, value_name = "N")]
         stop_after: Option<usize>,
-        /// Start from a controlling function in a CSV file (e.g. a compromise-gamma.csv), as
-        /// for `simulate`.
-        #[arg(long = "set", value_name = "NAME=FILE")]
+        /// Override a key (`--set KEY=VALUE`) or start from a controlling function in a CSV
+        /// file (`--set gamma=compromise-gamma.csv`), as for `simulate`.
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
         set: Vec<String>,
         /// Worker threads (default: one per core). Results do not depend on it.
         #[arg(long, default_value_t = 0)]
@@ -130,8 +135,8 @@ enum Command {
     Check {
         /// Scenario file (TOML, or JSON by extension).
         file: PathBuf,
-        /// Override a controlling function from a CSV file (as for `simulate`).
-        #[arg(long = "set", value_name = "NAME=FILE")]
+        /// Override a key or a controlling function (as for `simulate`).
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
         set: Vec<String>,
     },
     /// List the registered plugins by kind, with their parameters and units.
@@ -166,15 +171,15 @@ fn main() -> ExitCode {
             optimise::optimise(&s, &spec, &out, &how)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
-        Command::Sweep { file, speeds, trains, out, jobs, quiet } => (|| {
-            let _lock = lock_out(&out, &file, &[])?;
-            let s = load(&file, &[])?;
+        Command::Sweep { file, speeds, trains, out, jobs, quiet, set } => (|| {
+            let _lock = lock_out(&out, &file, &set)?;
+            let s = load(&file, &set)?;
             let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
             let trains = match trains {
                 Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
                 None => vec![],
             };
-            let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &[] };
+            let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
             sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
@@ -205,12 +210,37 @@ fn main() -> ExitCode {
 
 type CliResult = Result<(), Vec<Report>>;
 
+/// Reads the scenario `file` with its `--set` overrides: `KEY=VALUE` ones on the document
+/// first (`btcs::overrides`), then `NAME=FILE` controlling functions from CSV files.
 fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>> {
-    let mut s = diagnostics::load(file).map_err(scenario_reports)?;
-    for o in overrides {
-        let (name, path) = o.split_once('=').ok_or_else(|| {
-            vec![Report::msg(format!("--set {o}: expected NAME=FILE, e.g. gamma=pads.csv"))]
-        })?;
+    let (controls, keys): (Vec<&String>, Vec<&String>) =
+        overrides.iter().partition(|o| btcs::overrides::is_control_file(o));
+    let keys: Vec<btcs::overrides::KeyOverride> = keys
+        .iter()
+        .map(|k| btcs::overrides::KeyOverride::parse(k))
+        .collect::<Result<_, _>>()
+        .map_err(|e| vec![Report::msg(e)])?;
+    let mut s = if keys.is_empty() {
+        diagnostics::load(file).map_err(scenario_reports)?
+    } else {
+        let format = diagnostics::Format::from_path(file);
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| vec![Report::msg(format!("cannot read {}: {e}", file.display()))])?;
+        let rewritten = btcs::overrides::apply(&text, format, &keys)
+            .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
+        diagnostics::parse(&rewritten, &file.display().to_string(), format).map_err(|e| {
+            let set: Vec<&str> = keys.iter().map(|k| k.text.as_str()).collect();
+            let mut r = vec![Report::msg(format!(
+                "{} with --set {} (the lines below are those of the file as rewritten):",
+                file.display(),
+                set.join(", ")
+            ))];
+            r.extend(scenario_reports(e));
+            r
+        })?
+    };
+    for o in controls {
+        let Some((name, path)) = o.split_once('=') else { unreachable!("partitioned on `=`") };
         let slot = s.controls.by_name(name).ok_or_else(|| {
             vec![Report::msg(format!(
                 "--set {o}: unknown controlling function `{name}`; known: gamma, delta, alpha"
@@ -293,8 +323,11 @@ fn plot_dir(dir: &Path, vehicle: Option<&str>) -> CliResult {
 /// Checks `--out` and takes its lock for the whole run, before anything is computed: the
 /// scenario `file` and the CSV files of `--set NAME=FILE` are inputs it must not hold.
 fn lock_out(out: &Path, file: &Path, overrides: &[String]) -> Result<btcs::out_dir::Lock, Vec<Report>> {
-    let csvs: Vec<PathBuf> =
-        overrides.iter().filter_map(|o| o.split_once('=').map(|(_, f)| PathBuf::from(f))).collect();
+    let csvs: Vec<PathBuf> = overrides
+        .iter()
+        .filter(|o| btcs::overrides::is_control_file(o))
+        .filter_map(|o| o.split_once('=').map(|(_, f)| PathBuf::from(f)))
+        .collect();
     let mut inputs: Vec<&Path> = vec![file];
     inputs.extend(csvs.iter().map(PathBuf::as_path));
     btcs::out_dir::Lock::acquire(out, &inputs).map_err(|e| vec![Report::msg(e.to_string())])

@@ -415,6 +415,73 @@ fn a_run_directory_says_what_it_came_from() {
 }
 
 #[test]
+fn set_overrides_any_key_of_the_scenario() {
+    // Issue #13, item 6: `--set path.to.key=value` for simulate, sweep and check, beside the
+    // CSV form; the result is checked as a file is.
+    let dir = scratch("set-keys");
+    let fryba = "examples/verification/fryba.toml";
+    let out = dir.join("run");
+    let o = btcs(&[
+        "simulate",
+        fryba,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "analysis.time_step=2e-4",
+        "--set",
+        "analysis.integrator={ type = \"hht-alpha\", alpha = -0.05 }",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["run"]["dt"], 2e-4);
+    assert!(summary["run"]["integrator"].as_str().unwrap().starts_with("hht-alpha"), "{}", summary["run"]);
+    let as_run = std::fs::read_to_string(out.join("input/scenario-as-run.json")).unwrap();
+    assert!(as_run.contains("hht-alpha"));
+    // A bad value is refused by the scenario's own checks, naming the key.
+    let o = btcs(&["check", fryba, "--set", "analysis.time_step=-1"]);
+    let e = unwrapped(&o.stderr);
+    assert!(!o.status.success() && e.contains("analysis.time_step") && e.contains("must be > 0"), "{e}");
+    // A path the file does not have says where it stops.
+    let o = btcs(&["check", fryba, "--set", "probes[7].x=1"]);
+    let e = unwrapped(&o.stderr);
+    assert!(!o.status.success() && e.contains("probes[7]") && e.contains("2 elements"), "{e}");
+    // sweep takes it too.
+    let sweep = dir.join("sweep");
+    let o = btcs(&[
+        "sweep",
+        "examples/verification/hslm-resonance.toml",
+        "--speeds",
+        "250:260:10",
+        "--set",
+        "free_vibration=0.1",
+        "--set",
+        "analysis.free_vibration=0.1",
+        "--out",
+        sweep.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(!o.status.success(), "an unknown top-level key must be refused");
+    assert!(unwrapped(&o.stderr).contains("free_vibration"), "{}", text(&o.stderr));
+    let o = btcs(&[
+        "sweep",
+        "examples/verification/hslm-resonance.toml",
+        "--speeds",
+        "250:260:10",
+        "--set",
+        "analysis.free_vibration=0.1",
+        "--out",
+        sweep.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let p = std::fs::read_to_string(sweep.join("provenance.json")).unwrap();
+    assert!(p.contains("analysis.free_vibration=0.1"), "{p}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn figures_draw_what_the_criteria_read() {
     // Issue #13, item 7: the deck figure drew the unfiltered acceleration beside a criterion
     // that filters it; with `centre_only` the body figure drew the bogie-end traces over the
