@@ -344,7 +344,19 @@ fn simulate(
 ) -> Result<bool, Vec<Report>> {
     let _lock = lock_out(out, file, overrides)?;
     let s = load(file, overrides)?;
+    let phase = |what: &str| {
+        if !quiet {
+            eprintln!("btcs: {what}");
+        }
+    };
+    phase("assembling the model");
     let prepared = prepare(file, &s)?;
+    phase(&format!(
+        "{} DOF; static state, then {} steps of {} s",
+        prepared.model.structure.dim(),
+        prepared.steps,
+        s.analysis.time_step
+    ));
     let mut progress = Progress::new(prepared.steps as u64, quiet);
     let outcome =
         prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
@@ -354,6 +366,7 @@ fn simulate(
         match plots {
             None => Ok(()),
             Some(vehicle) => {
+                phase("drawing the figures");
                 let data = plot::RunData::from_outcome(&outcome, &s.title);
                 plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
             }

@@ -8,7 +8,11 @@
 //! checkpoints — lives here, outside the algorithm.
 
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 use btcs::opt::nsga2::{Member, Nsga2, Nsga2Settings};
 use btcs::opt::pattern::{PatternSearch, PatternSettings};
@@ -276,20 +280,15 @@ pub fn optimise(
     };
     let total_rounds = spec.generations + 1;
     let done = |o: &Search| o.rounds();
-    let bar = ProgressBar::with_draw_target(
-        Some(total_rounds as u64),
-        if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
-    );
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} generation {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_position(done(&state.optimizer) as u64);
+    let progress = StudyProgress::new(quiet, total_rounds, done(&state.optimizer), state.evaluations);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
     let mut this_run = 0;
     while !state.converged && done(&state.optimizer) < total_rounds && stop_after.is_none_or(|k| this_run < k)
     {
-        let n = pool.install(|| executor::step(&mut state.optimizer, &problem));
+        progress.begin_round(done(&state.optimizer));
+        let n = pool.install(|| {
+            executor::step_reporting(&mut state.optimizer, &problem, &|k, n| progress.evaluated(k, n))
+        });
         if n == 0 {
             state.converged = true;
             write_atomically(&ckpt_path, &serde_json::to_string(&state).map_err(|e| e.to_string())?)?;
@@ -314,23 +313,25 @@ pub fn optimise(
             state.reference = Some(r);
         }
         let row = history_row(&state.optimizer, &problem, state.evaluations, &state.reference);
-        bar.set_position(done(&state.optimizer) as u64);
-        bar.set_message(format!(
-            "{} evaluations, {:.0} % feasible, best {}",
-            row.evaluations,
-            100.0 * row.feasible_fraction,
-            row.best
-                .iter()
-                .zip(problem.objectives())
-                .map(|(b, o)| format!("{} {}", o.name, b.map_or("–".into(), |v| format!("{v:.4e}"))))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
+        progress.end_round(
+            n,
+            format!(
+                "{} evaluations, {:.0} % feasible, best {}",
+                row.evaluations,
+                100.0 * row.feasible_fraction,
+                row.best
+                    .iter()
+                    .zip(problem.objectives())
+                    .map(|(b, o)| format!("{} {}", o.name, b.map_or("–".into(), |v| format!("{v:.4e}"))))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
         state.history.push(row);
         write_atomically(&ckpt_path, &serde_json::to_string(&state).map_err(|e| e.to_string())?)?;
         write_atomically(&out.join("history.csv"), &history_csv(&state.history, &problem))?;
     }
-    bar.finish_and_clear();
+    progress.bar.finish_and_clear();
     if !state.converged && done(&state.optimizer) < total_rounds {
         if !quiet {
             eprintln!("stopped after generation {}; continue with --resume", state.optimizer.generation());
@@ -338,6 +339,89 @@ pub fn optimise(
         return Ok(());
     }
     finish(scenario, spec, &problem, &state, out, quiet)
+}
+
+/// Progress of a study, per evaluation: a bar over the evaluations with its ETA on a terminal;
+/// elsewhere (a cluster job's log, a pipe) a plain line at most every 5 s with the generation,
+/// the evaluations done and an estimate of the time left. Called from the worker threads.
+struct StudyProgress {
+    bar: ProgressBar,
+    plain: bool,
+    quiet: bool,
+    started: Instant,
+    total_rounds: usize,
+    /// Rounds done before this one, evaluations before this one, and evaluations made by
+    /// this invocation before this round (the rate of the estimate).
+    round: AtomicUsize,
+    before: AtomicUsize,
+    this_run: AtomicUsize,
+    last_line: Mutex<Instant>,
+}
+
+impl StudyProgress {
+    fn new(quiet: bool, total_rounds: usize, rounds_done: usize, evaluations: usize) -> Self {
+        let plain = !std::io::stderr().is_terminal();
+        let target = if quiet || plain { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() };
+        let bar = ProgressBar::with_draw_target(None, target);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} evaluation {pos}/{len} ({eta} left) {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_position(evaluations as u64);
+        let now = Instant::now();
+        Self {
+            bar,
+            plain,
+            quiet,
+            started: now,
+            total_rounds,
+            round: AtomicUsize::new(rounds_done),
+            before: AtomicUsize::new(evaluations),
+            this_run: AtomicUsize::new(0),
+            last_line: Mutex::new(now),
+        }
+    }
+
+    fn begin_round(&self, rounds_done: usize) {
+        self.round.store(rounds_done, Ordering::Relaxed);
+    }
+
+    /// Evaluation `k` of the round's `n` has finished.
+    fn evaluated(&self, k: usize, n: usize) {
+        let (round, before) = (self.round.load(Ordering::Relaxed), self.before.load(Ordering::Relaxed));
+        let total = before + n + self.total_rounds.saturating_sub(round + 1) * n;
+        self.bar.set_length(total as u64);
+        self.bar.set_position((before + k) as u64);
+        if !self.plain || self.quiet {
+            return;
+        }
+        let Ok(mut last) = self.last_line.lock() else { return };
+        if last.elapsed() < Duration::from_secs(5) && k < n {
+            return;
+        }
+        *last = Instant::now();
+        let made = self.this_run.load(Ordering::Relaxed) + k;
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let left = elapsed / made.max(1) as f64 * (total - before - k) as f64;
+        eprintln!(
+            "btcs: generation {}/{}: evaluation {k}/{n} ({} in all), {elapsed:.0} s elapsed, about {left:.0} s left",
+            round,
+            self.total_rounds - 1,
+            before + k
+        );
+    }
+
+    /// The round made `n` evaluations; `summary` is its one-line result.
+    fn end_round(&self, n: usize, summary: String) {
+        self.before.fetch_add(n, Ordering::Relaxed);
+        self.this_run.fetch_add(n, Ordering::Relaxed);
+        self.bar.set_message(summary.clone());
+        if self.plain && !self.quiet {
+            eprintln!("btcs: generation {} done: {summary}", self.round.load(Ordering::Relaxed));
+        }
+    }
 }
 
 fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
@@ -373,6 +457,14 @@ fn finish(
     quiet: bool,
 ) -> Result<(), String> {
     remove_stale_stages(out);
+    if !quiet {
+        let extra = spec.cases.len() + spec.checks.len();
+        eprintln!(
+            "btcs: search done ({} evaluations); final runs of the initial and compromise designs{} and figures",
+            state.evaluations,
+            if extra > 0 { format!(" over {extra} load cases and checks") } else { String::new() }
+        );
+    }
     let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
     std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
     if let Err(e) =

@@ -143,6 +143,37 @@ fn progress_is_written_as_plain_lines_where_stderr_is_not_a_terminal() {
 }
 
 #[test]
+fn a_study_reports_every_evaluation_and_its_phases() {
+    // Issue #13, item 6: `optimise` showed "generation 0/9" frozen for 45 s, and nothing in a
+    // log; now a line per round's last evaluation (and every 5 s within one) with the time
+    // left, one per finished generation, and the final phase.
+    let dir = scratch("study-progress");
+    let file = dir.join("study.toml");
+    std::fs::write(&file, TINY_STUDY).unwrap();
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", dir.join("run").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let e = text(&o.stderr);
+    assert!(!e.contains('\r') && !e.contains("\x1b["), "no bar drawing in a log: {e:?}");
+    for needle in [
+        "btcs: generation 0/3: evaluation 6/6 (6 in all)",
+        "btcs: generation 3/3: evaluation 6/6 (24 in all)",
+        "s left",
+        "btcs: generation 3 done: 24 evaluations",
+        "btcs: search done (24 evaluations); final runs",
+    ] {
+        assert!(e.contains(needle), "`{needle}` not in:\n{e}");
+    }
+    let o =
+        btcs(&["simulate", "examples/verification/fryba.toml", "--out", dir.join("fryba").to_str().unwrap()]);
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("btcs: assembling the model") && e.contains("100 DOF; static state, then 5000 steps"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn a_run_without_vehicles_gets_a_figure_of_its_probes() {
     // Issue #13, item 7: `fryba.toml --plots` drew nothing.
     let dir = scratch("probe-figure");
@@ -887,6 +918,51 @@ fn a_closed_pipe_ends_cleanly() {
         assert!(o.status.success(), "{cmd}: {:?} {}", o.status, text(&o.stderr));
         assert!(!text(&o.stderr).contains("panicked"), "{cmd}: {}", text(&o.stderr));
     }
+}
+
+#[test]
+fn a_full_disk_ends_cleanly_and_keeps_the_previous_output() {
+    // Issue #13, item 6. A 64 KiB tmpfs in a private mount namespace holds a small run; the
+    // full run does not fit. Needs `unshare -m` and `mount` (root or user namespaces): where
+    // they are not allowed the test says so and checks standard output only.
+    let o = Command::new(env!("CARGO_BIN_EXE_btcs"))
+        .arg("trains")
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("No space left") && !text(&o.stderr).contains("panicked"));
+    let dir = scratch("full-disk");
+    let bin = env!("CARGO_BIN_EXE_btcs");
+    let script = format!(
+        "mount -t tmpfs -o size=64k tmpfs {d} || exit 77
+         {bin} simulate examples/verification/fryba.toml --out {d}/run --set output.every=1000 -q || exit 78
+         {bin} simulate examples/verification/fryba.toml --out {d}/run -q
+         echo rc=$?; ls -A {d}; ls -A {d}/run",
+        d = dir.display()
+    );
+    let o = Command::new("unshare").args(["-m", "sh", "-c", &script]).current_dir(root()).output();
+    let o = match o {
+        Ok(o) if o.status.code() != Some(77) && !text(&o.stderr).starts_with("unshare:") => o,
+        _ => {
+            println!("skipped the --out part: cannot mount a small tmpfs here");
+            return;
+        }
+    };
+    let (said, listing) = (unwrapped(&o.stderr), text(&o.stdout));
+    assert!(o.status.success(), "the small run must fit (exit {:?}): {said}", o.status);
+    println!("{said}\n{listing}");
+    assert!(said.contains("cannot write results to") && said.contains("No space left"), "{said}");
+    assert!(listing.contains("rc=1") && !said.contains("panicked"), "{listing}");
+    // The first run's files are all there; no staging, old or lock entry is left.
+    for f in ["summary.json", "histories.csv", ".btcs-output"] {
+        assert!(listing.lines().any(|l| l == f), "{f} lost:\n{listing}");
+    }
+    assert!(
+        !listing.contains("partial") && !listing.contains(".old-") && !listing.contains(".lock"),
+        "{listing}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 /// The closing line states the constraints' verdicts even with `-q`, and `--strict` turns a

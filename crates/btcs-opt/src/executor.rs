@@ -3,6 +3,7 @@
 //! log, draw progress, checkpoint the optimiser's state or stop the run.
 
 use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -12,25 +13,48 @@ use crate::{Evaluation, Optimizer, Problem};
 /// not depend on the thread count. A design whose evaluation fails is scored as infeasible
 /// beyond any other (NaN objectives and constraints: infinite violation).
 pub fn evaluate_all(problem: &dyn Problem, designs: &[Vec<f64>]) -> Vec<Evaluation> {
+    evaluate_all_reporting(problem, designs, &|_, _| {})
+}
+
+/// As [`evaluate_all`], calling `done(k, n)` as each of the `n` evaluations completes (`k`
+/// of them so far, in completion order, from the worker that finished it): progress for a
+/// long batch. The results are the same and in the same order.
+pub fn evaluate_all_reporting(
+    problem: &dyn Problem,
+    designs: &[Vec<f64>],
+    done: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Evaluation> {
     let (n_obj, n_con) = (problem.objectives().len(), problem.constraints().len());
+    let finished = AtomicUsize::new(0);
     designs
         .par_iter()
         .map(|d| {
-            problem.evaluate(d).unwrap_or_else(|_| Evaluation {
+            let e = problem.evaluate(d).unwrap_or_else(|_| Evaluation {
                 objectives: vec![f64::NAN; n_obj],
                 constraints: vec![f64::NAN; n_con.max(1)],
-            })
+            });
+            done(finished.fetch_add(1, Ordering::Relaxed) + 1, designs.len());
+            e
         })
         .collect()
 }
 
 /// One ask–evaluate–tell round; returns the number of designs evaluated (0: converged).
 pub fn step<O: Optimizer + ?Sized>(optimizer: &mut O, problem: &dyn Problem) -> usize {
+    step_reporting(optimizer, problem, &|_, _| {})
+}
+
+/// As [`step`], reporting each completed evaluation as [`evaluate_all_reporting`] does.
+pub fn step_reporting<O: Optimizer + ?Sized>(
+    optimizer: &mut O,
+    problem: &dyn Problem,
+    done: &(dyn Fn(usize, usize) + Sync),
+) -> usize {
     let designs = optimizer.ask(problem);
     if designs.is_empty() {
         return 0;
     }
-    let evaluations = evaluate_all(problem, &designs);
+    let evaluations = evaluate_all_reporting(problem, &designs, done);
     let n = designs.len();
     optimizer.tell(problem, designs, evaluations);
     n
