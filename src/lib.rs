@@ -34,5 +34,5 @@ pub use btcs_criteria as criteria;
 pub use btcs_integrators as integrators;
 pub use btcs_model as model;
 pub use btcs_opt as opt;
-pub use pipeline::{Outcome, Prepared, RunError, prepare, simulate};
+pub use pipeline::{Outcome, Prepared, RecordSink, RunError, prepare, simulate};
 pub use scenario::{AnalysisSpec, OutputSpec, Scenario};

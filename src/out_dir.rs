@@ -123,7 +123,14 @@ fn alive(pid: u32) -> bool {
     if pid == std::process::id() {
         return true;
     }
-    if Path::new("/proc/self").exists() { Path::new(&format!("/proc/{pid}")).exists() } else { true }
+    if !Path::new("/proc/self").exists() {
+        return true; // no way to tell: assume the holder lives
+    }
+    // A killed process that nobody has reaped yet (a zombie, state `Z`) writes nothing more.
+    match fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Ok(stat) => !stat.rsplit_once(')').is_some_and(|(_, rest)| rest.trim_start().starts_with('Z')),
+        Err(_) => false,
+    }
 }
 
 /// The sibling path `.NAME.SUFFIX` of `dir`.

@@ -15,6 +15,10 @@
 //!
 //! With them, [`Provenance`] writes what the run came from (`input/`, `provenance.json`).
 //!
+//! `btcs simulate` streams `histories.csv` into the staging directory as the run records
+//! ([`Staging`], [`CsvSink`]), so that a killed run leaves a readable prefix there, marked
+//! [`INCOMPLETE`].
+//!
 //! Both files are written into a fresh sibling directory which is renamed onto `DIR` only
 //! when complete, so a failed or killed run never leaves a partial `DIR`; an existing `DIR`
 //! is replaced only once the new one is whole, and only when it is a previous btcs output
@@ -150,64 +154,174 @@ pub fn write_run_with(
     title: &str,
     extra: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
+    let staging = Staging::begin(dir)?;
+    let mut h = BufWriter::new(fs::File::create(staging.path().join("histories.csv"))?);
+    write_histories(&mut h, outcome)?;
+    h.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    finish_run(staging, outcome, title, extra)
+}
+
+/// Completes a run staged with [`Staging::begin`] whose `histories.csv` is already there
+/// (streamed by a [`CsvSink`]): writes `summary.json`, lets `extra` add files, and renames
+/// the whole onto its directory.
+pub fn finish_run(
+    staging: Staging,
+    outcome: &Outcome,
+    title: &str,
+    extra: impl FnOnce(&Path) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let summary = summary(outcome, title);
-    write_dir_atomically(dir, |tmp| {
-        let mut h = BufWriter::new(fs::File::create(tmp.join("histories.csv"))?);
-        write_histories(&mut h, outcome)?;
-        h.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        let mut s = fs::File::create(tmp.join("summary.json"))?;
-        serde_json::to_writer_pretty(&mut s, &summary)?;
-        writeln!(s)?;
-        s.sync_all()?;
-        extra(tmp)
-    })
+    let mut s = fs::File::create(staging.path().join("summary.json"))?;
+    serde_json::to_writer_pretty(&mut s, &summary)?;
+    writeln!(s)?;
+    s.sync_all()?;
+    extra(staging.path())?;
+    staging.commit()
 }
 
 /// Fills a temporary sibling of `dir` with `fill` (and the [`crate::out_dir::MARKER`]), then
-/// renames it onto `dir`. `dir` is replaced only if it is a previous btcs output
-/// ([`crate::out_dir::check`]) and no other live run holds its lock; the staging directory is
-/// removed on every error path.
+/// renames it onto `dir` ([`Staging`]).
 pub fn write_dir_atomically(
     dir: &Path,
     fill: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    crate::out_dir::check(dir, &[]).map_err(std::io::Error::other)?;
-    if let Some(pid) = crate::out_dir::held_by_another(dir) {
-        return Err(std::io::Error::other(format!(
-            "--out {}: another btcs run (process {pid}) is writing it",
-            dir.display()
-        )));
-    }
-    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-        fs::create_dir_all(parent)?;
-    }
-    let tag = format!(
-        "{}-{}",
-        std::process::id(),
-        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0)
-    );
-    let tmp = crate::out_dir::sibling(dir, &format!("partial-{tag}"));
-    fs::create_dir(&tmp)?;
-    let filled = fs::write(
-        tmp.join(crate::out_dir::MARKER),
-        "written by btcs: this directory may be replaced by a later run\n",
-    )
-    .and_then(|_| fill(&tmp));
-    if let Err(e) = filled {
-        let _ = fs::remove_dir_all(&tmp);
-        return Err(e);
-    }
-    if dir.exists() {
-        let old = crate::out_dir::sibling(dir, &format!("old-{tag}"));
-        fs::rename(dir, &old)?;
-        if let Err(e) = fs::rename(&tmp, dir) {
-            let _ = fs::rename(&old, dir);
-            let _ = fs::remove_dir_all(&tmp);
-            return Err(e);
+    let staging = Staging::begin(dir)?;
+    fill(staging.path())?;
+    staging.commit()
+}
+
+/// The note in a staging directory until it is complete.
+pub const INCOMPLETE: &str = "INCOMPLETE";
+
+/// An output directory being written: a fresh sibling `.NAME.partial-<process>-<ns>` of `dir`
+/// that becomes `dir` by [`commit`](Self::commit). `dir` is replaced only if it is a previous
+/// btcs output ([`crate::out_dir::check`]) and no other live run holds its lock. Until the
+/// commit the staging directory holds the note [`INCOMPLETE`]: a run killed while streaming
+/// its histories leaves a readable prefix there (whole rows), marked as such, and `dir`
+/// untouched; the next run into `dir` removes it. Dropped without a commit (an error), the
+/// staging directory is removed.
+pub struct Staging {
+    dir: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    tag: String,
+    committed: bool,
+}
+
+impl Staging {
+    /// Checks `dir` and creates its staging directory.
+    pub fn begin(dir: &Path) -> std::io::Result<Self> {
+        crate::out_dir::check(dir, &[]).map_err(std::io::Error::other)?;
+        if let Some(pid) = crate::out_dir::held_by_another(dir) {
+            return Err(std::io::Error::other(format!(
+                "--out {}: another btcs run (process {pid}) is writing it",
+                dir.display()
+            )));
         }
-        let _ = fs::remove_dir_all(&old);
-    } else {
-        fs::rename(&tmp, dir)?;
+        if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+            fs::create_dir_all(parent)?;
+        }
+        let tag = format!(
+            "{}-{}",
+            std::process::id(),
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_nanos())
+                .unwrap_or(0)
+        );
+        let tmp = crate::out_dir::sibling(dir, &format!("partial-{tag}"));
+        fs::create_dir(&tmp)?;
+        let staging = Self { dir: dir.to_path_buf(), tmp, tag, committed: false };
+        fs::write(
+            staging.tmp.join(crate::out_dir::MARKER),
+            "written by btcs: this directory may be replaced by a later run\n",
+        )?;
+        fs::write(
+            staging.tmp.join(INCOMPLETE),
+            format!(
+                "This run of btcs into {} has not finished (or was stopped): histories.csv holds \
+                 the records made so far, in whole rows, and summary.json is not written yet. \
+                 The next btcs run into that directory removes this one.\n",
+                dir.display()
+            ),
+        )?;
+        Ok(staging)
     }
-    Ok(())
+
+    /// The staging directory, to write into.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Removes the [`INCOMPLETE`] note and renames the staging directory onto `dir`
+    /// (a previous `dir` moved aside first and removed after).
+    pub fn commit(mut self) -> std::io::Result<()> {
+        fs::remove_file(self.tmp.join(INCOMPLETE))?;
+        if self.dir.exists() {
+            let old = crate::out_dir::sibling(&self.dir, &format!("old-{}", self.tag));
+            fs::rename(&self.dir, &old)?;
+            if let Err(e) = fs::rename(&self.tmp, &self.dir) {
+                let _ = fs::rename(&old, &self.dir);
+                return Err(e);
+            }
+            let _ = fs::remove_dir_all(&old);
+        } else {
+            fs::rename(&self.tmp, &self.dir)?;
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+/// Streams `histories.csv` as the run records it ([`crate::pipeline::RecordSink`]), in the
+/// format of [`write_histories`]. Rows are collected and written in whole rows, some 64 KiB
+/// at a time, so that a killed run's file ends on a complete row.
+pub struct CsvSink {
+    file: fs::File,
+    pending: Vec<u8>,
+}
+
+impl CsvSink {
+    /// Rows written together, bytes.
+    const CHUNK: usize = 64 * 1024;
+
+    /// Creates `path`.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        Ok(Self { file: fs::File::create(path)?, pending: Vec::with_capacity(2 * Self::CHUNK) })
+    }
+
+    fn write_pending(&mut self) -> std::io::Result<()> {
+        self.file.write_all(&self.pending)?;
+        self.pending.clear();
+        Ok(())
+    }
+}
+
+impl crate::pipeline::RecordSink for CsvSink {
+    fn begin(&mut self, response: &btcs_model::Response) -> std::io::Result<()> {
+        write!(self.pending, "t")?;
+        for c in &response.channels {
+            write!(self.pending, ",{}", c.name)?;
+        }
+        writeln!(self.pending)
+    }
+    fn record(&mut self, response: &btcs_model::Response, i: usize) -> std::io::Result<()> {
+        write!(self.pending, "{}", response.time[i])?;
+        for c in &response.channels {
+            write!(self.pending, ",{}", c.values[i])?;
+        }
+        writeln!(self.pending)?;
+        if self.pending.len() >= Self::CHUNK { self.write_pending() } else { Ok(()) }
+    }
+    fn end(&mut self) -> std::io::Result<()> {
+        self.write_pending()?;
+        self.file.sync_all()
+    }
 }

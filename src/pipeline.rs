@@ -27,6 +27,66 @@ pub enum RunError {
     /// A criterion could not be evaluated.
     #[error(transparent)]
     Criterion(#[from] CriterionError),
+    /// The histories could not be streamed to their sink (a full disk).
+    #[error("cannot write the histories as the run goes: {0}")]
+    Output(#[from] std::io::Error),
+}
+
+/// Takes the recorded histories as the run makes them (`btcs simulate` streams them to the
+/// staging directory's `histories.csv`, so that a killed run leaves a readable prefix).
+pub trait RecordSink {
+    /// Once, before the first record: the channels of `response`.
+    fn begin(&mut self, response: &Response) -> std::io::Result<()>;
+    /// Record `i` of `response`: its time and every channel's value there.
+    fn record(&mut self, response: &Response, i: usize) -> std::io::Result<()>;
+    /// After the last record.
+    fn end(&mut self) -> std::io::Result<()>;
+}
+
+/// The recorder with a sink: after every step the records it added go to the sink; a sink
+/// error stops the run (reported by [`Prepared::run_streaming`]).
+struct Streamed<'r, 'm> {
+    inner: ModelRecorder<'m>,
+    sink: Option<&'r mut dyn RecordSink>,
+    written: usize,
+    error: Option<std::io::Error>,
+}
+
+impl Streamed<'_, '_> {
+    fn pass_on(&mut self) {
+        let (Some(sink), None) = (self.sink.as_deref_mut(), &self.error) else { return };
+        let r = self.inner.recorder.response();
+        let result = (|| {
+            if self.written == 0 && !r.time.is_empty() {
+                sink.begin(r)?;
+            }
+            for i in self.written..r.time.len() {
+                sink.record(r, i)?;
+            }
+            Ok(())
+        })();
+        self.written = r.time.len();
+        self.error = result.err();
+    }
+}
+
+impl Observer for Streamed<'_, '_> {
+    fn observe(&mut self, step: usize, t: f64, s: &State) -> std::ops::ControlFlow<()> {
+        self.inner.observe(step, t, s)?;
+        self.pass_on();
+        if self.error.is_some() {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    }
+    fn finish(&mut self, step: usize, t: f64, s: &State) {
+        self.inner.finish(step, t, s);
+        self.pass_on();
+        if let (Some(sink), None) = (self.sink.as_deref_mut(), &self.error) {
+            self.error = sink.end().err();
+        }
+    }
 }
 
 /// What a run was: size, step, scheme, cost.
@@ -336,6 +396,15 @@ impl Prepared<'_> {
     /// Integrates, records the probes, evaluates the criteria. `observer` sees every step
     /// (progress display, cancellation); pass [`btcs_integrators::NoObserver`] for none.
     pub fn run(self, observer: &mut dyn Observer) -> Result<Outcome, RunError> {
+        self.run_streaming(observer, None)
+    }
+
+    /// As [`run`](Self::run), handing every record to `sink` as it is made.
+    pub fn run_streaming(
+        self,
+        observer: &mut dyn Observer,
+        sink: Option<&mut dyn RecordSink>,
+    ) -> Result<Outcome, RunError> {
         let s = self.scenario;
         let dt = s.analysis.time_step;
         let n = self.model.structure.dim();
@@ -354,7 +423,8 @@ impl Prepared<'_> {
         let mut stepper: Box<dyn Stepper + '_> =
             s.analysis.integrator.prepare(&self.model, dt, 0.0, initial, &options)?;
         let recorder = ProbeRecorder::new(self.model.probes.clone(), self.steps, s.output.every);
-        let mut recorder = ModelRecorder { model: &self.model, recorder };
+        let mut recorder =
+            Streamed { inner: ModelRecorder { model: &self.model, recorder }, sink, written: 0, error: None };
         // Every displacement DOF watched against its static state (docs/time-integration.md).
         let translations = self
             .model
@@ -372,10 +442,13 @@ impl Prepared<'_> {
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
         guard.verdict()?;
+        if let Some(e) = recorder.error.take() {
+            return Err(RunError::Output(e));
+        }
         let step_stats = stepper.stats();
         let solver = stepper.solver_name().to_string();
         drop(stepper);
-        let mut response = recorder.recorder.into_response();
+        let mut response = recorder.inner.recorder.into_response();
         response.window = self.model.passage;
         if s.criteria.iter().any(|c| c.needs_bridge_frequencies()) {
             response.bridge_frequencies = self.model.bridge_frequencies().to_vec();

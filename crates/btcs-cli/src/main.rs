@@ -358,18 +358,26 @@ fn simulate(
         s.analysis.time_step
     ));
     let mut progress = Progress::new(prepared.steps as u64, quiet);
-    let outcome =
-        prepared.run(&mut progress).map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
+    // The run is staged beside DIR from the start: its provenance first, then its histories
+    // as they are recorded, so that a killed run leaves a readable, marked prefix.
+    let cannot_write =
+        |e: std::io::Error| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))];
+    let staging = btcs::output::Staging::begin(out).map_err(cannot_write)?;
+    btcs::output::Provenance { scenario: &s, source: Some(file), overrides }
+        .write(staging.path())
+        .map_err(cannot_write)?;
+    let mut sink =
+        btcs::output::CsvSink::create(&staging.path().join("histories.csv")).map_err(cannot_write)?;
+    let outcome = prepared
+        .run_streaming(&mut progress, Some(&mut sink))
+        .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
     progress.bar.finish_and_clear();
-    btcs::output::write_run_with(out, &outcome, &s.title, |tmp| {
-        btcs::output::Provenance { scenario: &s, source: Some(file), overrides }.write(tmp)?;
-        match plots {
-            None => Ok(()),
-            Some(vehicle) => {
-                phase("drawing the figures");
-                let data = plot::RunData::from_outcome(&outcome, &s.title);
-                plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
-            }
+    btcs::output::finish_run(staging, &outcome, &s.title, |tmp| match plots {
+        None => Ok(()),
+        Some(vehicle) => {
+            phase("drawing the figures");
+            let data = plot::RunData::from_outcome(&outcome, &s.title);
+            plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
         }
     })
     .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;

@@ -77,6 +77,10 @@ fn simulate_writes_the_output_contract() {
     let s = btcs::diagnostics::load(&root().join("examples/verification/fryba.toml")).unwrap();
     let lib = btcs::simulate(&s).unwrap();
     assert_eq!(peak, lib.criteria[0].value);
+    // The histories streamed during the run are the library's, byte for byte.
+    let mut whole = Vec::new();
+    btcs::output::write_histories(&mut whole, &lib).unwrap();
+    assert!(csv.as_bytes() == whole.as_slice(), "streamed histories.csv differs from write_histories");
     let _ = std::fs::remove_dir_all(dir.parent().unwrap());
 }
 
@@ -921,6 +925,65 @@ fn a_closed_pipe_ends_cleanly() {
 }
 
 #[test]
+fn a_killed_run_leaves_a_marked_readable_prefix_and_the_previous_output() {
+    // Issue #13, item 5: histories are written as the run goes, in the staging directory.
+    let dir = scratch("killed");
+    let out = dir.join("run");
+    let o = btcs(&["simulate", "examples/verification/fryba.toml", "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let before = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_btcs"))
+        .args(["simulate", "examples/track/bridge-zone.toml", "--out", out.to_str().unwrap(), "-q"])
+        .current_dir(root())
+        .spawn()
+        .unwrap();
+    // Wait for the first rows to reach the staging directory, then kill the run.
+    let staged = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(".run.partial-"))
+    };
+    let started = std::time::Instant::now();
+    let partial = loop {
+        if let Some(p) =
+            staged().filter(|p| std::fs::metadata(p.join("histories.csv")).is_ok_and(|m| m.len() > 0))
+        {
+            break p;
+        }
+        assert!(started.elapsed().as_secs() < 60, "no streamed histories after 60 s");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be killed");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The prefix: whole rows under the header, marked incomplete, no summary yet.
+    let csv = std::fs::read_to_string(partial.join("histories.csv")).unwrap();
+    assert!(csv.ends_with('\n'), "the prefix must end on a whole row");
+    let mut lines = csv.lines();
+    let columns = lines.next().unwrap().split(',').count();
+    assert!(columns > 2);
+    let mut rows = 0;
+    for l in lines {
+        let cells: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(cells.len(), columns, "{l}");
+        rows += 1;
+    }
+    println!("killed after {rows} rows");
+    assert!(rows > 0);
+    assert!(partial.join("INCOMPLETE").exists() && !partial.join("summary.json").exists());
+    assert!(partial.join("input/bridge-zone.toml").exists(), "the provenance comes first");
+    // The previous output is untouched; the next run removes the prefix.
+    assert_eq!(std::fs::read_to_string(out.join("summary.json")).unwrap(), before);
+    let o = btcs(&["simulate", "examples/verification/fryba.toml", "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!partial.exists() && staged().is_none(), "the killed run's staging directory is left");
+    assert!(!out.join("INCOMPLETE").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn a_full_disk_ends_cleanly_and_keeps_the_previous_output() {
     // Issue #13, item 6. A 64 KiB tmpfs in a private mount namespace holds a small run; the
     // full run does not fit. Needs `unshare -m` and `mount` (root or user namespaces): where
@@ -952,7 +1015,13 @@ fn a_full_disk_ends_cleanly_and_keeps_the_previous_output() {
     let (said, listing) = (unwrapped(&o.stderr), text(&o.stdout));
     assert!(o.status.success(), "the small run must fit (exit {:?}): {said}", o.status);
     println!("{said}\n{listing}");
-    assert!(said.contains("cannot write results to") && said.contains("No space left"), "{said}");
+    // The run stops as soon as its streamed histories no longer fit (or, for a short run,
+    // when its summary does not).
+    assert!(
+        (said.contains("cannot write the histories as the run goes") || said.contains("cannot write results to"))
+            && said.contains("No space left"),
+        "{said}"
+    );
     assert!(listing.contains("rc=1") && !said.contains("panicked"), "{listing}");
     // The first run's files are all there; no staging, old or lock entry is left.
     for f in ["summary.json", "histories.csv", ".btcs-output"] {

@@ -136,4 +136,9 @@ impl ProbeRecorder {
     pub fn into_response(self) -> Response {
         self.response
     }
+
+    /// The histories recorded so far.
+    pub fn response(&self) -> &Response {
+        &self.response
+    }
 }
