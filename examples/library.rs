@@ -53,6 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             integrator: Box::new(HhtAlpha { alpha: -0.05 }),
             ..AnalysisSpec::with_time_step(5e-4)
         },
+        envelopes: vec![],
         probes: vec![ProbeSpec { x: 10.0, ..ProbeSpec::new("w_span1", Quantity::Displacement) }],
         criteria: vec![Box::new(ProbeStatistic {
             probe: "w_span1".into(),

@@ -7,7 +7,8 @@
 //!   "window" ([t_from, t_to] s, when it reads part of the run), "cutoff_hz" (when it
 //!   low-pass filters)}}, "constraints": {NAME: {"criterion",
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
-//!   "pass"}}, "feasible" (every constraint passes), "run": {"dofs", "steps", "dt", "duration",
+//!   "pass"}}, "feasible" (every constraint passes), "envelopes": {NAME: {"unit", "points",
+//!   "max", "x_max", "t_max", "min", "x_min", "t_min"}}, "run": {"dofs", "steps", "dt", "duration",
 //!   "integrator", "solver", "iterations", "column_solves", "active_points", "refactorisations",
 //!   "subdivided_steps", "wall_s"},
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
@@ -50,6 +51,18 @@ pub fn write_histories(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<
     Ok(())
 }
 
+/// Writes `envelopes.csv`: `envelope,x,max,t_max,min,t_min`, one row per point of each
+/// envelope, in scenario order and by x.
+pub fn write_envelopes(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<()> {
+    writeln!(w, "envelope,x,max,t_max,min,t_min")?;
+    for e in &outcome.envelopes {
+        for k in 0..e.x.len() {
+            writeln!(w, "{},{},{},{},{},{}", e.name, e.x[k], e.max[k], e.t_max[k], e.min[k], e.t_min[k])?;
+        }
+    }
+    Ok(())
+}
+
 /// The `summary.json` document.
 pub fn summary(outcome: &Outcome, title: &str) -> Value {
     let r = &outcome.response;
@@ -87,6 +100,25 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
             );
         }
     }
+    let mut envelopes = Map::new();
+    for e in &outcome.envelopes {
+        // The extremes over all points, with where and when.
+        let (mut hi, mut lo) = (0, 0);
+        for k in 0..e.x.len() {
+            if e.max[k] > e.max[hi] {
+                hi = k;
+            }
+            if e.min[k] < e.min[lo] {
+                lo = k;
+            }
+        }
+        envelopes.insert(
+            e.name.clone(),
+            json!({"unit": e.unit, "points": e.x.len(),
+                   "max": e.max[hi], "x_max": e.x[hi], "t_max": e.t_max[hi],
+                   "min": e.min[lo], "x_min": e.x[lo], "t_min": e.t_min[lo]}),
+        );
+    }
     let all_pass = constraints.values().all(|c| c["pass"] == Value::Bool(true));
     json!({
         "title": title,
@@ -94,6 +126,7 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         "criteria": criteria,
         "constraints": constraints,
         "feasible": all_pass,
+        "envelopes": envelopes,
         "layout": serde_json::to_value(&outcome.layout).unwrap_or(Value::Null),
         "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
     })
@@ -171,6 +204,11 @@ pub fn finish_run(
     extra: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let summary = summary(outcome, title);
+    if !outcome.envelopes.is_empty() {
+        let mut e = BufWriter::new(fs::File::create(staging.path().join("envelopes.csv"))?);
+        write_envelopes(&mut e, outcome)?;
+        e.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    }
     let mut s = fs::File::create(staging.path().join("summary.json"))?;
     serde_json::to_writer_pretty(&mut s, &summary)?;
     writeln!(s)?;

@@ -70,6 +70,21 @@ impl Streamed<'_, '_> {
     }
 }
 
+/// Updates the envelopes at every step.
+struct Envelopes<'m> {
+    model: &'m Model,
+    recorder: btcs_model::envelope::EnvelopeRecorder,
+}
+
+impl Observer for Envelopes<'_> {
+    fn observe(&mut self, _step: usize, t: f64, s: &State) -> std::ops::ControlFlow<()> {
+        if !self.recorder.is_empty() {
+            self.recorder.record(&self.model.structure, t, &s.u, &s.v, &s.a);
+        }
+        std::ops::ControlFlow::Continue(())
+    }
+}
+
 impl Observer for Streamed<'_, '_> {
     fn observe(&mut self, step: usize, t: f64, s: &State) -> std::ops::ControlFlow<()> {
         self.inner.observe(step, t, s)?;
@@ -223,6 +238,8 @@ pub struct Outcome {
     pub layout: Layout,
     /// Probe histories.
     pub response: Response,
+    /// Envelopes along x, in scenario order.
+    pub envelopes: Vec<btcs_model::envelope::Envelope>,
     /// Criterion values, in scenario order.
     pub criteria: Vec<CriterionValue>,
     /// Run description.
@@ -437,8 +454,12 @@ impl Prepared<'_> {
             .collect();
         let mut guard =
             DivergenceGuard::new(&self.model, &stepper.state().u, translations, s.analysis.divergence_limit);
+        let mut envelopes = Envelopes {
+            model: &self.model,
+            recorder: btcs_model::envelope::EnvelopeRecorder::new(self.model.envelopes.clone()),
+        };
         let stats = {
-            let mut observers: [&mut dyn Observer; 3] = [&mut guard, &mut recorder, observer];
+            let mut observers: [&mut dyn Observer; 4] = [&mut guard, &mut recorder, &mut envelopes, observer];
             executor::run(stepper.as_mut(), self.steps, &mut Observers(&mut observers))?
         };
         guard.verdict()?;
@@ -472,6 +493,7 @@ impl Prepared<'_> {
         Ok(Outcome {
             layout: Layout::of(&self.model, s),
             response,
+            envelopes: envelopes.recorder.into_envelopes(),
             criteria,
             run: RunInfo {
                 dofs: n,

@@ -71,6 +71,10 @@ pub struct Scenario {
     /// Probes: the columns of `histories.csv`.
     #[serde(default)]
     pub probes: Vec<ProbeSpec>,
+    /// Envelopes along x: the extremes over time of a quantity at every node of a beam or
+    /// support of a layer (`envelopes.csv`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub envelopes: Vec<btcs_model::EnvelopeSpec>,
     /// Criteria reported in `summary.json`.
     #[serde(default)]
     pub criteria: Vec<Box<dyn Criterion>>,
@@ -216,6 +220,7 @@ impl Scenario {
             train: self.train.as_ref(),
             contact: &self.contact,
             share: self.share,
+            envelopes: &self.envelopes,
             derived_probes: self
                 .criteria
                 .iter()

@@ -93,7 +93,12 @@ pub struct RunData {
     pub channels: Vec<(String, Vec<f64>)>,
     /// The `summary.json` document.
     pub summary: Value,
+    /// Envelopes along x.
+    pub envelopes: Vec<EnvelopeData>,
 }
+
+/// One envelope along x: its name and `(x, max, min)` per point.
+pub type EnvelopeData = (String, Vec<(f64, f64, f64)>);
 
 impl RunData {
     /// From the in-memory outcome of a run.
@@ -102,6 +107,11 @@ impl RunData {
             time: outcome.response.time.clone(),
             channels: outcome.response.channels.iter().map(|c| (c.name.clone(), c.values.clone())).collect(),
             summary: btcs::output::summary(outcome, title),
+            envelopes: outcome
+                .envelopes
+                .iter()
+                .map(|e| (e.name.clone(), (0..e.x.len()).map(|k| (e.x[k], e.max[k], e.min[k])).collect()))
+                .collect(),
         }
     }
 
@@ -136,7 +146,8 @@ impl RunData {
         }
         let time = cols.first().cloned().unwrap_or_default();
         let channels = header.iter().skip(1).map(|h| h.to_string()).zip(cols.into_iter().skip(1)).collect();
-        Ok(Self { time, channels, summary })
+        let envelopes = read_envelopes(&dir.join("envelopes.csv"))?;
+        Ok(Self { time, channels, summary, envelopes })
     }
 
     fn channel(&self, name: &str) -> Option<&[f64]> {
@@ -152,6 +163,27 @@ impl RunData {
             None => by_name("car2").or(list.first()),
         }
     }
+}
+
+/// `envelopes.csv` (`envelope,x,max,t_max,min,t_min`) grouped by envelope; none when the
+/// run has no envelopes.
+fn read_envelopes(path: &Path) -> Result<Vec<EnvelopeData>, String> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(Vec::new()) };
+    let mut out: Vec<EnvelopeData> = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| {
+            f.get(k).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| {
+                format!("{}:{}: expected envelope,x,max,t_max,min,t_min", path.display(), i + 1)
+            })
+        };
+        let point = (num(1)?, num(2)?, num(4)?);
+        match out.last_mut() {
+            Some((name, points)) if name == f[0] => points.push(point),
+            _ => out.push((f[0].to_string(), vec![point])),
+        }
+    }
+    Ok(out)
 }
 
 /// An axis tick label: plain for ordinary magnitudes, in powers of ten for large or small ones
@@ -581,6 +613,39 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         made.push((
             stacked(dir, "probes", &charts)?,
             format!("The scenario's probes against time, one panel per unit (as recorded: every `output.every`-th step). Structure and loads: {}.", share_note(data)),
+        ));
+    }
+    // Envelopes along x: one panel each, the largest and smallest value at every point.
+    if !data.envelopes.is_empty() {
+        let charts: Vec<ChartSpec> = data
+            .envelopes
+            .iter()
+            .map(|(name, points)| {
+                let unit = data.summary["envelopes"][name]["unit"].as_str().unwrap_or("").to_string();
+                let line = |label: &str, pick: fn(&(f64, f64, f64)) -> f64, color| Series {
+                    label: label.into(),
+                    points: points.iter().map(|p| (p.0, pick(p))).collect(),
+                    color,
+                    dashed: false,
+                };
+                (
+                    format!("Envelope {name}"),
+                    "x (m)".into(),
+                    unit,
+                    vec![
+                        line("max over time", |p| p.1, PALETTE[3]),
+                        line("min over time", |p| p.2, PALETTE[0]),
+                    ],
+                    zones.clone(),
+                )
+            })
+            .collect();
+        made.push((
+            stacked(dir, "envelopes", &charts)?,
+            format!(
+                "Envelopes along x: the largest and smallest value over the run (or the envelope's window) at every node or support; grey lines mark the zone edges. Structure and loads: {}.",
+                share_note(data)
+            ),
         ));
     }
     // Controlling functions along the track (figs. 10–12).

@@ -143,6 +143,19 @@ fn progress_is_written_as_plain_lines_where_stderr_is_not_a_terminal() {
         assert!(line.contains("/18000 (") && line.contains(" %), t = "), "{line}");
         assert!(line.contains("s elapsed, about "), "{line}");
     }
+    // The example's envelopes (issue #13, item 5): envelopes.csv, summary.json, and a figure
+    // that `btcs plot` draws from the files alone.
+    let run = dir.join("run");
+    let csv = std::fs::read_to_string(run.join("envelopes.csv")).unwrap();
+    assert!(csv.starts_with("envelope,x,max,t_max,min,t_min\n"));
+    let pads = csv.lines().filter(|l| l.starts_with("pad_force,")).count();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["envelopes"]["pad_force"]["points"], pads);
+    assert!(pads > 300 && summary["envelopes"]["deck_moment"]["max"].as_f64().unwrap() > 0.0);
+    let o = btcs(&["plot", run.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(run.join("envelopes.png").exists() && run.join("envelopes.svg").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -1018,7 +1031,8 @@ fn a_full_disk_ends_cleanly_and_keeps_the_previous_output() {
     // The run stops as soon as its streamed histories no longer fit (or, for a short run,
     // when its summary does not).
     assert!(
-        (said.contains("cannot write the histories as the run goes") || said.contains("cannot write results to"))
+        (said.contains("cannot write the histories as the run goes")
+            || said.contains("cannot write results to"))
             && said.contains("No space left"),
         "{said}"
     );

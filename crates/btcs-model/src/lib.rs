@@ -8,6 +8,7 @@
 //! * [`beam`], [`assembly`] — beams, supports, springs, damping; meshing and sparse assembly;
 //! * [`load`] — moving loads ([`Load`], [`MovingForce`], [`MovingHarmonicForce`]);
 //! * [`probe`], [`response`] — what a run records, and the recorded histories;
+//! * [`envelope`] — extremes over time along x (per node or support);
 //! * [`linalg`], [`modes`] — sparse/banded solvers and natural modes.
 //!
 //! Units are SI throughout; z (and every displacement) is positive upward, x runs along the
@@ -35,6 +36,7 @@ pub mod connection;
 pub mod contact;
 pub mod controls;
 pub mod element;
+pub mod envelope;
 pub mod error;
 pub mod foundation;
 pub mod linalg;
@@ -54,6 +56,7 @@ pub use assembly::{MeshedBeam, StructuralModel, StructureInput};
 pub use beam::{BeamSpec, Damping, EndCondition, PointSpring};
 pub use controls::{Control, ControlsSpec};
 pub use element::{BeamElement, EulerBernoulli};
+pub use envelope::EnvelopeSpec;
 pub use error::{Issue, KeyPath, ModelError};
 pub use foundation::{FoundationLaw, ReferenceRegion};
 pub use load::{Load, MovingForce, MovingHarmonicForce};

@@ -50,6 +50,8 @@ pub struct ModelSpec<'a> {
     /// What the structure stands for: one rail's share or the whole track; library trains
     /// and whole-vehicle cars follow it ([`crate::share`]).
     pub share: crate::Share,
+    /// Envelopes along x to record.
+    pub envelopes: &'a [crate::envelope::EnvelopeSpec],
     /// Probes that later stages need (a criterion's space–time integral), each with the key
     /// path of what asked for it, for error reports. Recorded after `probes`.
     pub derived_probes: Vec<(KeyPath, ProbeSpec)>,
@@ -75,6 +77,8 @@ pub struct Model {
     pub speed: f64,
     /// The compiled probes.
     pub probes: Vec<CompiledProbe>,
+    /// The compiled envelopes along x.
+    pub envelopes: Vec<crate::envelope::CompiledEnvelope>,
     /// Self-weight load vector (N), when gravity is on.
     pub self_weight: Option<Vec<f64>>,
     /// `true` when some connection law is nonlinear.
@@ -203,6 +207,15 @@ impl ModelSpec<'_> {
                     ));
                 }
             }
+        }
+        let mut envelope_names = Vec::new();
+        for (i, e) in self.envelopes.iter().enumerate() {
+            let at = root.key("envelopes").index(i);
+            v.extend(e.validate(&at));
+            if envelope_names.contains(&e.name.as_str()) {
+                v.push(Issue::new(at.key("name"), format!("duplicate envelope name `{}`", e.name)));
+            }
+            envelope_names.push(&e.name);
         }
         let mut seen = Vec::new();
         let extents = self.beam_extents();
@@ -396,6 +409,17 @@ impl ModelSpec<'_> {
                 });
             }
         }
+        let mut envelopes = Vec::new();
+        for (i, e) in self.envelopes.iter().enumerate() {
+            match crate::envelope::CompiledEnvelope::compile(
+                e,
+                &structure,
+                &KeyPath::root().key("envelopes").index(i),
+            ) {
+                Ok(c) => envelopes.push(c),
+                Err(e) => issues.push(e),
+            }
+        }
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
@@ -423,6 +447,7 @@ impl ModelSpec<'_> {
             loads,
             speed: self.speed,
             probes,
+            envelopes,
             self_weight,
             nonlinear,
             passage,
