@@ -26,6 +26,8 @@ pub mod optimise;
 pub mod out_dir;
 pub mod output;
 pub mod overrides;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod pipeline;
 pub mod scenario;
 mod schema_check;

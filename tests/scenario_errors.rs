@@ -331,13 +331,23 @@ fn number_spans(text: &str) -> Vec<std::ops::Range<usize>> {
     spans
 }
 
+/// Stops a run after `.0` steps.
+struct StopAfter(usize);
+
+impl btcs::integrators::Observer for StopAfter {
+    fn observe(&mut self, step: usize, _t: f64, _s: &btcs::integrators::State) -> std::ops::ControlFlow<()> {
+        if step >= self.0 { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     /// Issue #13: no number in a bundled scenario, replaced by a huge, tiny, zero, negative or
-    /// non-finite one, makes the set-up that `btcs check` and every run go through panic,
-    /// abort or accept a run past its size limits — it is refused with located diagnostics,
-    /// or accepted with a bounded number of steps.
+    /// non-finite one, makes the set-up that `btcs check` and every run go through, or the
+    /// run's first 20 steps, panic, abort or accept a run past its size limits — it is refused
+    /// with located diagnostics, or accepted with a bounded number of steps and runs (or stops
+    /// with an error message).
     #[test]
     fn extreme_numbers_never_panic_or_pass_unbounded(which in 0usize..3, pick in 0usize..10_000, value in 0usize..10) {
         let text = [
@@ -351,7 +361,16 @@ proptest! {
         let mutated = format!("{}{}{}", &text[..span.start], extreme, &text[span.end..]);
         match parse(&mutated, "m.toml", Format::Toml) {
             Ok(s) => match btcs::prepare(&s) {
-                Ok(p) => prop_assert!((p.steps as f64) <= btcs::pipeline::MAX_STEPS),
+                Ok(p) => {
+                    prop_assert!((p.steps as f64) <= btcs::pipeline::MAX_STEPS);
+                    // The run itself, for its first 20 steps (static state, assembly of the
+                    // step, contacts, criteria on what was recorded): an error is a message,
+                    // never a panic.
+                    match p.run(&mut StopAfter(20)) {
+                        Ok(o) => prop_assert!(o.run.steps <= 20),
+                        Err(e) => prop_assert!(!e.to_string().is_empty()),
+                    }
+                }
                 Err(e) => prop_assert!(!e.to_string().is_empty()),
             },
             Err(ScenarioError::Invalid { diagnostics, .. }) => {

@@ -65,6 +65,10 @@ enum Command {
         /// Vehicle the figures show (default `car2`, else the first).
         #[arg(long)]
         vehicle: Option<String>,
+        /// Histories as `csv` (histories.csv) or `parquet` (histories.parquet, for large
+        /// runs; the CSV is still streamed while the run goes, then replaced).
+        #[arg(long, value_enum, default_value_t = HistoryFormat::Csv)]
+        format: HistoryFormat,
         /// Exit with status 2 when a constraint fails (the results are written all the same).
         #[arg(long)]
         strict: bool,
@@ -151,8 +155,8 @@ fn main() -> ExitCode {
     plugins::link_all();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, quiet, set, plots, vehicle, strict } => {
-            match simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref())) {
+        Command::Simulate { file, out, quiet, set, plots, vehicle, format, strict } => {
+            match simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()), format) {
                 Ok(false) if strict => return ExitCode::from(2),
                 Ok(_) => Ok(()),
                 Err(e) => Err(e),
@@ -341,6 +345,7 @@ fn simulate(
     quiet: bool,
     overrides: &[String],
     plots: Option<Option<&str>>,
+    format: HistoryFormat,
 ) -> Result<bool, Vec<Report>> {
     let _lock = lock_out(out, file, overrides)?;
     let s = load(file, overrides)?;
@@ -372,12 +377,18 @@ fn simulate(
         .run_streaming(&mut progress, Some(&mut sink))
         .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
     progress.bar.finish_and_clear();
-    btcs::output::finish_run(staging, &outcome, &s.title, |tmp| match plots {
-        None => Ok(()),
-        Some(vehicle) => {
-            phase("drawing the figures");
-            let data = plot::RunData::from_outcome(&outcome, &s.title);
-            plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
+    btcs::output::finish_run(staging, &outcome, &s.title, |tmp| {
+        if format == HistoryFormat::Parquet {
+            btcs::parquet::write_histories(&tmp.join("histories.parquet"), &outcome)?;
+            std::fs::remove_file(tmp.join("histories.csv"))?;
+        }
+        match plots {
+            None => Ok(()),
+            Some(vehicle) => {
+                phase("drawing the figures");
+                let data = plot::RunData::from_outcome(&outcome, &s.title);
+                plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
+            }
         }
     })
     .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
@@ -399,6 +410,15 @@ fn simulate(
         eprintln!("{head} — {}", verdicts.join("; "));
     }
     Ok(feasible)
+}
+
+/// How the histories of a run are written.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum HistoryFormat {
+    /// `histories.csv`.
+    Csv,
+    /// `histories.parquet`.
+    Parquet,
 }
 
 /// A progress bar on stderr that appears only for runs longer than about a second; where

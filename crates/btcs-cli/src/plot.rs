@@ -115,14 +115,23 @@ impl RunData {
         }
     }
 
-    /// From a run directory (`histories.csv` and `summary.json`).
+    /// From a run directory (`histories.csv` or `histories.parquet`, and `summary.json`).
     pub fn read(dir: &Path) -> Result<Self, String> {
         let summary_path = dir.join("summary.json");
         let text = std::fs::read_to_string(&summary_path)
             .map_err(|e| format!("cannot read {}: {e}", summary_path.display()))?;
         let summary: Value =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
+        let envelopes = read_envelopes(&dir.join("envelopes.csv"))?;
+        let parquet = dir.join("histories.parquet");
         let hist = dir.join("histories.csv");
+        if !hist.exists() && parquet.exists() {
+            let (names, mut cols) =
+                btcs::parquet::read_histories(&parquet).map_err(|e| format!("{}: {e}", parquet.display()))?;
+            let time = if cols.is_empty() { Vec::new() } else { cols.remove(0) };
+            let channels = names.into_iter().skip(1).zip(cols).collect();
+            return Ok(Self { time, channels, summary, envelopes });
+        }
         let text =
             std::fs::read_to_string(&hist).map_err(|e| format!("cannot read {}: {e}", hist.display()))?;
         let mut lines = text.lines();
@@ -146,7 +155,6 @@ impl RunData {
         }
         let time = cols.first().cloned().unwrap_or_default();
         let channels = header.iter().skip(1).map(|h| h.to_string()).zip(cols.into_iter().skip(1)).collect();
-        let envelopes = read_envelopes(&dir.join("envelopes.csv"))?;
         Ok(Self { time, channels, summary, envelopes })
     }
 

@@ -85,6 +85,38 @@ fn simulate_writes_the_output_contract() {
 }
 
 #[test]
+fn parquet_histories_hold_the_csv_values_bit_for_bit() {
+    // Issue #13, item 5: `--format parquet` for large runs. (pandas and polars read the same
+    // file identically: bench/parquet/read_back.py, VALIDATION.md.)
+    let dir = scratch("parquet");
+    let (pq, csv) = (dir.join("pq"), dir.join("csv"));
+    let fryba = "examples/verification/fryba.toml";
+    let o = btcs(&["simulate", fryba, "--out", pq.to_str().unwrap(), "--format", "parquet", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = btcs(&["simulate", fryba, "--out", csv.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!pq.join("histories.csv").exists() && !pq.join("INCOMPLETE").exists());
+    let (names, columns) = btcs::parquet::read_histories(&pq.join("histories.parquet")).unwrap();
+    let text_csv = std::fs::read_to_string(csv.join("histories.csv")).unwrap();
+    let mut lines = text_csv.lines();
+    assert_eq!(names.join(","), lines.next().unwrap());
+    let mut rows = 0;
+    for (i, line) in lines.enumerate() {
+        for (k, v) in line.split(',').enumerate() {
+            assert_eq!(columns[k][i].to_bits(), v.parse::<f64>().unwrap().to_bits(), "row {i}, {}", names[k]);
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 5001);
+    assert!(columns.iter().all(|c| c.len() == rows));
+    // `btcs plot` reads it back.
+    let o = btcs(&["plot", pq.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(pq.join("probes.png").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
 fn check_reports_line_and_key_and_fails() {
     let o = btcs(&["check", "tests/data/bad.toml"]);
     assert!(!o.status.success());
