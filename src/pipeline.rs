@@ -281,6 +281,8 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
     unknown_probes(scenario, &model, &mut issues);
     windows_outside_the_run(scenario, &model, duration, &mut issues);
     moving_probes_off_their_beam(scenario, &model, duration, &mut issues);
+    loads_off_their_beam(scenario, &model, duration, &mut issues);
+    vehicles_beyond_their_rail(scenario, &model, &mut issues);
     if !issues.is_empty() {
         return Err(RunError::Invalid(issues));
     }
@@ -355,6 +357,66 @@ fn moving_probes_off_their_beam(scenario: &Scenario, model: &Model, duration: f6
                      {when}, before the run ends at {duration} s: it would record zeros; start it elsewhere or \
                      shorten the run",
                     p.name, b.name
+                ),
+            ));
+        }
+    }
+}
+
+/// A moving load none of whose axles is ever on its beam during the run puts nothing on the
+/// structure: a run of zeros that looks like a quiet structure (a start beyond the beam's end,
+/// a sign slip). Vehicles are not held to this: off its beam a wheel runs on rigid rail, which
+/// the verification cases use on purpose.
+fn loads_off_their_beam(scenario: &Scenario, model: &Model, duration: f64, issues: &mut Vec<Issue>) {
+    for (i, bl) in model.loads.iter().enumerate() {
+        let b = &model.structure.beams[bl.beam];
+        let (lo, hi) = (b.x0, b.x0 + b.length);
+        let travel = model.speed * duration;
+        let reaches = bl.load.offsets().iter().any(|off| {
+            let from = bl.load.start() - off;
+            from <= hi && from + travel >= lo
+        });
+        if !reaches {
+            let key = if i < scenario.loads.len() {
+                KeyPath::root().key("loads").index(i).key("start")
+            } else {
+                KeyPath::root().key("train").key("start")
+            };
+            let start = bl.load.start();
+            issues.push(Issue::new(
+                key,
+                format!(
+                    "no axle of this load is on beam `{}` ([{lo}, {hi}] m) during the run: the leading axle \
+                     goes from x = {start} m to {:.3} m in {duration} s, so the load would put nothing on the \
+                     structure; start it before the beam's end",
+                    b.name,
+                    start + travel
+                ),
+            ));
+        }
+    }
+}
+
+/// A vehicle whose every wheel starts past the end of its rail, moving on, never meets the
+/// structure: a start beyond the track (a vehicle short of its beam stays allowed — off its
+/// beam a wheel runs on rigid rail, which the verification cases use on purpose).
+fn vehicles_beyond_their_rail(scenario: &Scenario, model: &Model, issues: &mut Vec<Issue>) {
+    for (i, v) in model.structure.vehicles.iter().enumerate() {
+        let b = &model.structure.beams[v.beam];
+        let end = b.x0 + b.length;
+        let rear = v.wheels.iter().map(|w| v.start - w.1).fold(f64::INFINITY, f64::min);
+        if v.speed > 0.0 && rear > end {
+            let key = if i < scenario.vehicles.len() {
+                KeyPath::root().key("vehicles").index(i).key("start")
+            } else {
+                KeyPath::root().key("train").key("start")
+            };
+            issues.push(Issue::new(
+                key,
+                format!(
+                    "every wheel of vehicle `{}` starts beyond the end of its rail `{}` (x = {end} m; its last \
+                     wheel at {rear:.3} m) and moves away from it: it would never meet the structure",
+                    v.name, b.name
                 ),
             ));
         }

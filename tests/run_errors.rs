@@ -107,6 +107,34 @@ fn a_train_running_off_the_end_of_its_track_is_refused() {
     assert!(btcs::prepare(&ok).is_ok());
 }
 
+#[test]
+fn a_load_that_never_reaches_its_beam_is_refused() {
+    // Issue #13, item 2: a force starting beyond the beam's end (or a train that never gets
+    // there in the run) put nothing on the structure and gave a run of zeros, exit 0.
+    let fryba = include_str!("../examples/verification/fryba.toml");
+    assert!(fryba.contains("start = 0.0 "), "the replacement below needs this line");
+    let s = common::parse(&fryba.replacen("start = 0.0 ", "start = 1000.0 ", 1));
+    let err = btcs::prepare(&s).err().expect("must be refused").to_string();
+    assert!(
+        err.contains("`loads[0].start`") && err.contains("no axle of this load is on beam `bridge`"),
+        "{err}"
+    );
+    // A library force train that ends the run before it arrives.
+    let hslm = include_str!("../examples/verification/hslm-resonance.toml")
+        .replace("start = 0.0 ", "start = -5000.0 ")
+        .replace("free_vibration = 0.5", "duration = 1.0");
+    let err = btcs::prepare(&common::parse(&hslm)).err().expect("must be refused").to_string();
+    assert!(err.contains("`train.start`"), "{err}");
+    // Starting before the beam and running onto it is fine (the bundled examples do).
+    assert!(btcs::prepare(&common::parse(fryba)).is_ok());
+    // A train placed beyond the end of its track, moving away from it.
+    let crh = include_str!("../examples/train/crh-bridge-400.toml");
+    assert!(crh.contains("start = 200.0 "));
+    let far = crh.replacen("start = 200.0 ", "start = 5000.0 ", 1);
+    let err = btcs::prepare(&common::parse(&far)).err().expect("must be refused").to_string();
+    assert!(err.contains("`train.start`") && err.contains("starts beyond the end of its rail"), "{err}");
+}
+
 /// Sizes derived from the input are bounded before anything is allocated for the run: an
 /// absurd duration (1e300 s: 1e304 steps, formerly "ok — 18446744073709551615 steps" and a
 /// run that never ended) or a time step above the duration is refused with the key to change.
