@@ -224,13 +224,13 @@ impl OptimiseSpec {
                 ));
             }
         }
-        if let Some(w) = &self.weights {
-            if w.len() != self.objectives.len() {
-                v.push(Issue::new(
-                    path.key("weights"),
-                    format!("give one weight per objective ({})", self.objectives.len()),
-                ));
-            }
+        if let Some(w) = &self.weights
+            && w.len() != self.objectives.len()
+        {
+            v.push(Issue::new(
+                path.key("weights"),
+                format!("give one weight per objective ({})", self.objectives.len()),
+            ));
         }
         if self.population < 4 || self.population % 2 == 1 {
             v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
@@ -462,10 +462,10 @@ fn apply_cases(
         .enumerate()
         .map(|(i, c)| {
             let mut sc = scenario.clone();
-            if let Some(t) = &c.train {
-                if let Some(tr) = sc.train.as_mut() {
-                    tr.name = t.clone();
-                }
+            if let Some(t) = &c.train
+                && let Some(tr) = sc.train.as_mut()
+            {
+                tr.name = t.clone();
             }
             if let Some(v) = c.speed {
                 if let Some(d) = sc.analysis.duration.as_mut() {

@@ -80,10 +80,10 @@ pub fn check(dir: &Path, inputs: &[&Path]) -> Result<(), OutDirError> {
         ));
     }
     let target = absolute(dir);
-    if let Ok(cwd) = std::env::current_dir().and_then(|c| c.canonicalize()) {
-        if cwd.starts_with(&target) {
-            return Err(refused(dir, "is the current directory or holds it: give a directory of its own"));
-        }
+    if let Ok(cwd) = std::env::current_dir().and_then(|c| c.canonicalize())
+        && cwd.starts_with(&target)
+    {
+        return Err(refused(dir, "is the current directory or holds it: give a directory of its own"));
     }
     for input in inputs {
         let input = absolute(input);

@@ -32,28 +32,25 @@ pub fn check(root: &Value, schema: &Value, value: &Value, path: &KeyPath, out: &
             return;
         }
     }
-    if let Some(t) = obj.get("type") {
-        if !type_matches(t, value) {
-            out.push(Issue::new(
-                path.clone(),
-                format!("expected {}{}, found {}", type_words(t), what, found(value)),
-            ));
-            return;
-        }
+    if let Some(t) = obj.get("type")
+        && !type_matches(t, value)
+    {
+        out.push(Issue::new(
+            path.clone(),
+            format!("expected {}{}, found {}", type_words(t), what, found(value)),
+        ));
+        return;
     }
-    if let Some(c) = obj.get("const") {
-        if c != value {
-            out.push(Issue::new(path.clone(), format!("expected {c}, found {value}")));
-        }
+    if let Some(c) = obj.get("const")
+        && c != value
+    {
+        out.push(Issue::new(path.clone(), format!("expected {c}, found {value}")));
     }
-    if let Some(e) = obj.get("enum").and_then(Value::as_array) {
-        if !e.contains(value) {
-            let names: Vec<String> = e.iter().map(|v| v.to_string()).collect();
-            out.push(Issue::new(
-                path.clone(),
-                format!("expected one of {}, found {value}", names.join(", ")),
-            ));
-        }
+    if let Some(e) = obj.get("enum").and_then(Value::as_array)
+        && !e.contains(value)
+    {
+        let names: Vec<String> = e.iter().map(|v| v.to_string()).collect();
+        out.push(Issue::new(path.clone(), format!("expected one of {}, found {value}", names.join(", "))));
     }
     if let Some(x) = value.as_f64() {
         let bound = |k: &str| obj.get(k).and_then(Value::as_f64);

@@ -6,6 +6,8 @@
 
 mod common;
 
+use common::Edit;
+
 use btcs::integrators::{HhtAlpha, Integrator, State, StepOptions, StepStats, static_equilibrium};
 use btcs::model::linalg::SolverChoice;
 
@@ -22,9 +24,9 @@ fn same_passage_as_the_pseudo_force_iteration() {
     // and tensionless ballast, with the default friction regularisation v₀ = 0.01 m/s.
     let run = |solver: &str| {
         let text = include_str!("../examples/paper/bridge-zone-optimise.toml")
-            .replace("duration = 1.14 ", "duration = 0.5 ")
-            .replace(", regularisation_velocity = 0.05", "")
-            .replace("[analysis]", &format!("[analysis]\nnonlinear_solver = \"{solver}\""));
+            .edit("duration = 1.14 ", "duration = 0.5 ")
+            .edit(", regularisation_velocity = 0.05", "")
+            .edit("[analysis]", &format!("[analysis]\nnonlinear_solver = \"{solver}\""));
         btcs::simulate(&common::parse(&text)).unwrap()
     };
     let (pseudo, active) = (run("pseudo-force"), run("active-set"));

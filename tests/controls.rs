@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Edit;
+
 use btcs::integrators::static_equilibrium;
 use btcs::model::linalg::SolverChoice;
 use btcs::model::{BeamSpec, Control, StructuralModel};
@@ -147,11 +149,11 @@ fn inconsistent_bounds_are_named_plainly() {
             }
             other => panic!("expected diagnostics, got {other:?}"),
         };
-    let swapped = messages(&crh.replace("lower = 0.3", "lower = 3.0").replace("upper = 3.0", "upper = 0.3"));
+    let swapped = messages(&crh.edit("lower = 0.3", "lower = 3.0").edit("upper = 3.0", "upper = 0.3"));
     assert_eq!(swapped, ["controls.gamma.lower: the lower bound 3 exceeds the upper bound 0.3"]);
-    let nan = messages(&crh.replace("lower = 0.3", "lower = nan"));
+    let nan = messages(&crh.edit("lower = 0.3", "lower = nan"));
     assert_eq!(nan, ["controls.gamma.lower: the lower bound must be a finite number"]);
-    let narrow = messages(&crh.replace("upper = 3.0", "upper = 0.9"));
+    let narrow = messages(&crh.edit("upper = 3.0", "upper = 0.9"));
     assert!(
         narrow.iter().any(|m| m == "controls.gamma.values[0]: 1 lies outside the bounds [0.3, 0.9]"),
         "{narrow:?}"

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Edit;
+
 use common::FrybaCase;
 
 #[test]
@@ -20,7 +22,7 @@ fn lumped_mass_plugin_runs_from_a_scenario_file() {
     // Lumped mass under-estimates and consistent mass over-estimates the frequencies.
     let lumped = btcs::prepare(&s).unwrap().model.structure.natural_frequencies(3).unwrap();
     let consistent_text =
-        std::fs::read_to_string(path).unwrap().replace("lumped-mass-euler-bernoulli", "euler-bernoulli");
+        std::fs::read_to_string(path).unwrap().edit("lumped-mass-euler-bernoulli", "euler-bernoulli");
     let c = btcs::diagnostics::parse(&consistent_text, "c.toml", btcs::diagnostics::Format::Toml).unwrap();
     let consistent = btcs::prepare(&c).unwrap().model.structure.natural_frequencies(3).unwrap();
     for j in 0..3 {

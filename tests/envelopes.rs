@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::Edit;
+
 use btcs::model::envelope::Envelope;
 
 /// Frýba's 25 m span (EI = 2.943e10 × 2.9 N m², 2303 kg/m, f₁ = 15.33 Hz) in 50 elements under
@@ -154,17 +156,17 @@ fn a_bed_force_envelope_holds_the_extremes_of_every_support_history() {
 
 #[test]
 fn envelopes_that_cannot_be_recorded_are_refused_at_their_key() {
-    let bad = TRACK.replace(
+    let bad = TRACK.edit(
         "quantity = \"bed-force\"\n    layer = \"pad\"\n    range = [20.0, 40.0]",
         "quantity = \"contact-force\"",
     );
     let e =
         btcs::diagnostics::parse(&bad, "t.toml", btcs::diagnostics::Format::Toml).unwrap_err().to_string();
     assert!(e.contains("envelopes[0].quantity"), "{e}");
-    let s = common::parse(&TRACK.replace("range = [20.0, 40.0]", "range = [70.0, 80.0]"));
+    let s = common::parse(&TRACK.edit("range = [20.0, 40.0]", "range = [70.0, 80.0]"));
     let e = btcs::prepare(&s).err().expect("an empty range must be refused").to_string();
     assert!(e.contains("envelopes[0].range") && e.contains("no support"), "{e}");
-    let s = common::parse(&slow_force_over_span().replace("range = [5.0, 20.0]", "beam = \"deck\""));
+    let s = common::parse(&slow_force_over_span().edit("range = [5.0, 20.0]", "beam = \"deck\""));
     let e = btcs::prepare(&s).err().expect("an unknown beam must be refused").to_string();
     assert!(e.contains("envelopes[1].beam") && e.contains("no beam named `deck`"), "{e}");
 }

@@ -5,15 +5,17 @@
 
 mod common;
 
+use common::Edit;
+
 fn run(local: bool) -> btcs::Outcome {
     // The bundled study's first 0.5 s: two heavy cars at 400 km/h entering the bridge zone
     // over the reference paper's direction-dependent pads (lifting and landing ahead of and behind the
     // wheels) and tensionless ballast, with the default friction regularisation v₀ = 0.01 m/s,
     // whose stiff tangent is what the correction is for.
     let text = include_str!("../examples/paper/bridge-zone-optimise.toml")
-        .replace("duration = 1.14 ", "duration = 0.5 ")
-        .replace(", regularisation_velocity = 0.05", "")
-        .replace(
+        .edit("duration = 1.14 ", "duration = 0.5 ")
+        .edit(", regularisation_velocity = 0.05", "")
+        .edit(
             "[analysis]",
             &format!("[analysis]\nnonlinear_solver = \"pseudo-force\"\nlocal_correction = {local}"),
         );

@@ -1,10 +1,16 @@
 //! The time-step loop allocates nothing: a counting global allocator watches 2000 steps of
 //! the Frýba model (load vector, Newmark/HHT step, probe recording), for both solvers.
 
+// The counting global allocator must implement `GlobalAlloc`, an unsafe trait: the one
+// place in the workspace that needs unsafe code (denied everywhere else).
+#![allow(unsafe_code)]
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 mod common;
+
+use common::Edit;
 
 use btcs::integrators::{HhtAlpha, Integrator, Newmark, State, StepOptions};
 use btcs::model::ProbeRecorder;
@@ -47,7 +53,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn stepping_allocates_nothing() {
     let text = include_str!("../examples/verification/fryba.toml")
-        .replace("# undamped: no [structure.beams.damping]", "damping = { ratio = 0.02 }");
+        .edit("# undamped: no [structure.beams.damping]", "damping = { ratio = 0.02 }");
     let s = btcs::diagnostics::parse(&text, "f.toml", btcs::diagnostics::Format::Toml).unwrap();
     let model = btcs::prepare(&s).unwrap().model;
     let n = model.structure.dim();

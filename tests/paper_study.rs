@@ -6,6 +6,8 @@
 
 mod common;
 
+use common::Edit;
+
 const STUDY: &str = include_str!("../examples/paper/bridge-zone-optimise.toml");
 
 /// γ at the knots 60, 67, 74, 98, 122, 129, 136 m of the compromise (seed 1, population 16,
@@ -13,10 +15,10 @@ const STUDY: &str = include_str!("../examples/paper/bridge-zone-optimise.toml");
 const COMPROMISE: [f64; 7] = [1.0, 2.7624, 0.5466, 1.6133, 0.3189, 0.3806, 1.0];
 
 fn run(gamma: Option<&[f64; 7]>, train: &str) -> std::collections::HashMap<String, f64> {
-    let mut text = STUDY.replace("name = \"perspective\"", &format!("name = \"{train}\""));
+    let mut text = STUDY.edit("name = \"perspective\"", &format!("name = \"{train}\""));
     if let Some(g) = gamma {
         let values: Vec<String> = g.iter().map(|v| v.to_string()).collect();
-        text = text.replace(
+        text = text.edit(
             "values = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]",
             &format!("values = [{}]", values.join(", ")),
         );

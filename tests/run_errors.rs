@@ -3,11 +3,13 @@
 
 mod common;
 
+use common::Edit;
+
 #[test]
 fn divergence_names_time_beam_and_position() {
     // Forces of 2e308 N overflow to infinity as soon as the harmonic part adds to the static
     // part: the step that meets them must stop the run and say where.
-    let text = include_str!("../examples/verification/fryba.toml").replace(
+    let text = include_str!("../examples/verification/fryba.toml").edit(
         "type = \"moving-force\"\nload = 1.0e5",
         "type = \"moving-harmonic-force\"\nload = 1.0e308\namplitude = 1.0e308\nfrequency = 1.0",
     );
@@ -62,10 +64,10 @@ fn a_finite_runaway_is_stopped_with_time_step_and_place() {
 fn the_divergence_limit_is_the_users_and_a_sound_run_reports_its_margin() {
     // The same run with the limit raised past 1e300 m ends "normally" with garbage — what the
     // guard exists to prevent; and a sound passage reports how far it stayed from its limit.
-    let lax = RUNAWAY.replace("duration = 0.5", "duration = 0.5\ndivergence_limit = 1e300");
+    let lax = RUNAWAY.edit("duration = 0.5", "duration = 0.5\ndivergence_limit = 1e300");
     let garbage = btcs::simulate(&common::parse(&lax)).expect("no guard, no error");
     assert!(garbage.run.largest_departure > 1e100, "{}", garbage.run.largest_departure);
-    let sound = RUNAWAY.replace(r#"variant = "linear-acceleration""#, r#"variant = "average-acceleration""#);
+    let sound = RUNAWAY.edit(r#"variant = "linear-acceleration""#, r#"variant = "average-acceleration""#);
     let out = btcs::simulate(&common::parse(&sound)).expect("unconditionally stable: no runaway");
     let d = out.run.largest_departure;
     assert!(d > 0.0 && d < 1e-2, "largest departure {d} m");
@@ -74,7 +76,7 @@ fn the_divergence_limit_is_the_users_and_a_sound_run_reports_its_margin() {
 #[test]
 fn unstable_explicit_like_scheme_is_refused_before_running() {
     let text = include_str!("../examples/verification/fryba.toml")
-        .replace(r#"variant = "average-acceleration""#, r#"beta = 0.0"#);
+        .edit(r#"variant = "average-acceleration""#, r#"beta = 0.0"#);
     // β = 0 is rejected by validation with the key named.
     match btcs::diagnostics::parse(&text, "t.toml", btcs::diagnostics::Format::Toml) {
         Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
@@ -91,7 +93,7 @@ fn a_train_running_off_the_end_of_its_track_is_refused() {
     // impact (the first try of the study gave contact forces of 8 MN that way). The run must be
     // refused before it starts, naming the wheel, where and when it leaves.
     let text = include_str!("../examples/paper/bridge-zone-optimise.toml")
-        .replace("duration = 1.14 ", "duration = 1.6 ");
+        .edit("duration = 1.14 ", "duration = 1.6 ");
     let s = common::parse(&text);
     let err = match btcs::prepare(&s) {
         Err(e) => e.to_string(),
@@ -113,7 +115,7 @@ fn a_load_that_never_reaches_its_beam_is_refused() {
     // there in the run) put nothing on the structure and gave a run of zeros, exit 0.
     let fryba = include_str!("../examples/verification/fryba.toml");
     assert!(fryba.contains("start = 0.0 "), "the replacement below needs this line");
-    let s = common::parse(&fryba.replacen("start = 0.0 ", "start = 1000.0 ", 1));
+    let s = common::parse(&fryba.edit_n("start = 0.0 ", "start = 1000.0 ", 1));
     let err = btcs::prepare(&s).err().expect("must be refused").to_string();
     assert!(
         err.contains("`loads[0].start`") && err.contains("no axle of this load is on beam `bridge`"),
@@ -121,8 +123,8 @@ fn a_load_that_never_reaches_its_beam_is_refused() {
     );
     // A library force train that ends the run before it arrives.
     let hslm = include_str!("../examples/verification/hslm-resonance.toml")
-        .replace("start = 0.0 ", "start = -5000.0 ")
-        .replace("free_vibration = 0.5", "duration = 1.0");
+        .edit("start = 0.0 ", "start = -5000.0 ")
+        .edit("free_vibration = 0.5", "duration = 1.0");
     let err = btcs::prepare(&common::parse(&hslm)).err().expect("must be refused").to_string();
     assert!(err.contains("`train.start`"), "{err}");
     // Starting before the beam and running onto it is fine (the bundled examples do).
@@ -130,7 +132,7 @@ fn a_load_that_never_reaches_its_beam_is_refused() {
     // A train placed beyond the end of its track, moving away from it.
     let crh = include_str!("../examples/train/crh-bridge-400.toml");
     assert!(crh.contains("start = 200.0 "));
-    let far = crh.replacen("start = 200.0 ", "start = 5000.0 ", 1);
+    let far = crh.edit_n("start = 200.0 ", "start = 5000.0 ", 1);
     let err = btcs::prepare(&common::parse(&far)).err().expect("must be refused").to_string();
     assert!(err.contains("`train.start`") && err.contains("starts beyond the end of its rail"), "{err}");
 }
@@ -144,12 +146,12 @@ fn absurd_run_lengths_are_refused_before_the_run() {
     assert!(fryba.contains("time_step = 1.0e-4"), "the replacements below need this line");
     for (text, key, words) in [
         (
-            fryba.replace("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e300"),
+            fryba.edit("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e300"),
             "`analysis.duration`",
             "steps of",
         ),
         (
-            fryba.replace("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e-5"),
+            fryba.edit("time_step = 1.0e-4", "time_step = 1.0e-4\nduration = 1.0e-5"),
             "`analysis.time_step`",
             "exceeds the duration",
         ),

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::Edit;
+
 use btcs::diagnostics::{Diagnostic, Format, ScenarioError, parse};
 use proptest::prelude::*;
 
@@ -55,7 +57,7 @@ fn four_mistakes_in_one_file_are_all_reported_with_line_and_key() {
 #[test]
 fn unknown_key_inside_a_plugin_table_is_caught() {
     // typetag alone would ignore `poisson_ratio` silently.
-    let text = FRYBA.replace("mass_per_length = 2303.0 }", "mass_per_length = 2303.0, poisson_ratio = 0.2 }");
+    let text = FRYBA.edit("mass_per_length = 2303.0 }", "mass_per_length = 2303.0, poisson_ratio = 0.2 }");
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "structure.beams[0].element.poisson_ratio");
     assert!(k.message.contains("unknown key") && k.message.contains("youngs_modulus"));
@@ -64,8 +66,7 @@ fn unknown_key_inside_a_plugin_table_is_caught() {
 
 #[test]
 fn unknown_integrator_lists_the_known_ones() {
-    let text =
-        FRYBA.replace(r#"type = "newmark", variant = "average-acceleration""#, r#"type = "runge-kutta""#);
+    let text = FRYBA.edit(r#"type = "newmark", variant = "average-acceleration""#, r#"type = "runge-kutta""#);
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "analysis.integrator.type");
     assert!(k.message.contains("hht-alpha") && k.message.contains("newmark"), "{}", k.message);
@@ -73,7 +74,7 @@ fn unknown_integrator_lists_the_known_ones() {
 
 #[test]
 fn bad_enum_value_lists_the_choices() {
-    let text = FRYBA.replace(r#"left_end = "pinned""#, r#"left_end = "hinged""#);
+    let text = FRYBA.edit(r#"left_end = "pinned""#, r#"left_end = "hinged""#);
     let d = diagnostics(&text, Format::Toml);
     let k = find(&d, "structure.beams[0].left_end");
     assert!(k.message.contains("\"clamped\"") && k.message.contains("\"free\""), "{}", k.message);
@@ -82,11 +83,8 @@ fn bad_enum_value_lists_the_choices() {
 #[test]
 fn inconsistencies_are_located() {
     let text = FRYBA
-        .replace("x = 12.5\nquantity = \"displacement\"", "x = 40.0\nquantity = \"displacement\"")
-        .replace(
-            "name = \"midspan_moment\"\nbeam = \"bridge\"",
-            "name = \"midspan_moment\"\nbeam = \"deck\"",
-        );
+        .edit("x = 12.5\nquantity = \"displacement\"", "x = 40.0\nquantity = \"displacement\"")
+        .edit("name = \"midspan_moment\"\nbeam = \"bridge\"", "name = \"midspan_moment\"\nbeam = \"deck\"");
     let d = diagnostics(&text, Format::Toml);
     let off = find(&d, "probes[0].x");
     assert!(off.message.contains("off beam `bridge`"), "{}", off.message);
@@ -96,7 +94,7 @@ fn inconsistencies_are_located() {
 
 #[test]
 fn syntax_errors_name_the_line() {
-    let text = FRYBA.replace("speed = 100.0", "speed = 100.0.0");
+    let text = FRYBA.edit("speed = 100.0", "speed = 100.0.0");
     let d = diagnostics(&text, Format::Toml);
     assert_eq!(d.len(), 1);
     assert_eq!(d[0].line, text.lines().position(|l| l.starts_with("speed")).unwrap() + 1);
@@ -111,7 +109,7 @@ fn json_is_accepted_and_gives_the_same_run() {
     let (ra, rb) = (btcs::simulate(&a).unwrap(), btcs::simulate(&b).unwrap());
     assert_eq!(ra.response, rb.response);
     // JSON mistakes are located too.
-    let bad = json.replace("\"element_length\"", "\"element_lenght\"");
+    let bad = json.edit("\"element_length\"", "\"element_lenght\"");
     let d = diagnostics(&bad, Format::Json);
     let k = find(&d, "structure.beams[0].element_lenght");
     assert_eq!(k.line, bad.lines().position(|l| l.contains("element_lenght")).unwrap() + 1);
@@ -169,15 +167,15 @@ fn absurd_meshes_are_refused_with_their_key() {
     let zone = include_str!("../examples/track/bridge-zone.toml");
     for (text, key) in [
         (
-            fryba.replacen("element_length = 0.5", "element_length = 1.0e-6", 1),
+            fryba.edit_n("element_length = 0.5", "element_length = 1.0e-6", 1),
             "structure.beams[0].element_length",
         ),
-        (fryba.replacen("length = 25.0", "length = 1.0e-9", 1), "structure.beams[0].length"),
+        (fryba.edit_n("length = 25.0", "length = 1.0e-9", 1), "structure.beams[0].length"),
         (
-            zone.replacen("rail_element_length = 0.3", "rail_element_length = 1.0e-5", 1),
+            zone.edit_n("rail_element_length = 0.3", "rail_element_length = 1.0e-5", 1),
             "track.rail_element_length",
         ),
-        (zone.replacen("sleeper_spacing = 0.6", "sleeper_spacing = 1.0e-5", 1), "track.sleeper_spacing"),
+        (zone.edit_n("sleeper_spacing = 0.6", "sleeper_spacing = 1.0e-5", 1), "track.sleeper_spacing"),
     ] {
         match btcs::diagnostics::parse(&text, "s.toml", btcs::diagnostics::Format::Toml) {
             Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
@@ -200,7 +198,7 @@ fn absurd_irregularity_tables_are_refused_with_their_key() {
         ("from = -1.0e10, to = 1.0e10", "contact.irregularity.to"),
         ("harmonics = 10000000000", "contact.irregularity.harmonics"),
     ] {
-        let text = crh.replacen(at, &format!("seed = 1, {extra}, wavelength_min = 1.0"), 1);
+        let text = crh.edit_n(at, &format!("seed = 1, {extra}, wavelength_min = 1.0"), 1);
         match btcs::diagnostics::parse(&text, "s.toml", btcs::diagnostics::Format::Toml) {
             Err(btcs::diagnostics::ScenarioError::Invalid { diagnostics, .. }) => {
                 assert!(diagnostics.iter().any(|d| d.key == key && d.line > 0), "{extra}: {diagnostics:?}")
@@ -227,16 +225,13 @@ fn a_criterion_window_the_run_never_reaches_is_refused_before_the_run() {
     // Before, d23 came out 0.0 (a "perfect" design) and R_min "the response is empty", after
     // the whole integration.
     let study = include_str!("../examples/paper/bridge-zone-optimise.toml");
-    let short = study.replace("duration = 1.14 ", "duration = 0.02 ");
+    let short = study.edit("duration = 1.14 ", "duration = 0.02 ");
     let issues = setup_issues(&short);
     let (key, message) = issues.iter().find(|(k, _)| k == "analysis.duration").expect("the duration named");
     assert!(message.contains("`d23`") && message.contains("0.0450 s"), "{key}: {message}");
     assert!(setup_issues(study).is_empty(), "the bundled study itself is sound");
-    let late = study.replacen(
-        "type = \"min-contact-force\"",
-        "type = \"min-contact-force\"\nwindow = [5.0, 6.0]",
-        1,
-    );
+    let late =
+        study.edit_n("type = \"min-contact-force\"", "type = \"min-contact-force\"\nwindow = [5.0, 6.0]", 1);
     let issues = setup_issues(&late);
     assert!(
         issues.iter().any(|(k, m)| k.ends_with("].window") && m.contains("outside the run [0, 1.14] s")),
@@ -269,7 +264,7 @@ fn names_that_would_corrupt_outputs_are_refused() {
         }
     };
     let fryba = include_str!("../examples/verification/fryba.toml");
-    let comma = fryba.replace("name = \"peak_midspan_deflection\"", "name = \"peak,deflection\"");
+    let comma = fryba.edit("name = \"peak_midspan_deflection\"", "name = \"peak,deflection\"");
     assert_eq!(keys(&comma), ["criteria[0].name"]);
     let car = "[[structure.beams]]\nname = \"b\"\nlength = 20.0\nelement_length = 0.5\n\
                element = { type = \"euler-bernoulli\", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }\n\
@@ -279,7 +274,7 @@ fn names_that_would_corrupt_outputs_are_refused() {
     assert_eq!(keys(&format!("speed = 10.0\ngravity = 9.81\n{car}")), ["vehicles[1].name"]);
     let study = include_str!("../examples/paper/bridge-zone-optimise.toml");
     assert!(study.contains("name = \"crh-400\""), "the study names its CRH case");
-    let slash = study.replacen("name = \"crh-400\"", "name = \"../crh\"", 1);
+    let slash = study.edit_n("name = \"crh-400\"", "name = \"../crh\"", 1);
     let k = keys(&slash);
     assert!(k.len() == 1 && k[0].ends_with("].name") && k[0].starts_with("optimise."), "{k:?}");
 }
@@ -290,7 +285,7 @@ fn moving_probes_that_would_record_nothing_are_refused() {
     // `follow = true` on a sleeper probe was silently ignored (issue #13, item 3).
     let zone = include_str!("../examples/track/bridge-zone.toml");
     assert!(setup_issues(zone).is_empty(), "the bundled example is sound");
-    let off = zone.replacen("x = 225.0\nfollow = true", "x = 590.0\nfollow = true", 1);
+    let off = zone.edit_n("x = 225.0\nfollow = true", "x = 590.0\nfollow = true", 1);
     let issues = setup_issues(&off);
     assert!(
         issues

@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::Edit;
+
 use btcs::Outcome;
 
 /// A 60 m pinned beam with bending stiffness `ei` and mass `m` per metre, its midspan
@@ -92,9 +94,9 @@ fn a_whole_track_model_is_the_one_rail_model_doubled() {
 /// static-displacement probe at midspan.
 fn hslm(share: &str) -> String {
     include_str!("../examples/verification/hslm-resonance.toml")
-        .replace("share = \"whole-track\"", &format!("share = \"{share}\""))
-        .replace("free_vibration = 0.5", "free_vibration = 0.0")
-        .replace("quantity = \"displacement\"", "quantity = \"static-displacement\"")
+        .edit("share = \"whole-track\"", &format!("share = \"{share}\""))
+        .edit("free_vibration = 0.5", "free_vibration = 0.0")
+        .edit("quantity = \"displacement\"", "quantity = \"static-displacement\"")
 }
 
 #[test]
@@ -133,7 +135,7 @@ fn library_axle_loads_follow_the_share_in_closed_form() {
 
 #[test]
 fn a_per_rail_track_cannot_be_declared_the_whole_track() {
-    let text = include_str!("../examples/track/bridge-zone.toml").replacen(
+    let text = include_str!("../examples/track/bridge-zone.toml").edit_n(
         "speed =",
         "share = \"whole-track\"\nspeed =",
         1,

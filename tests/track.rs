@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::Edit;
+
 use std::f64::consts::PI;
 
 use btcs::integrators::static_equilibrium;
@@ -137,7 +139,7 @@ fn moving_load_at_half_the_critical_speed() {
     // The load appears abruptly at x = 5 m; its start transient has died out 145 m later
     // (at 60 m the peak is still 3.6 % low).
     let text =
-        track(240.0, 0.1, &rail, &bed, p, 5.0, "").replace("speed = 1.0", &format!("speed = {v:e}")).replace(
+        track(240.0, 0.1, &rail, &bed, p, 5.0, "").edit("speed = 1.0", &format!("speed = {v:e}")).edit(
             "time_step = 1e-4\n        duration = 1e-4",
             &format!("time_step = 5e-5\n        duration = {}", 155.0 / v),
         ) + "\n[[probes]]\nname = \"w150\"\nbeam = \"rail\"\nx = 150.0\nquantity = \"displacement\"\n";

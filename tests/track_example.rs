@@ -3,10 +3,11 @@
 
 mod common;
 
+use common::Edit;
+
 #[test]
 fn bridge_zone_example_starts_from_a_sensible_static_state() {
-    let text =
-        include_str!("../examples/track/bridge-zone.toml").replace("duration = 1.8 ", "duration = 0.01 ");
+    let text = include_str!("../examples/track/bridge-zone.toml").edit("duration = 1.8 ", "duration = 0.01 ");
     let s = common::parse(&text);
     let out = btcs::simulate(&s).unwrap();
     let first = |name: &str| out.response.channel(name).unwrap().values[0];

@@ -3,6 +3,26 @@
 
 use std::f64::consts::PI;
 
+/// `str::replace` for editing a bundled example in a test, failing when the pattern is not in
+/// the text: an edit that silently did nothing would test the unedited file.
+pub trait Edit {
+    /// Every occurrence of `from` replaced by `to`; panics when there is none.
+    fn edit(&self, from: &str, to: &str) -> String;
+    /// The first `n` occurrences; panics when there is none.
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String;
+}
+
+impl Edit for str {
+    fn edit(&self, from: &str, to: &str) -> String {
+        assert!(self.contains(from), "the text to edit has no `{from}`");
+        self.replace(from, to)
+    }
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String {
+        assert!(self.contains(from), "the text to edit has no `{from}`");
+        self.replacen(from, to, n)
+    }
+}
+
 /// A simply supported beam crossed by one constant force (Frýba's case).
 #[derive(Debug, Clone, Copy)]
 pub struct FrybaCase {

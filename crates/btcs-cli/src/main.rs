@@ -1,5 +1,7 @@
 //! `btcs` — the command line of the bridge–track–car system engine.
 
+#![forbid(unsafe_code)]
+
 mod optimise;
 mod plot;
 mod plugins;
@@ -379,8 +381,7 @@ fn simulate(
     progress.bar.finish_and_clear();
     btcs::output::finish_run(staging, &outcome, &s.title, |tmp| {
         if format == HistoryFormat::Parquet {
-            btcs::parquet::write_histories(&tmp.join("histories.parquet"), &outcome)?;
-            std::fs::remove_file(tmp.join("histories.csv"))?;
+            write_parquet(tmp, &outcome)?;
         }
         match plots {
             None => Ok(()),
@@ -410,6 +411,18 @@ fn simulate(
         eprintln!("{head} — {}", verdicts.join("; "));
     }
     Ok(feasible)
+}
+
+/// Replaces the streamed `histories.csv` in `dir` by `histories.parquet`.
+#[cfg(feature = "parquet")]
+fn write_parquet(dir: &Path, outcome: &btcs::Outcome) -> std::io::Result<()> {
+    btcs::parquet::write_histories(&dir.join("histories.parquet"), outcome)?;
+    std::fs::remove_file(dir.join("histories.csv"))
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(_dir: &Path, _outcome: &btcs::Outcome) -> std::io::Result<()> {
+    Err(std::io::Error::other("this btcs was built without Parquet support (the `parquet` feature)"))
 }
 
 /// How the histories of a run are written.
@@ -476,7 +489,7 @@ impl Progress {
 
 impl Observer for Progress {
     fn observe(&mut self, step: usize, t: f64, _state: &State) -> ControlFlow<()> {
-        if step % 512 == 0 && !self.quiet {
+        if step.is_multiple_of(512) && !self.quiet {
             if self.plain {
                 self.line(step, t);
                 return ControlFlow::Continue(());

@@ -123,9 +123,9 @@ impl RunData {
         let summary: Value =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
         let envelopes = read_envelopes(&dir.join("envelopes.csv"))?;
-        let parquet = dir.join("histories.parquet");
         let hist = dir.join("histories.csv");
-        if !hist.exists() && parquet.exists() {
+        #[cfg(feature = "parquet")]
+        if let Some(parquet) = Some(dir.join("histories.parquet")).filter(|p| !hist.exists() && p.exists()) {
             let (names, mut cols) =
                 btcs::parquet::read_histories(&parquet).map_err(|e| format!("{}: {e}", parquet.display()))?;
             let time = if cols.is_empty() { Vec::new() } else { cols.remove(0) };

@@ -6,5 +6,6 @@
 
 /// Keeps every plugin crate linked.
 pub fn link_all() {
+    #[cfg(feature = "example-plugin")]
     btcs_example_plugin::link();
 }

@@ -18,6 +18,26 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// `str::replace` for editing a bundled example in a test, failing when the pattern is not in
+/// the text: an edit that silently did nothing would test the unedited file.
+trait Edit {
+    /// Every occurrence of `from` replaced by `to`; panics when there is none.
+    fn edit(&self, from: &str, to: &str) -> String;
+    /// The first `n` occurrences; panics when there is none.
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String;
+}
+
+impl Edit for str {
+    fn edit(&self, from: &str, to: &str) -> String {
+        assert!(self.contains(from), "the text to edit has no `{from}`");
+        self.replace(from, to)
+    }
+    fn edit_n(&self, from: &str, to: &str, n: usize) -> String {
+        assert!(self.contains(from), "the text to edit has no `{from}`");
+        self.replacen(from, to, n)
+    }
+}
+
 fn text(o: &[u8]) -> String {
     String::from_utf8_lossy(o).into_owned()
 }
@@ -249,7 +269,7 @@ fn figures_draw_the_limits_the_verdicts_used() {
     let dir = scratch("figure-limits");
     let study = std::fs::read_to_string(root().join("examples/paper/bridge-zone-optimise.toml")).unwrap();
     let own =
-        study.replacen("type = \"min-contact-force\"", "type = \"min-contact-force\"\nlower = 30000.0", 1);
+        study.edit_n("type = \"min-contact-force\"", "type = \"min-contact-force\"\nlower = 30000.0", 1);
     let file = dir.join("limits.toml");
     std::fs::write(&file, own).unwrap();
     let out = dir.join("run");
@@ -271,8 +291,8 @@ fn a_failed_run_leaves_no_output_and_keeps_the_previous_one() {
     // Linear acceleration with Δt far above its stability limit for this mesh: refused.
     let scenario = std::fs::read_to_string(root().join("examples/verification/fryba.toml"))
         .unwrap()
-        .replace(r#"variant = "average-acceleration""#, r#"variant = "linear-acceleration""#)
-        .replace("time_step = 1.0e-4", "time_step = 1.0e-2");
+        .edit(r#"variant = "average-acceleration""#, r#"variant = "linear-acceleration""#)
+        .edit("time_step = 1.0e-4", "time_step = 1.0e-2");
     let file = base.join("unstable.toml");
     std::fs::write(&file, scenario).unwrap();
     let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
@@ -785,7 +805,7 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
     assert!(!b.join("stale-figure.png").exists() && !b.join("pareto.csv").exists());
     assert!(b.join("checkpoint.json").exists() && b.join(".btcs-output").exists());
     // A resume against a changed study is refused.
-    std::fs::write(&file, TINY_STUDY.replace("seed = 3", "seed = 4")).unwrap();
+    std::fs::write(&file, TINY_STUDY.edit("seed = 3", "seed = 4")).unwrap();
     let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "--resume", "-q"]);
     assert!(!o.status.success() && text(&o.stderr).contains("another scenario"), "{}", text(&o.stderr));
     // The pareto table lists variables, objectives, constraints and feasibility.
@@ -806,8 +826,8 @@ fn pattern_search_refines_the_nsga2_compromise() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     // The local method from the compromise, on d21 alone.
     let local = TINY_STUDY
-        .replace("seed = 3", "seed = 3\nalgorithm = \"pattern-search\"")
-        .replace("generations = 3", "generations = 6");
+        .edit("seed = 3", "seed = 3\nalgorithm = \"pattern-search\"")
+        .edit("generations = 3", "generations = 6");
     std::fs::write(&file, local).unwrap();
     let set = format!("gamma={}", nsga.join("compromise-gamma.csv").display());
     let refined = dir.join("refined");
@@ -835,8 +855,8 @@ fn optimise_can_free_some_knots_only() {
     std::fs::write(
         &file,
         TINY_STUDY
-            .replace("variables = [\"gamma\"]", "variables = [\"gamma[0,2]\"]")
-            .replace("generations = 3", "generations = 1"),
+            .edit("variables = [\"gamma\"]", "variables = [\"gamma[0,2]\"]")
+            .edit("generations = 3", "generations = 1"),
     )
     .unwrap();
     let out = dir.join("run");
@@ -847,7 +867,7 @@ fn optimise_can_free_some_knots_only() {
     let middle = std::fs::read_to_string(out.join("compromise-gamma.csv")).unwrap();
     assert_eq!(middle.lines().nth(1), Some("15,1"), "{middle}");
     // A knot that does not exist is a located error.
-    std::fs::write(&file, TINY_STUDY.replace("variables = [\"gamma\"]", "variables = [\"gamma[1..9]\"]"))
+    std::fs::write(&file, TINY_STUDY.edit("variables = [\"gamma\"]", "variables = [\"gamma[1..9]\"]"))
         .unwrap();
     let o = btcs(&["check", file.to_str().unwrap()]);
     assert!(!o.status.success() && text(&o.stderr).contains("has 3 knots"), "{}", text(&o.stderr));
@@ -859,7 +879,7 @@ fn load_cases_and_checks_are_run_on_the_initial_and_chosen_designs() {
     let file = dir.join("study.toml");
     std::fs::write(
         &file,
-        TINY_STUDY.replace("generations = 3", "generations = 1").replace(
+        TINY_STUDY.edit("generations = 3", "generations = 1").edit(
             "seed = 3",
             "seed = 3\ncases = [{ name = \"as-written\" }, { name = \"fast\", speed = 60.0 }]\nchecks = [{ name = \"slow\", speed = 40.0 }]",
         ),
@@ -1090,7 +1110,7 @@ fn constraints_are_stated_and_strict_fails_on_them() {
     assert!(fryba.contains(at));
     for (limit, ok) in [("upper = 1.0", true), ("upper = 1.0e-4", false)] {
         let file = base.join("s.toml");
-        std::fs::write(&file, fryba.replacen(at, &format!("{at}\n{limit}"), 1)).unwrap();
+        std::fs::write(&file, fryba.edit_n(at, &format!("{at}\n{limit}"), 1)).unwrap();
         let out = base.join("out");
         let o = btcs(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--strict"]);
         let said = text(&o.stderr);

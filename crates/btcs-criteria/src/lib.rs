@@ -5,6 +5,7 @@
 //! plugins (`type = "probe-statistic"`, …), registered with the model stage's registry.
 //! [`statistics`] holds the per-probe statistics every run reports in `summary.json`.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 use std::fmt::Debug;

@@ -77,10 +77,10 @@ fn body_channels<'r>(
 }
 
 fn check_window(v: &mut Vec<Issue>, path: &KeyPath, window: Option<[f64; 2]>) {
-    if let Some([a, b]) = window {
-        if a.partial_cmp(&b).is_none_or(|o| o.is_gt()) {
-            v.push(Issue::new(path.key("window"), "the window [t_from, t_to] must be increasing"));
-        }
+    if let Some([a, b]) = window
+        && a.partial_cmp(&b).is_none_or(|o| o.is_gt())
+    {
+        v.push(Issue::new(path.key("window"), "the window [t_from, t_to] must be increasing"));
     }
 }
 

@@ -78,7 +78,7 @@ impl<'s> DivergenceGuard<'s> {
 
 impl Observer for DivergenceGuard<'_> {
     fn observe(&mut self, step: usize, t: f64, state: &State) -> ControlFlow<()> {
-        if step % EVERY == 0 { self.scan(step, t, state) } else { ControlFlow::Continue(()) }
+        if step.is_multiple_of(EVERY) { self.scan(step, t, state) } else { ControlFlow::Continue(()) }
     }
     fn finish(&mut self, step: usize, t: f64, state: &State) {
         if self.tripped.is_none() {

@@ -25,6 +25,7 @@
 //! assert!((stepper.state().u[0] - 1.0).abs() < 1e-4); // one full period later
 //! ```
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;

@@ -624,10 +624,10 @@ fn beam_terms(b: &MeshedBeam, x: f64, sign: f64, out: &mut Vec<(usize, f64)>) ->
     let e = &b.elements[ei];
     let n = b.element.displacement_weights(xi, e.length);
     for (d, w) in e.dofs.iter().zip(n) {
-        if let Some(d) = d {
-            if w != 0.0 {
-                out.push((*d, sign * w));
-            }
+        if let Some(d) = d
+            && w != 0.0
+        {
+            out.push((*d, sign * w));
         }
     }
     true

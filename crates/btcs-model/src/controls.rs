@@ -204,10 +204,10 @@ impl Control {
                     ),
                 ));
             }
-            if let Some(c) = &self.catalogue {
-                if !c.iter().any(|&y| (y - x).abs() <= 1e-12 * y.abs().max(1.0)) {
-                    v.push(Issue::new(p, format!("{x} is not in the catalogue {c:?}")));
-                }
+            if let Some(c) = &self.catalogue
+                && !c.iter().any(|&y| (y - x).abs() <= 1e-12 * y.abs().max(1.0))
+            {
+                v.push(Issue::new(p, format!("{x} is not in the catalogue {c:?}")));
             }
         }
         v

@@ -75,13 +75,13 @@ impl EnvelopeSpec {
             ));
         }
         for (key, r) in [("range", self.range), ("window", self.window)] {
-            if let Some([a, b]) = r {
-                if !(a.is_finite() && b.is_finite() && a < b) {
-                    v.push(Issue::new(
-                        path.key(key),
-                        format!("must be an increasing [from, to], found [{a}, {b}]"),
-                    ));
-                }
+            if let Some([a, b]) = r
+                && !(a.is_finite() && b.is_finite() && a < b)
+            {
+                v.push(Issue::new(
+                    path.key(key),
+                    format!("must be an increasing [from, to], found [{a}, {b}]"),
+                ));
             }
         }
         v

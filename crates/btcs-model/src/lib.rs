@@ -28,6 +28,7 @@
 //! assert!((f1 - exact).abs() / exact < 1e-4);
 //! ```
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod assembly;

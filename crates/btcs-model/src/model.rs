@@ -140,13 +140,13 @@ impl ModelSpec<'_> {
             if !veh.start.is_finite() {
                 v.push(Issue::new(p.key("start"), "start must be finite (m)"));
             }
-            if let Some(b) = &veh.beam {
-                if !names.contains(&b.as_str()) {
-                    v.push(Issue::new(
-                        p.key("beam"),
-                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
-                    ));
-                }
+            if let Some(b) = &veh.beam
+                && !names.contains(&b.as_str())
+            {
+                v.push(Issue::new(
+                    p.key("beam"),
+                    format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                ));
             }
             if self.gravity <= 0.0 {
                 v.push(Issue::new(
@@ -176,13 +176,13 @@ impl ModelSpec<'_> {
             if t.cars == Some(0) {
                 v.push(Issue::new(root.key("train").key("cars"), "at least one car"));
             }
-            if let Some(b) = &t.beam {
-                if !names.contains(&b.as_str()) {
-                    v.push(Issue::new(
-                        root.key("train").key("beam"),
-                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
-                    ));
-                }
+            if let Some(b) = &t.beam
+                && !names.contains(&b.as_str())
+            {
+                v.push(Issue::new(
+                    root.key("train").key("beam"),
+                    format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                ));
             }
         }
         if self.share == crate::Share::WholeTrack && self.track.is_some() {
@@ -199,13 +199,13 @@ impl ModelSpec<'_> {
         for (i, l) in self.loads.iter().enumerate() {
             let p = root.key("loads").index(i);
             v.extend(l.validate(&p));
-            if let Some(b) = l.beam() {
-                if !names.contains(&b) {
-                    v.push(Issue::new(
-                        p.key("beam"),
-                        format!("no beam named `{b}`; beams: {}", names.join(", ")),
-                    ));
-                }
+            if let Some(b) = l.beam()
+                && !names.contains(&b)
+            {
+                v.push(Issue::new(
+                    p.key("beam"),
+                    format!("no beam named `{b}`; beams: {}", names.join(", ")),
+                ));
             }
         }
         let mut envelope_names = Vec::new();
@@ -250,13 +250,10 @@ impl ModelSpec<'_> {
                 None => extents.first().cloned(),
             };
             let along_beam = p.quantity != crate::probe::Quantity::BedEnergy;
-            if let Some((name, a, e)) = beam.filter(|_| along_beam) {
-                if !(p.x.is_finite() && p.x >= a && p.x <= e) {
-                    v.push(Issue::new(
-                        at.key("x"),
-                        format!("x = {} m is off beam `{name}` ([{a}, {e}] m)", p.x),
-                    ));
-                }
+            if let Some((name, a, e)) = beam.filter(|_| along_beam)
+                && !(p.x.is_finite() && p.x >= a && p.x <= e)
+            {
+                v.push(Issue::new(at.key("x"), format!("x = {} m is off beam `{name}` ([{a}, {e}] m)", p.x)));
             }
         }
         v
@@ -295,37 +292,36 @@ impl ModelSpec<'_> {
             });
         }
         let mut train_loads: Vec<BoundLoad> = Vec::new();
-        if let Some(t) = self.train {
-            if let Some(def) = crate::trains::find(&t.name) {
-                let beam = beam_of(&t.beam);
-                match def.model {
-                    crate::trains::TrainModel::Cars(cars) => {
-                        for (k, (car, off)) in cars.into_iter().take(t.cars.unwrap_or(usize::MAX)).enumerate()
-                        {
-                            let mut matrices = crate::vehicle::Vehicle::matrices(&car);
-                            matrices.scale(whole);
-                            input.vehicles.push(crate::assembly::VehicleInput {
-                                name: format!("car{}", k + 1),
-                                matrices,
-                                start: t.start - off,
-                                speed: self.speed,
-                                beam,
-                                gravity: self.gravity,
-                            });
-                        }
-                    }
-                    crate::trains::TrainModel::Forces { axle_load, axles } => {
-                        // One rail of two: half of each axle load; the whole track: all.
-                        train_loads.push(BoundLoad {
-                            load: Box::new(crate::load::MovingForce {
-                                load: self.share.of_axle_load() * axle_load,
-                                offsets: axles,
-                                start: t.start,
-                                beam: None,
-                            }),
+        if let Some(t) = self.train
+            && let Some(def) = crate::trains::find(&t.name)
+        {
+            let beam = beam_of(&t.beam);
+            match def.model {
+                crate::trains::TrainModel::Cars(cars) => {
+                    for (k, (car, off)) in cars.into_iter().take(t.cars.unwrap_or(usize::MAX)).enumerate() {
+                        let mut matrices = crate::vehicle::Vehicle::matrices(&car);
+                        matrices.scale(whole);
+                        input.vehicles.push(crate::assembly::VehicleInput {
+                            name: format!("car{}", k + 1),
+                            matrices,
+                            start: t.start - off,
+                            speed: self.speed,
                             beam,
+                            gravity: self.gravity,
                         });
                     }
+                }
+                crate::trains::TrainModel::Forces { axle_load, axles } => {
+                    // One rail of two: half of each axle load; the whole track: all.
+                    train_loads.push(BoundLoad {
+                        load: Box::new(crate::load::MovingForce {
+                            load: self.share.of_axle_load() * axle_load,
+                            offsets: axles,
+                            start: t.start,
+                            beam: None,
+                        }),
+                        beam,
+                    });
                 }
             }
         }

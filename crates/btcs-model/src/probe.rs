@@ -307,35 +307,34 @@ impl CompiledProbe {
             Quantity::Acceleration => StateField::Acceleration,
             _ => StateField::Displacement,
         };
-        if let Some(group) = &spec.beam {
-            if model.beam_index(group).is_none() && model.masses.iter().any(|m| &m.group == group) {
-                if !matches!(
-                    spec.quantity,
-                    Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration
-                ) {
-                    return Err(Issue::new(
-                        path.key("quantity"),
-                        "a mass has only displacement, velocity and acceleration",
-                    ));
-                }
-                if spec.follow {
-                    // It would stand at one mass all the same: say so rather than ignore it.
-                    return Err(Issue::new(
-                        path.key("follow"),
-                        format!(
-                            "a `{group}` probe reads one mass and cannot travel; `follow` applies to beam \
-                             probes and to bed-force probes (`quantity = \"bed-force\"`, `layer = \"{group}\"`)"
-                        ),
-                    ));
-                }
-                let m = model
-                    .masses
-                    .iter()
-                    .filter(|m| &m.group == group)
-                    .min_by(|a, b| (a.x - spec.x).abs().total_cmp(&(b.x - spec.x).abs()))
-                    .expect("group is not empty");
-                return Ok(make(ProbeKind::Linear { field, terms: vec![(m.dof, 1.0)] }));
+        if let Some(group) = &spec.beam
+            && model.beam_index(group).is_none()
+            && model.masses.iter().any(|m| &m.group == group)
+        {
+            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration)
+            {
+                return Err(Issue::new(
+                    path.key("quantity"),
+                    "a mass has only displacement, velocity and acceleration",
+                ));
             }
+            if spec.follow {
+                // It would stand at one mass all the same: say so rather than ignore it.
+                return Err(Issue::new(
+                    path.key("follow"),
+                    format!(
+                        "a `{group}` probe reads one mass and cannot travel; `follow` applies to beam \
+                             probes and to bed-force probes (`quantity = \"bed-force\"`, `layer = \"{group}\"`)"
+                    ),
+                ));
+            }
+            let m = model
+                .masses
+                .iter()
+                .filter(|m| &m.group == group)
+                .min_by(|a, b| (a.x - spec.x).abs().total_cmp(&(b.x - spec.x).abs()))
+                .expect("group is not empty");
+            return Ok(make(ProbeKind::Linear { field, terms: vec![(m.dof, 1.0)] }));
         }
         let beam = match &spec.beam {
             Some(name) => model.beam_index(name).ok_or_else(|| {

@@ -79,16 +79,41 @@ pub fn plugin_schema<T: JsonSchema>(generator: &mut SchemaGenerator) -> Schema {
     T::json_schema(generator)
 }
 
-/// Registers a plugin implementation with the registry.
+/// Registers a plugin implementation with the registry, beside the implementation: a
+/// scenario can then name it by `type`, and `btcs plugins` lists it with its schema.
 ///
-/// ```ignore
-/// btcs_model::register_plugin! {
-///     kind: btcs_model::registry::kind::LOAD,
-///     name: "moving-force",
-///     ty: MovingForce,
-///     summary: "constant forces moving at the scenario speed",
-///     example: r#"{ type = "moving-force", load = 1.0e5 }"#,
+/// ```
+/// use btcs_model::{Irregularity, register_plugin, registry};
+/// use serde::{Deserialize, Serialize};
+///
+/// /// A rail top that rises linearly, m per m.
+/// #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+/// struct Ramp {
+///     /// Slope, m/m.
+///     slope: f64,
 /// }
+///
+/// #[typetag::serde(name = "ramp")]
+/// impl Irregularity for Ramp {
+///     fn elevation(&self, x: f64) -> f64 {
+///         self.slope * x
+///     }
+/// }
+///
+/// register_plugin! {
+///     kind: btcs_model::vehicle::kinds::IRREGULARITY,
+///     name: "ramp",
+///     ty: Ramp,
+///     summary: "a rail top rising linearly",
+///     example: r#"{ type = "ramp", slope = 1e-4 }"#,
+/// }
+///
+/// let found = registry::plugins().into_iter().find(|d| d.name == "ramp").unwrap();
+/// assert_eq!(found.kind, btcs_model::vehicle::kinds::IRREGULARITY);
+/// let r: Box<dyn Irregularity> = toml::from_str::<toml::Table>(r#"v = { type = "ramp", slope = 1e-4 }"#)
+///     .map(|t| t["v"].clone().try_into().unwrap())
+///     .unwrap();
+/// assert!((r.elevation(10.0) - 1e-3).abs() < 1e-15);
 /// ```
 #[macro_export]
 macro_rules! register_plugin {

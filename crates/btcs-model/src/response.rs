@@ -89,7 +89,7 @@ impl ProbeRecorder {
         a: &[f64],
     ) {
         self.integrate_energy(structure, t, u, v, a);
-        if step % self.every == 0 {
+        if step.is_multiple_of(self.every) {
             self.push(structure, t, u, v, a);
         }
     }
@@ -104,7 +104,7 @@ impl ProbeRecorder {
         v: &[f64],
         a: &[f64],
     ) {
-        if step % self.every != 0 {
+        if !step.is_multiple_of(self.every) {
             self.push(structure, t, u, v, a);
         }
     }

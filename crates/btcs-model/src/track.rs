@@ -265,13 +265,13 @@ impl TrackSpec {
                 }
             }
         }
-        if let Some(l) = &self.gamma_layer {
-            if !["pad", "ballast", "subgrade", "bed"].contains(&l.as_str()) {
-                v.push(Issue::new(
-                    t.key("gamma_layer"),
-                    format!("unknown layer `{l}`; expected pad, ballast, subgrade or bed"),
-                ));
-            }
+        if let Some(l) = &self.gamma_layer
+            && !["pad", "ballast", "subgrade", "bed"].contains(&l.as_str())
+        {
+            v.push(Issue::new(
+                t.key("gamma_layer"),
+                format!("unknown layer `{l}`; expected pad, ballast, subgrade or bed"),
+            ));
         }
         if zones.is_empty() {
             v.push(Issue::new(root.key("zones"), "a track needs at least one zone"));
@@ -289,16 +289,13 @@ impl TrackSpec {
                     for (j, &s) in b.spans.iter().enumerate() {
                         require_positive(&mut v, bp.key("spans").index(j), s, "span length");
                     }
-                    if let Some(l) = len {
-                        if (l - z.zone_length()).abs() > 1e-9 * l.max(1.0) {
-                            v.push(Issue::new(
-                                p.key("length"),
-                                format!(
-                                    "length {l} m differs from the sum of the spans {} m",
-                                    z.zone_length()
-                                ),
-                            ));
-                        }
+                    if let Some(l) = len
+                        && (l - z.zone_length()).abs() > 1e-9 * l.max(1.0)
+                    {
+                        v.push(Issue::new(
+                            p.key("length"),
+                            format!("length {l} m differs from the sum of the spans {} m", z.zone_length()),
+                        ));
                     }
                     v.extend(b.element.validate(&bp.key("element")));
                     if b.material.is_some() && !b.damping.is_none() {
@@ -458,24 +455,24 @@ impl TrackSpec {
                         let item =
                             ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
                         input.connections.push(ConnectionSpec { upper, lower, item });
-                        if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower) {
-                            if k == 1 {
-                                if let Some(prev) = previous_blocks {
-                                    input.connections.push(ConnectionSpec {
-                                        upper: Attach::Mass(prev),
-                                        lower: Attach::Mass(mi),
-                                        item: ConnectionItem {
-                                            law: sh,
-                                            gamma: 1.0,
-                                            weight: 1.0,
-                                            layer: sl,
-                                            x,
-                                            length,
-                                        },
-                                    });
-                                }
-                                previous_blocks = Some(mi);
+                        if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower)
+                            && k == 1
+                        {
+                            if let Some(prev) = previous_blocks {
+                                input.connections.push(ConnectionSpec {
+                                    upper: Attach::Mass(prev),
+                                    lower: Attach::Mass(mi),
+                                    item: ConnectionItem {
+                                        law: sh,
+                                        gamma: 1.0,
+                                        weight: 1.0,
+                                        layer: sl,
+                                        x,
+                                        length,
+                                    },
+                                });
                             }
+                            previous_blocks = Some(mi);
                         }
                         upper = lower;
                     }

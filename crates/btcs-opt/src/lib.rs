@@ -12,6 +12,7 @@
 //! ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
 //! in the layer that binds a scenario to a [`Problem`].
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod executor;

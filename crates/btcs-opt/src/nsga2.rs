@@ -119,7 +119,7 @@ impl Nsga2 {
     /// member's shape): a hand-edited or foreign checkpoint is an error, never a panic later.
     pub fn fits(&self, problem: &dyn Problem) -> Result<(), String> {
         let p = self.settings.population;
-        if p < 4 || p % 2 != 0 {
+        if p < 4 || !p.is_multiple_of(2) {
             return Err(format!("the population must be even and at least 4, the checkpoint says {p}"));
         }
         if !self.population.is_empty() && self.population.len() != p {

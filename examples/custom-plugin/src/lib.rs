@@ -14,6 +14,8 @@
 //! natural frequencies slightly, where consistent mass raises them; the two bracket the exact
 //! values, which the tests use.
 
+#![forbid(unsafe_code)]
+
 use btcs_model::element::{ElementMatrix, euler_bernoulli_stiffness};
 use btcs_model::error::{Issue, KeyPath, require_positive};
 use btcs_model::registry::kind;

@@ -153,10 +153,11 @@ impl NonlinearSolver for PseudoForce {
                         // Every layer is back on its reference branch: S itself is exact again.
                         self.refreshed = None;
                     }
-                    if k == 0 && self.refreshed.is_none() {
-                        if let Some(local) = &mut self.local {
-                            local.start(fields, &self.u_iter, &self.v_iter, None);
-                        }
+                    if k == 0
+                        && self.refreshed.is_none()
+                        && let Some(local) = &mut self.local
+                    {
+                        local.start(fields, &self.u_iter, &self.v_iter, None);
                     }
                 }
             }
