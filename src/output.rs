@@ -89,7 +89,7 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         criteria.insert(c.name.clone(), entry);
         for check in c.limits.check(c.value) {
             let key = if c.limits.lower.is_some() && c.limits.upper.is_some() {
-                format!("{}.{}", c.name, check.kind)
+                format!("{}.{}", c.name, check.kind.name())
             } else {
                 c.name.clone()
             };

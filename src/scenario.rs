@@ -83,7 +83,7 @@ pub struct Scenario {
     pub output: OutputSpec,
     /// The optimisation study (`btcs optimise`): design variables, objectives, load cases.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub optimise: Option<crate::optimise::OptimiseSpec>,
+    pub optimise: Option<crate::study::OptimiseSpec>,
 }
 
 /// Time integration settings.
@@ -233,6 +233,26 @@ impl Scenario {
         }
     }
 
+    /// This scenario under a load case: its library train, speed (an explicit `duration`
+    /// scaled so that the run covers the same distance) or random irregularity's seed
+    /// replaced, as a study's cases and a speed sweep run it.
+    pub fn with_case(&self, case: &crate::study::LoadCase) -> Scenario {
+        let mut s = self.clone();
+        if let (Some(name), Some(train)) = (&case.train, s.train.as_mut()) {
+            train.name = name.clone();
+        }
+        if let Some(v) = case.speed {
+            if let Some(d) = s.analysis.duration.as_mut() {
+                *d *= self.speed / v;
+            }
+            s.speed = v;
+        }
+        if let Some(reseeded) = case.seed.and_then(|seed| s.contact.irregularity.with_seed(seed)) {
+            s.contact.irregularity = reseeded;
+        }
+        s
+    }
+
     /// Every semantic problem of the scenario (empty = consistent). Parsing through
     /// [`crate::diagnostics`] runs this too and locates each problem in the file.
     pub fn validate(&self) -> Vec<Issue> {
@@ -240,7 +260,12 @@ impl Scenario {
         let spec = self.model_spec();
         let mut v = spec.validate();
         if let Some(o) = &self.optimise {
-            v.extend(o.validate(self, &root.key("optimise")));
+            let context = crate::study::StudyContext {
+                controls: &self.controls,
+                criteria: self.criteria.iter().map(|c| c.name()).collect(),
+                has_train: self.train.is_some(),
+            };
+            v.extend(o.validate(&context, &root.key("optimise")));
         }
         for (i, b) in self.structure.beams.iter().enumerate() {
             v.extend(b.validate(&root.key("structure").key("beams").index(i)));

@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::Edit;
+
 use std::f64::consts::PI;
 
 use common::parse;
@@ -488,4 +490,29 @@ fn energy_balance_of_a_passage() {
     let (e3, share) = energy_balance(2.0e5, 1e-4);
     println!("damped: error {e3:.2e}, dissipated / exchanged {share:.3}");
     assert!(e3 < 5e-3 && share > 0.02 && share > 100.0 * e3);
+}
+
+#[test]
+fn a_load_case_reseeds_a_random_profile_as_the_file_would() {
+    // `Scenario::with_case` sets a random irregularity's seed through `Irregularity::with_seed`
+    // (before: a JSON round trip); the profile must be the one a file with that seed gives,
+    // even when the original's table was already drawn.
+    let text = include_str!("../examples/optimise/pad-transition.toml");
+    let s = common::parse(text);
+    let original: Vec<f64> = (0..50).map(|i| s.contact.irregularity.elevation(i as f64 * 2.1)).collect();
+    let case = btcs::optimise::LoadCase { name: None, train: None, speed: None, seed: Some(2) };
+    let reseeded = s.with_case(&case);
+    let from_file = common::parse(&text.edit("seed = 1, wavelength_min", "seed = 2, wavelength_min"));
+    let mut differs = false;
+    for (i, before) in original.iter().enumerate() {
+        let x = i as f64 * 2.1;
+        let (a, b) =
+            (reseeded.contact.irregularity.elevation(x), from_file.contact.irregularity.elevation(x));
+        assert_eq!(a.to_bits(), b.to_bits(), "x = {x}");
+        differs |= a != *before;
+    }
+    assert!(differs, "the new seed must give another profile");
+    // A deterministic irregularity is left as it is.
+    let fryba = common::parse(include_str!("../examples/verification/fryba.toml"));
+    assert!(fryba.contact.irregularity.with_seed(3).is_none());
 }

@@ -708,7 +708,7 @@ pub(crate) fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
         .iter()
         .flat_map(|c| {
             c.limits.check(c.value).into_iter().map(move |k| {
-                let op = if k.kind == "lower" { "≥" } else { "≤" };
+                let op = k.kind.operator();
                 let verdict = if k.pass { "pass" } else { fail };
                 format!("{} {:.4e} {op} {:.4e} {verdict}", c.name, c.value, k.limit)
             })

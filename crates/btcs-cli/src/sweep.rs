@@ -91,15 +91,13 @@ pub fn sweep(
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let run_case = |(train, kmh): &(String, f64)| -> Result<CaseResult, String> {
-        let mut s = scenario.clone();
-        let v = kmh / 3.6;
-        if let Some(d) = s.analysis.duration.as_mut() {
-            *d *= scenario.speed / v;
-        }
-        s.speed = v;
-        if let (Some(t), false) = (s.train.as_mut(), trains.is_empty()) {
-            t.name = train.clone();
-        }
+        let case = btcs::optimise::LoadCase {
+            name: None,
+            train: (!trains.is_empty()).then(|| train.clone()),
+            speed: Some(kmh / 3.6),
+            seed: None,
+        };
+        let s = scenario.with_case(&case);
         let outcome = btcs::simulate(&s).map_err(|e| format!("{train} at {kmh} km/h: {e}"))?;
         bar.inc(1);
         Ok(CaseResult { train: train.clone(), speed_kmh: *kmh, criteria: outcome.criteria })

@@ -146,11 +146,38 @@ pub struct Limits {
     pub upper: Option<f64>,
 }
 
+/// Which side a limit bounds a value from (`lower` / `upper` in `summary.json`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Bound {
+    /// `value ≥ limit`.
+    Lower,
+    /// `value ≤ limit`.
+    Upper,
+}
+
+impl Bound {
+    /// `lower` or `upper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Bound::Lower => "lower",
+            Bound::Upper => "upper",
+        }
+    }
+    /// `≥` or `≤`, as reports print the constraint.
+    pub fn operator(self) -> &'static str {
+        match self {
+            Bound::Lower => "≥",
+            Bound::Upper => "≤",
+        }
+    }
+}
+
 /// A constraint's verdict on one value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ConstraintCheck {
-    /// `"lower"` or `"upper"`.
-    pub kind: &'static str,
+    /// Which limit.
+    pub kind: Bound,
     /// The limit.
     pub limit: f64,
     /// Distance to the limit on the admissible side (negative: violated), in the
@@ -170,11 +197,11 @@ impl Limits {
         let mut v = Vec::new();
         if let Some(l) = self.lower {
             let margin = value - l;
-            v.push(ConstraintCheck { kind: "lower", limit: l, margin, pass: margin >= 0.0 });
+            v.push(ConstraintCheck { kind: Bound::Lower, limit: l, margin, pass: margin >= 0.0 });
         }
         if let Some(u) = self.upper {
             let margin = u - value;
-            v.push(ConstraintCheck { kind: "upper", limit: u, margin, pass: margin >= 0.0 });
+            v.push(ConstraintCheck { kind: Bound::Upper, limit: u, margin, pass: margin >= 0.0 });
         }
         v
     }

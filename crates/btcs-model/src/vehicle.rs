@@ -653,6 +653,11 @@ register_plugin! {
 pub trait Irregularity: Debug + DynClone + Send + Sync {
     /// Elevation of the rail top at x, m.
     fn elevation(&self, x: f64) -> f64;
+    /// The same irregularity drawn with another random seed (a study's load case); `None`
+    /// for a deterministic one (the default), which a seed does not change.
+    fn with_seed(&self, _seed: u64) -> Option<Box<dyn Irregularity>> {
+        None
+    }
     /// Semantic checks.
     fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
         Vec::new()
@@ -1031,6 +1036,10 @@ impl PartialEq for RandomProfile {
 
 #[typetag::serde(name = "random")]
 impl Irregularity for RandomProfile {
+    fn with_seed(&self, seed: u64) -> Option<Box<dyn Irregularity>> {
+        // A fresh table: the clone would carry the one drawn with the old seed.
+        Some(Box::new(RandomProfile { seed, table: std::sync::OnceLock::new(), ..self.clone() }))
+    }
     fn elevation(&self, x: f64) -> f64 {
         if !(x >= self.from && x <= self.to) {
             return 0.0;

@@ -1,0 +1,273 @@
+//! The optimisation study of a scenario (`[optimise]`) as data: design variables, objectives,
+//! load cases, the search's settings, and their checks. It knows nothing of the scenario that
+//! holds it ([`StudyContext`] carries what the checks need), so `scenario.rs` can hold a study
+//! without a cycle; `optimise.rs` binds the two into an optimisation problem.
+
+use btcs_model::ControlsSpec;
+use btcs_model::error::{Issue, KeyPath, require_output_name};
+use serde::{Deserialize, Serialize};
+
+/// What a study's checks need of its scenario.
+pub struct StudyContext<'a> {
+    /// The controlling functions (the design variables are some of their knots).
+    pub controls: &'a ControlsSpec,
+    /// The criteria's names (the objectives are some of them).
+    pub criteria: Vec<String>,
+    /// Whether the scenario has a `[train]` for load cases to replace.
+    pub has_train: bool,
+}
+
+/// The pseudo-criterion of smoothness.
+pub const TOTAL_VARIATION: &str = "total-variation";
+
+/// The optimisation study of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OptimiseSpec {
+    /// Controlling functions whose knot values are the design variables: `gamma`, `delta`,
+    /// `alpha` (each needs `lower` and `upper`, or a `catalogue`), every knot, or some knots
+    /// only — `gamma[1..5]` (knots 1 to 4) or `gamma[1,3]` — the others keep their values
+    /// (e.g. γ = 1 fixed at the ends of a transition).
+    pub variables: Vec<String>,
+    /// Objectives: names of the scenario's criteria (or `total-variation`).
+    pub objectives: Vec<ObjectiveSpec>,
+    /// How objectives combine over the load cases: `worst` (default) or `mean`.
+    #[serde(default)]
+    pub aggregate: Aggregate,
+    /// Load cases; default one, the scenario as written.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<LoadCase>,
+    /// Check cases: run on the design as written and on the chosen design only, after the
+    /// search, and reported with their constraints — e.g. a lighter train on a design found
+    /// for a heavy one (the reference paper checks the CRH380 on the track optimised for its
+    /// "perspective" train). They cost two runs each, not one per evaluation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub checks: Vec<LoadCase>,
+    /// NSGA-II population (even, default 16).
+    #[serde(default = "default_population")]
+    #[schemars(extend("minimum" = 4))]
+    pub population: usize,
+    /// Generations after the initial population (default 10).
+    #[serde(default = "default_generations")]
+    pub generations: usize,
+    /// Random seed of the search (default 1).
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// `nsga2` (default: the compromise set) or `pattern-search` (a constrained local
+    /// refinement of the design as written, `generations` = its iteration budget).
+    #[serde(default)]
+    pub algorithm: Algorithm,
+    /// Pattern search only: weights of a weighted sum of the objectives (in minimisation
+    /// form); default the first objective alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+    /// The "simplest" design reported beside the compromise is the feasible one of least total
+    /// variation whose every objective is within this fraction of the compromise's (default
+    /// 0.02).
+    #[serde(default = "default_simplest_within")]
+    #[schemars(extend("minimum" = 0))]
+    pub simplest_within: f64,
+}
+
+fn default_simplest_within() -> f64 {
+    0.02
+}
+
+/// The search algorithm of a study.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// NSGA-II: the set of compromise designs.
+    #[default]
+    Nsga2,
+    /// Compass search with feasibility rules: one design refined.
+    PatternSearch,
+}
+
+fn default_population() -> usize {
+    16
+}
+fn default_generations() -> usize {
+    10
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// One objective.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveSpec {
+    /// Criterion name (as reported in `summary.json`), or `total-variation`.
+    pub criterion: String,
+    /// `minimise` (default) or `maximise`.
+    #[serde(default = "minimise")]
+    pub sense: SenseSpec,
+}
+
+fn minimise() -> SenseSpec {
+    SenseSpec::Minimise
+}
+
+/// Sense of an objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum SenseSpec {
+    /// Smaller is better.
+    Minimise,
+    /// Larger is better.
+    Maximise,
+}
+
+/// How objectives combine over load cases.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Aggregate {
+    /// The worst case (largest for a minimised objective).
+    #[default]
+    Worst,
+    /// The mean over the cases.
+    Mean,
+}
+
+/// A load case: the scenario with its train, speed or irregularity seed replaced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LoadCase {
+    /// Name in reports; default `case<i>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Library train replacing the scenario's `[train]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train: Option<String>,
+    /// Speed, m/s (an explicit `duration` is scaled to cover the same distance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub speed: Option<f64>,
+    /// Seed of a `random` irregularity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+/// `gamma`, `gamma[1..5]` or `gamma[1,3]` → the function's name and its knots (`None`: all).
+pub(crate) fn parse_variable(entry: &str) -> Result<(String, Option<Vec<usize>>), String> {
+    let Some((name, rest)) = entry.split_once('[') else { return Ok((entry.trim().to_string(), None)) };
+    let inner =
+        rest.strip_suffix(']').ok_or_else(|| format!("`{entry}`: expected NAME[i..j] or NAME[i,j,…]"))?;
+    let index =
+        |t: &str| t.trim().parse::<usize>().map_err(|_| format!("`{entry}`: `{t}` is not a knot index"));
+    let knots = match inner.split_once("..") {
+        Some((a, b)) => (index(a)?..index(b)?).collect(),
+        None => inner.split(',').map(index).collect::<Result<Vec<_>, _>>()?,
+    };
+    Ok((name.trim().to_string(), Some(knots)))
+}
+
+impl OptimiseSpec {
+    /// Semantic checks against what the scenario offers.
+    pub fn validate(&self, scenario: &StudyContext, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if self.variables.is_empty() {
+            v.push(Issue::new(
+                path.key("variables"),
+                "name the controlling functions to optimise (gamma, delta, alpha)",
+            ));
+        }
+        let mut controls = scenario.controls.clone();
+        for (i, entry) in self.variables.iter().enumerate() {
+            let at = path.key("variables").index(i);
+            let (name, knots) = match parse_variable(entry) {
+                Ok(p) => p,
+                Err(e) => {
+                    v.push(Issue::new(at, e));
+                    continue;
+                }
+            };
+            match controls.by_name(&name) {
+                None => v.push(Issue::new(
+                    at,
+                    format!("unknown controlling function `{name}`; known: gamma, delta, alpha"),
+                )),
+                Some(None) => {
+                    v.push(Issue::new(at, format!("the scenario defines no [controls.{name}] to optimise")))
+                }
+                Some(Some(c)) => {
+                    if c.catalogue.is_none() && (c.lower.is_none() || c.upper.is_none()) {
+                        v.push(Issue::new(at.clone(), format!("[controls.{name}] needs `lower` and `upper` (or a `catalogue`) to be a design variable")));
+                    }
+                    let n = c.values.len();
+                    if let Some(k) = knots.as_ref().and_then(|k| k.iter().find(|&&k| k >= n)) {
+                        v.push(Issue::new(
+                            at,
+                            format!(
+                                "[controls.{name}] has {n} knots (0 … {}); no knot {k}",
+                                n.saturating_sub(1)
+                            ),
+                        ));
+                    } else if knots.as_ref().is_some_and(|k| k.is_empty()) {
+                        v.push(Issue::new(at, "the knot list is empty"));
+                    }
+                }
+            }
+        }
+        if self.objectives.is_empty() {
+            v.push(Issue::new(path.key("objectives"), "give at least one objective"));
+        }
+        let names = &scenario.criteria;
+        for (i, o) in self.objectives.iter().enumerate() {
+            if o.criterion != TOTAL_VARIATION && !names.contains(&o.criterion) {
+                v.push(Issue::new(
+                    path.key("objectives").index(i).key("criterion"),
+                    format!(
+                        "no criterion `{}` in [[criteria]]; defined: {}, {TOTAL_VARIATION}",
+                        o.criterion,
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+        if let Some(w) = &self.weights
+            && w.len() != self.objectives.len()
+        {
+            v.push(Issue::new(
+                path.key("weights"),
+                format!("give one weight per objective ({})", self.objectives.len()),
+            ));
+        }
+        if self.population < 4 || self.population % 2 == 1 {
+            v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
+        }
+        for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
+            let mut seen = Vec::new();
+            for (i, c) in cases.iter().enumerate() {
+                if let Some(n) = &c.name {
+                    let at = path.key(list).index(i).key("name");
+                    require_output_name(&mut v, at.clone(), n, "load-case name");
+                    // It also names the case's run directory `cases/NAME/`.
+                    if n.contains(['/', '\\']) || n == "." || n == ".." {
+                        v.push(Issue::new(
+                            at.clone(),
+                            format!("load-case name `{n}` names the directory `{list}/{n}/`: no slashes, not `.` or `..`"),
+                        ));
+                    }
+                    if seen.contains(&n) {
+                        v.push(Issue::new(
+                            at,
+                            format!("duplicate name `{n}`: each case writes its own `{list}/{n}/`"),
+                        ));
+                    }
+                    seen.push(n);
+                }
+                if let Some(t) = &c.train {
+                    let at = path.key(list).index(i).key("train");
+                    if btcs_model::trains::find(t).is_none() {
+                        v.push(Issue::new(at, format!("unknown train `{t}` (see `btcs trains`)")));
+                    } else if !scenario.has_train {
+                        v.push(Issue::new(at, "the scenario has no [train] to replace"));
+                    }
+                }
+            }
+        }
+        v
+    }
+}
