@@ -3,6 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+// The verification tests' helpers (`Edit`: an edit of an example that must find its pattern).
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
+use common::Edit;
+
 fn btcs(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_btcs")).args(args).current_dir(root()).output().expect("run btcs")
 }
@@ -16,26 +22,6 @@ fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-/// `str::replace` for editing a bundled example in a test, failing when the pattern is not in
-/// the text: an edit that silently did nothing would test the unedited file.
-trait Edit {
-    /// Every occurrence of `from` replaced by `to`; panics when there is none.
-    fn edit(&self, from: &str, to: &str) -> String;
-    /// The first `n` occurrences; panics when there is none.
-    fn edit_n(&self, from: &str, to: &str, n: usize) -> String;
-}
-
-impl Edit for str {
-    fn edit(&self, from: &str, to: &str) -> String {
-        assert!(self.contains(from), "the text to edit has no `{from}`");
-        self.replace(from, to)
-    }
-    fn edit_n(&self, from: &str, to: &str, n: usize) -> String {
-        assert!(self.contains(from), "the text to edit has no `{from}`");
-        self.replacen(from, to, n)
-    }
 }
 
 fn text(o: &[u8]) -> String {
