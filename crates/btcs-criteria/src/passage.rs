@@ -669,15 +669,18 @@ register_plugin! {
     example: r#"{ type = "dynamic-amplification", beam = "bridge", x = 298.0 }"#,
 }
 
-/// Zero-phase 4th-order Butterworth low-pass of `x` sampled at `fs` Hz (two biquads by the
-/// bilinear transform with pre-warping, run forwards then backwards; each pass starts from the
-/// end value it meets, so a constant signal passes unchanged). No filtering at or above
-/// Nyquist.
+/// Zero-phase 4th-order Butterworth low-pass of `x` sampled at `fs` Hz: two biquads by the
+/// bilinear transform with pre-warping, run forwards then backwards, with the ends treated as
+/// scipy's `sosfiltfilt` treats them — the signal extended at each end by its odd reflection
+/// (`PAD` samples), and each pass started in the steady state of its first value — so that
+/// the result is scipy's `sosfiltfilt(butter(4, fc, fs=fs, output="sos"), x)` to round-off
+/// (`tests/filters.rs`) and a constant passes unchanged. No filtering at or above Nyquist.
 pub fn low_pass(x: &[f64], cutoff: f64, fs: f64) -> Vec<f64> {
     if x.is_empty() || cutoff >= 0.5 * fs {
         return x.to_vec();
     }
     let k = (std::f64::consts::PI * cutoff / fs).tan();
+    // [b0, b1, b2, a1, a2] per section, a0 = 1.
     let sections: Vec<[f64; 5]> = [0.541_196_100_146_197, 1.306_562_964_876_376_5]
         .iter()
         .map(|&q| {
@@ -686,25 +689,37 @@ pub fn low_pass(x: &[f64], cutoff: f64, fs: f64) -> Vec<f64> {
             [b0, 2.0 * b0, b0, 2.0 * (k * k - 1.0) * norm, (1.0 - k / q + k * k) * norm]
         })
         .collect();
-    let pass = |input: &mut Vec<f64>| {
-        let x0 = input[0];
+    // scipy's default pad length, 3 (2 sections + 1), at most the signal's length − 1.
+    const PAD: usize = 15;
+    let n = x.len();
+    let pad = PAD.min(n - 1);
+    let mut ext = Vec::with_capacity(n + 2 * pad);
+    ext.extend((1..=pad).rev().map(|i| 2.0 * x[0] - x[i]));
+    ext.extend_from_slice(x);
+    ext.extend((1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
+    // One pass of the cascade in transposed direct form II, each section starting in the
+    // steady state of a constant input equal to the first sample (scipy's `sosfilt_zi`).
+    let pass = |v: &mut Vec<f64>| {
+        let mut level = v[0];
         for s in &sections {
-            let (mut z1, mut z2) = (0.0, 0.0);
-            for v in input.iter_mut() {
-                let u = *v - x0;
-                let y = s[0] * u + z1;
-                z1 = s[1] * u - s[3] * y + z2;
-                z2 = s[2] * u - s[4] * y;
-                *v = y + x0;
+            let gain = (s[0] + s[1] + s[2]) / (1.0 + s[3] + s[4]);
+            let y0 = gain * level;
+            let mut z2 = s[2] * level - s[4] * y0;
+            let mut z1 = s[1] * level - s[3] * y0 + z2;
+            for u in v.iter_mut() {
+                let y = s[0] * *u + z1;
+                z1 = s[1] * *u - s[3] * y + z2;
+                z2 = s[2] * *u - s[4] * y;
+                *u = y;
             }
+            level = y0;
         }
     };
-    let mut y = x.to_vec();
-    pass(&mut y);
-    y.reverse();
-    pass(&mut y);
-    y.reverse();
-    y
+    pass(&mut ext);
+    ext.reverse();
+    pass(&mut ext);
+    ext.reverse();
+    ext[pad..pad + n].to_vec()
 }
 
 #[cfg(test)]
