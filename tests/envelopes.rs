@@ -88,14 +88,11 @@ fn moment_and_deflection_envelopes_of_a_slow_force_in_closed_form() {
 
 /// A 60 m discrete track (CHN60 on Kelvin–Voigt pads every 0.6 m, sleepers, ballast,
 /// subgrade) under two 100 kN axles at 50 m/s, with pad-force probes at three supports.
-const TRACK: &str = r#"speed = 50.0
-    [track]
-    rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
-    sleeper_mass = 125.0
-    ballast_mass = 531.4
-    pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }
-    ballast = { type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }
-    subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+fn track() -> String {
+    format!("speed = 50.0\n{}{TRACK_REST}", common::LINEAR_TRACK)
+}
+
+const TRACK_REST: &str = r#"
     [[zones]]
     name = "plain"
     length = 60.0
@@ -132,7 +129,7 @@ const TRACK: &str = r#"speed = 50.0
 fn a_bed_force_envelope_holds_the_extremes_of_every_support_history() {
     // At a support, the envelope is the extreme of that support's pad-force history (recorded
     // every step): the same evaluation, so equal exactly, times included.
-    let o = btcs::simulate(&common::parse(TRACK)).unwrap();
+    let o = btcs::simulate(&common::parse(&track())).unwrap();
     let e = envelope(&o, "pad");
     assert_eq!(e.unit, "N");
     assert!(e.x.windows(2).all(|p| p[0] < p[1]) && e.x[0] >= 20.0 && *e.x.last().unwrap() <= 40.0);
@@ -156,14 +153,14 @@ fn a_bed_force_envelope_holds_the_extremes_of_every_support_history() {
 
 #[test]
 fn envelopes_that_cannot_be_recorded_are_refused_at_their_key() {
-    let bad = TRACK.edit(
+    let bad = track().edit(
         "quantity = \"bed-force\"\n    layer = \"pad\"\n    range = [20.0, 40.0]",
         "quantity = \"contact-force\"",
     );
     let e =
         btcs::diagnostics::parse(&bad, "t.toml", btcs::diagnostics::Format::Toml).unwrap_err().to_string();
     assert!(e.contains("envelopes[0].quantity"), "{e}");
-    let s = common::parse(&TRACK.edit("range = [20.0, 40.0]", "range = [70.0, 80.0]"));
+    let s = common::parse(&track().edit("range = [20.0, 40.0]", "range = [70.0, 80.0]"));
     let e = btcs::prepare(&s).err().expect("an empty range must be refused").to_string();
     assert!(e.contains("envelopes[0].range") && e.contains("no support"), "{e}");
     let s = common::parse(&slow_force_over_span().edit("range = [5.0, 20.0]", "beam = \"deck\""));

@@ -3,6 +3,17 @@
 
 use std::f64::consts::PI;
 
+/// A linear layered track, one rail (CHN60 on Kelvin–Voigt pads every 0.6 m, 125 kg half
+/// sleepers, 531.4 kg ballast blocks, ballast and subgrade), as a `[track]` table.
+pub const LINEAR_TRACK: &str = r#"[track]
+rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+sleeper_mass = 125.0
+ballast_mass = 531.4
+pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }
+ballast = { type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }
+subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+"#;
+
 /// `str::replace` for editing a bundled example in a test, failing when the pattern is not in
 /// the text: an edit that silently did nothing would test the unedited file.
 pub trait Edit {

@@ -401,17 +401,8 @@ fn simulate_with_plots_writes_the_figures_and_the_report() {
     let scenario = dir.join("car.toml");
     std::fs::write(
         &scenario,
-        r#"title = "coach over a dip"
-        speed = 70.0
-        gravity = 9.81
-        [track]
-        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
-        rail_element_length = 0.3
-        sleeper_mass = 125.0
-        ballast_mass = 531.4
-        pad = { type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }
-        ballast = { type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }
-        subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+        format!("title = \"coach over a dip\"\nspeed = 70.0\ngravity = 9.81\n{}", common::LINEAR_TRACK)
+            + r#"
         [[zones]]
         name = "left"
         length = 30.0
