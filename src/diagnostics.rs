@@ -68,6 +68,7 @@ impl std::fmt::Display for Diagnostic {
 }
 
 /// Why a scenario could not be loaded.
+#[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.

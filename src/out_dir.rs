@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 pub const MARKER: &str = ".btcs-output";
 
 /// Why an output directory cannot be used.
+#[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum OutDirError {
     /// The path is a file, the current directory, or holds an input.

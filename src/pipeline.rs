@@ -13,6 +13,7 @@ use serde::Serialize;
 use crate::scenario::Scenario;
 
 /// Why a run failed.
+#[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The scenario is inconsistent.

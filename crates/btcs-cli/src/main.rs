@@ -286,7 +286,6 @@ fn prepare<'s>(file: &Path, s: &'s btcs::Scenario) -> Result<btcs::Prepared<'s>,
 
 fn scenario_reports(e: ScenarioError) -> Vec<Report> {
     match e {
-        ScenarioError::Io { .. } => vec![Report::msg(e.to_string())],
         ScenarioError::Invalid { file, source_text, diagnostics } => diagnostics
             .into_iter()
             .map(|d| {
@@ -298,6 +297,8 @@ fn scenario_reports(e: ScenarioError) -> Vec<Report> {
                 Report::new(m).with_source_code(NamedSource::new(file.clone(), source_text.clone()))
             })
             .collect(),
+        // `Io` and any later kind: its message.
+        e => vec![Report::msg(e.to_string())],
     }
 }
 

@@ -19,6 +19,7 @@ use dyn_clone::DynClone;
 use serde::{Deserialize, Serialize};
 
 /// Why a criterion could not be evaluated.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CriterionError {
     /// The criterion reads a probe the run did not record.

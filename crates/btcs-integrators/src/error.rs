@@ -1,6 +1,7 @@
 //! Errors of the time-integration stage.
 
 /// Why a time integration stopped.
+#[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum IntegrationError {
     /// The solution stopped being finite.

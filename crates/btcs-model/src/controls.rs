@@ -207,7 +207,8 @@ impl Control {
             if let Some(c) = &self.catalogue
                 && !c.iter().any(|&y| (y - x).abs() <= 1e-12 * y.abs().max(1.0))
             {
-                v.push(Issue::new(p, format!("{x} is not in the catalogue {c:?}")));
+                let list: Vec<String> = c.iter().map(|y| y.to_string()).collect();
+                v.push(Issue::new(p, format!("{x} is not in the catalogue [{}]", list.join(", "))));
             }
         }
         v

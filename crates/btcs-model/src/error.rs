@@ -157,6 +157,7 @@ pub fn require_non_negative(issues: &mut Vec<Issue>, path: KeyPath, value: f64, 
 }
 
 /// Errors raised while assembling a model from its description.
+#[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     /// The description is inconsistent; every problem found is listed.
