@@ -7,7 +7,7 @@ use btcs::integrators::HhtAlpha;
 use btcs::model::{
     BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity, Share, StructureSpec,
 };
-use btcs::{AnalysisSpec, OutputSpec, Scenario};
+use btcs::{AnalysisSpec, Scenario};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Two 20 m spans, continuous over the middle support, 1 % damping at modes 1 and 2.
@@ -34,26 +34,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bogie = MovingForce { load: 1.7e5, offsets: vec![0.0, 2.5], start: 0.0, beam: None };
     let scenario = Scenario {
         title: "library example".into(),
-        speed: 300.0 / 3.6,
-        gravity: 0.0,
-        structure_weight: true,
         // The deck is the whole cross-section and the axle loads are whole axles (explicit
         // loads are applied as written; a library train would be applied in full too).
         share: Share::WholeTrack,
         structure: StructureSpec { beams: vec![deck] },
-        track: None,
-        zones: vec![],
-        controls: Default::default(),
         loads: vec![Box::new(bogie)],
-        vehicles: vec![],
-        train: None,
-        contact: Default::default(),
-        analysis: AnalysisSpec {
-            free_vibration: 0.5,
-            integrator: Box::new(HhtAlpha { alpha: -0.05 }),
-            ..AnalysisSpec::with_time_step(5e-4)
-        },
-        envelopes: vec![],
         probes: vec![ProbeSpec { x: 10.0, ..ProbeSpec::new("w_span1", Quantity::Displacement) }],
         criteria: vec![Box::new(ProbeStatistic {
             probe: "w_span1".into(),
@@ -62,8 +47,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             lower: None,
             upper: None,
         })],
-        output: OutputSpec::default(),
-        optimise: None,
+        // Everything else at its default: no gravity, no track, no vehicles, every step recorded.
+        ..Scenario::new(
+            300.0 / 3.6,
+            AnalysisSpec {
+                free_vibration: 0.5,
+                integrator: Box::new(HhtAlpha { alpha: -0.05 }),
+                ..AnalysisSpec::with_time_step(5e-4)
+            },
+        )
     };
 
     let outcome = btcs::simulate(&scenario)?;

@@ -204,6 +204,33 @@ impl Default for OutputSpec {
 }
 
 impl Scenario {
+    /// A scenario of loads moving at `speed` (m/s) integrated as `analysis` says, every other
+    /// section empty or at its default (no gravity, one rail's share): the start of a scenario
+    /// written in code, `Scenario { structure, loads, probes, ..Scenario::new(v, analysis) }`.
+    pub fn new(speed: f64, analysis: AnalysisSpec) -> Self {
+        Self {
+            title: String::new(),
+            speed,
+            gravity: 0.0,
+            structure_weight: true,
+            share: btcs_model::Share::default(),
+            structure: StructureSpec::default(),
+            track: None,
+            zones: Vec::new(),
+            controls: ControlsSpec::default(),
+            loads: Vec::new(),
+            vehicles: Vec::new(),
+            train: None,
+            contact: btcs_model::vehicle::ContactSpec::default(),
+            analysis,
+            probes: Vec::new(),
+            envelopes: Vec::new(),
+            criteria: Vec::new(),
+            output: OutputSpec::default(),
+            optimise: None,
+        }
+    }
+
     /// The model stage's view of this scenario.
     pub fn model_spec(&self) -> ModelSpec<'_> {
         ModelSpec {
