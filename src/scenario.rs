@@ -294,9 +294,6 @@ impl Scenario {
             };
             v.extend(o.validate(&context, &root.key("optimise")));
         }
-        for (i, b) in self.structure.beams.iter().enumerate() {
-            v.extend(b.validate(&root.key("structure").key("beams").index(i)));
-        }
         let a = root.key("analysis");
         require_positive(&mut v, a.key("time_step"), self.analysis.time_step, "time step (s)");
         if let Some(d) = self.analysis.duration {

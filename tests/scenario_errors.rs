@@ -375,3 +375,30 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_beam_beside_a_track_is_reported_at_its_own_index_and_once() {
+    // Issue #14, item 2: the assembly reported a problem of `structure.beams[i]` at its index
+    // among the assembled beams, which with a track start with the generated rail and decks.
+    let zone = include_str!("../examples/track/bridge-zone.toml");
+    let beam = |extra: &str| {
+        format!(
+            "{zone}\n[[structure.beams]]\nname = \"far\"\nx0 = 1000.0\nlength = 2.0\nelement_length = 1.0\n{extra}\n\
+             element = {{ type = \"euler-bernoulli\", youngs_modulus = 2.1e11, second_moment = 3e-5, mass_per_length = 60.0 }}\n"
+        )
+    };
+    let s = parse(&beam("damping = { ratio = 0.02, modes = [1, 50] }"), "z.toml", Format::Toml).unwrap();
+    let e = btcs::prepare(&s).err().expect("50 modes of a 2-element beam must be refused").to_string();
+    assert!(e.contains("structure.beams[0].damping.modes") && e.contains("mode 50"), "{e}");
+    // A bad beam is reported once, at its key.
+    let d = diagnostics(
+        &beam("left_end = \"free\"\nright_end = \"free\"\nsprings = []").edit_n(
+            "length = 2.0",
+            "length = -2.0",
+            1,
+        ),
+        Format::Toml,
+    );
+    let at: Vec<&Diagnostic> = d.iter().filter(|d| d.key == "structure.beams[0].length").collect();
+    assert_eq!(at.len(), 1, "{d:#?}");
+}

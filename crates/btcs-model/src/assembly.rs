@@ -99,6 +99,20 @@ pub struct StructureInput {
     pub vehicles: Vec<VehicleInput>,
     /// Wheel–rail contact (required with vehicles).
     pub contact: Option<Contact>,
+    /// How many of `beams` come first from a generator (the track's rail and decks) rather
+    /// than from `structure.beams`: a problem of beam `i ≥` this is reported at
+    /// `structure.beams[i − generated_beams]`, one of a generated beam at `track`.
+    pub generated_beams: usize,
+}
+
+impl StructureInput {
+    /// Where a problem of beam `i` is reported.
+    pub fn beam_key(&self, i: usize) -> KeyPath {
+        match i.checked_sub(self.generated_beams) {
+            Some(own) => KeyPath::root().key("structure").key("beams").index(own),
+            None => KeyPath::root().key("track"),
+        }
+    }
 }
 
 /// A vehicle to mount: its matrices and where it runs.
@@ -376,7 +390,7 @@ impl StructuralModel {
         let specs = &input.beams;
         let mut issues = Vec::new();
         for (i, b) in specs.iter().enumerate() {
-            issues.extend(b.validate(&KeyPath::root().key("structure").key("beams").index(i)));
+            issues.extend(b.validate(&input.beam_key(i)));
         }
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
@@ -428,7 +442,7 @@ impl StructuralModel {
             for &(d, k, _) in &mesh.springs {
                 k_b.push((d, d, k));
             }
-            let rayleigh = rayleigh_coefficients(spec, bi, &m_b, &k_b)?;
+            let rayleigh = rayleigh_coefficients(spec, &input.beam_key(bi), &m_b, &k_b)?;
             // Only non-zero contributions: an undamped structure gets an empty C, which the
             // integrators then skip.
             for (coefficient, entries) in [(rayleigh.0, &m_b), (rayleigh.1, &k_b)] {
@@ -635,7 +649,7 @@ fn beam_terms(b: &MeshedBeam, x: f64, sign: f64, out: &mut Vec<(usize, f64)>) ->
 
 fn rayleigh_coefficients(
     spec: &BeamSpec,
-    beam_index: usize,
+    key: &KeyPath,
     m: &[(usize, usize, f64)],
     k: &[(usize, usize, f64)],
 ) -> Result<(f64, f64), ModelError> {
@@ -653,7 +667,7 @@ fn rayleigh_coefficients(
         let need = i.max(j);
         if need > nb {
             return Err(ModelError::Invalid(vec![Issue::new(
-                KeyPath::root().key("structure").key("beams").index(beam_index).key("damping").key("modes"),
+                key.key("damping").key("modes"),
                 format!("mode {need} requested but the mesh has only {nb} degrees of freedom"),
             )]));
         }

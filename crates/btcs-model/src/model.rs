@@ -104,6 +104,10 @@ impl ModelSpec<'_> {
         if !(self.gravity.is_finite() && self.gravity >= 0.0) {
             v.push(Issue::new(root.key("gravity"), "gravity must be ≥ 0 m/s²"));
         }
+        // Each beam once, here (the assembly checks again only what it is handed directly).
+        for (i, b) in self.structure.beams.iter().enumerate() {
+            v.extend(b.validate(&root.key("structure").key("beams").index(i)));
+        }
         if self.structure.beams.is_empty() && self.track.is_none() {
             v.push(Issue::new(
                 root.key("structure").key("beams"),
@@ -262,9 +266,6 @@ impl ModelSpec<'_> {
     /// Validates, assembles and compiles everything; all problems found are reported together.
     pub fn build(&self) -> Result<Model, ModelError> {
         let mut issues = self.validate();
-        for (i, b) in self.structure.beams.iter().enumerate() {
-            issues.extend(b.validate(&KeyPath::root().key("structure").key("beams").index(i)));
-        }
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
@@ -272,6 +273,7 @@ impl ModelSpec<'_> {
         if let Some(t) = self.track {
             t.generate(self.zones, self.controls, &mut input);
         }
+        input.generated_beams = input.beams.len();
         input.beams.extend(self.structure.beams.iter().cloned());
         let beam_of = |b: &Option<String>| {
             b.as_ref().and_then(|name| input.beams.iter().position(|x| &x.name == name)).unwrap_or(0)
