@@ -197,7 +197,7 @@ impl Layout {
     fn of(model: &Model, scenario: &Scenario) -> Self {
         let st = &model.structure;
         let cs = &st.connections;
-        let top = cs.layer_index("pad").or_else(|| cs.layer_index("bed"));
+        let top = cs.top_layer();
         let mut supports: Vec<[f64; 3]> = cs
             .items
             .iter()

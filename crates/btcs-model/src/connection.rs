@@ -30,6 +30,21 @@ pub struct ConnectionItem {
     pub length: f64,
 }
 
+/// The names of the layered track's resilient layers (the `[track]` keys of their laws):
+/// what probes, criteria, γ(x) and reports name a layer by.
+pub mod layer {
+    /// Rail pads and fastenings, rail to sleeper (discrete bed): the top layer.
+    pub const PAD: &str = "pad";
+    /// Ballast, sleeper to ballast block (discrete bed).
+    pub const BALLAST: &str = "ballast";
+    /// Subgrade, ballast block to ground or deck (discrete bed).
+    pub const SUBGRADE: &str = "subgrade";
+    /// The whole bed per support (continuous formulation): the top layer.
+    pub const BED: &str = "bed";
+    /// Every layer the track generator makes.
+    pub const ALL: [&str; 4] = [PAD, BALLAST, SUBGRADE, BED];
+}
+
 /// All connections of a structure, stored flat (no per-connection allocation).
 #[derive(Debug, Clone, Default)]
 pub struct ConnectionSet {
@@ -178,6 +193,17 @@ impl ConnectionSet {
     /// Index of the layer named `name`.
     pub fn layer_index(&self, name: &str) -> Option<usize> {
         self.layers.iter().position(|l| l == name)
+    }
+
+    /// The layer that carries the rail: the pads of a discrete bed, else a continuous bed.
+    pub fn top_layer(&self) -> Option<usize> {
+        self.layer_index(layer::PAD).or_else(|| self.layer_index(layer::BED))
+    }
+
+    /// The top layer's name when the structure has one, else `bed` (the name a probe that
+    /// asks for the default layer reports as missing).
+    pub fn top_layer_name(&self) -> &str {
+        self.top_layer().map_or(layer::BED, |i| self.layers[i].as_str())
     }
 
     /// The connection of layer `layer` whose x is nearest to `x`.

@@ -370,7 +370,7 @@ impl ModelSpec<'_> {
         // Every wheel's contact force and the rail-bed load under it (the top layer's support
         // nearest to the wheel), and every car body's acceleration are recorded.
         let cs = &structure.connections;
-        let top = cs.layer_index("pad").or_else(|| cs.layer_index("bed"));
+        let top = cs.top_layer();
         let supports: Vec<(f64, usize)> = top.map_or(Vec::new(), |layer| {
             let mut s: Vec<(f64, usize)> =
                 (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();

@@ -236,9 +236,7 @@ impl CompiledProbe {
                 ));
             }
             Quantity::BedForce | Quantity::BedEnergy | Quantity::BedIntegral => {
-                let layer_name = spec.layer.clone().unwrap_or_else(|| {
-                    if cs.layer_index("pad").is_some() { "pad".into() } else { "bed".into() }
-                });
+                let layer_name = spec.layer.clone().unwrap_or_else(|| cs.top_layer_name().to_string());
                 let layer = cs.layer_index(&layer_name).ok_or_else(|| {
                     Issue::new(
                         path.key("layer"),

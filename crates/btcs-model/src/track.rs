@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::assembly::{Attach, ConnectionSpec, StructureInput};
 use crate::beam::{BeamSpec, Damping, EndCondition};
-use crate::connection::ConnectionItem;
+use crate::connection::{ConnectionItem, layer};
 use crate::controls::{Control, ControlsSpec};
 use crate::element::{BeamElement, GAUSS_4};
 use crate::error::{Issue, KeyPath, require_mesh_size, require_non_negative, require_positive};
@@ -217,9 +217,12 @@ impl TrackSpec {
         require_mesh_size(&mut v, t.key("sleeper_spacing"), length, self.sleeper_spacing, "sleepers");
         require_non_negative(&mut v, t.key("sleeper_mass"), self.sleeper_mass, "sleeper mass (kg)");
         require_non_negative(&mut v, t.key("ballast_mass"), self.ballast_mass, "ballast mass (kg)");
-        for (k, law) in
-            [("pad", &self.pad), ("ballast", &self.ballast), ("subgrade", &self.subgrade), ("bed", &self.bed)]
-        {
+        for (k, law) in [
+            (layer::PAD, &self.pad),
+            (layer::BALLAST, &self.ballast),
+            (layer::SUBGRADE, &self.subgrade),
+            (layer::BED, &self.bed),
+        ] {
             if let Some(l) = law {
                 v.extend(l.validate(&t.key(k)));
             }
@@ -266,7 +269,7 @@ impl TrackSpec {
             }
         }
         if let Some(l) = &self.gamma_layer
-            && !["pad", "ballast", "subgrade", "bed"].contains(&l.as_str())
+            && !layer::ALL.contains(&l.as_str())
         {
             v.push(Issue::new(
                 t.key("gamma_layer"),
@@ -336,8 +339,8 @@ impl TrackSpec {
         let delta = controls.delta.clone().unwrap_or_else(|| Control::constant(self.sleeper_spacing));
         let gamma = controls.gamma.clone().unwrap_or_else(|| Control::constant(1.0));
         let gamma_layer = self.gamma_layer.clone().unwrap_or_else(|| match self.formulation {
-            BedFormulation::Discrete => "pad".into(),
-            BedFormulation::Continuous => "bed".into(),
+            BedFormulation::Discrete => layer::PAD.into(),
+            BedFormulation::Continuous => layer::BED.into(),
         });
         let sleepers = match self.formulation {
             BedFormulation::Discrete => self.sleeper_positions(length, &delta),
@@ -390,14 +393,14 @@ impl TrackSpec {
                 .find(|&&(_, a, b)| x >= a && x <= b)
                 .map_or(Attach::Ground, |&(beam, _, _)| Attach::Beam { beam, x })
         };
-        let layer = |name: &str, input: &mut StructureInput| match input.layers.iter().position(|l| l == name)
-        {
-            Some(i) => i,
-            None => {
-                input.layers.push(name.to_string());
-                input.layers.len() - 1
-            }
-        };
+        let layer_id_of =
+            |name: &str, input: &mut StructureInput| match input.layers.iter().position(|l| l == name) {
+                Some(i) => i,
+                None => {
+                    input.layers.push(name.to_string());
+                    input.layers.len() - 1
+                }
+            };
         let law = |l: &(dyn FoundationLaw + 'static), input: &mut StructureInput| {
             input.laws.push(dyn_clone::clone_box(l));
             input.laws.len() - 1
@@ -406,22 +409,22 @@ impl TrackSpec {
         match self.formulation {
             BedFormulation::Discrete => {
                 let chain: Vec<(&str, &Box<dyn FoundationLaw>, f64)> = [
-                    ("pad", self.pad.as_ref(), self.sleeper_mass),
-                    ("ballast", self.ballast.as_ref(), self.ballast_mass),
-                    ("subgrade", self.subgrade.as_ref(), 0.0),
+                    (layer::PAD, self.pad.as_ref(), self.sleeper_mass),
+                    (layer::BALLAST, self.ballast.as_ref(), self.ballast_mass),
+                    (layer::SUBGRADE, self.subgrade.as_ref(), 0.0),
                 ]
                 .into_iter()
                 .filter_map(|(n, l, m)| l.map(|l| (n, l, m)))
                 .collect();
                 let ids: Vec<(usize, usize)> =
-                    chain.iter().map(|(n, l, _)| (layer(n, input), law(l.as_ref(), input))).collect();
+                    chain.iter().map(|(n, l, _)| (layer_id_of(n, input), law(l.as_ref(), input))).collect();
                 let mut previous_blocks: Option<usize> = None;
                 let shear_ids = self.ballast_shear.as_ref().map(|sh| {
                     let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
                         stiffness: sh.stiffness.max(f64::MIN_POSITIVE),
                         damping: sh.damping,
                     });
-                    (layer("ballast-shear", input), law(kv.as_ref(), input))
+                    (layer_id_of("ballast-shear", input), law(kv.as_ref(), input))
                 });
                 // Each sleeper stands for half the distance to each neighbour (its bay).
                 let bay = |i: usize| {
@@ -480,7 +483,7 @@ impl TrackSpec {
             }
             BedFormulation::Continuous => {
                 let Some(bed) = &self.bed else { return };
-                let (layer_id, law_id) = (layer("bed", input), law(bed.as_ref(), input));
+                let (layer_id, law_id) = (layer_id_of(layer::BED, input), law(bed.as_ref(), input));
                 // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
                 // products of a linear bed on Hermite elements.
                 let rail_nodes = mesh_positions(length, self.rail_element_length);
@@ -489,7 +492,7 @@ impl TrackSpec {
                     for &(xi, wg) in &GAUSS_4 {
                         let x = w[0] + xi * le;
                         let d = delta.at(x);
-                        let g = if gamma_layer == "bed" { gamma.at(x) } else { 1.0 };
+                        let g = if gamma_layer == layer::BED { gamma.at(x) } else { 1.0 };
                         let item = ConnectionItem {
                             law: law_id,
                             gamma: g,
