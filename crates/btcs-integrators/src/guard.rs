@@ -86,3 +86,61 @@ impl Observer for DivergenceGuard<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use btcs_model::linalg::{SparseMatrix, sparse_from_triplets};
+
+    /// Two unit masses on unit springs; only the guard's reading of the state matters here.
+    struct Two(SparseMatrix);
+
+    impl SecondOrderSystem for Two {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn mass(&self) -> &SparseMatrix {
+            &self.0
+        }
+        fn damping(&self) -> &SparseMatrix {
+            &self.0
+        }
+        fn stiffness(&self) -> &SparseMatrix {
+            &self.0
+        }
+        fn external_force(&self, _t: f64, out: &mut [f64]) {
+            out.fill(0.0);
+        }
+        fn describe_dof(&self, dof: usize) -> String {
+            format!("mass {dof}")
+        }
+    }
+
+    fn state(u: [f64; 2]) -> State {
+        State { u: u.to_vec(), ..State::at_rest(2) }
+    }
+
+    #[test]
+    fn the_guard_stops_a_departure_past_its_limit_and_only_then() {
+        let system = Two(sparse_from_triplets(2, &[(0, 0, 1.0), (1, 1, 1.0)]).unwrap());
+        // Only DOF 1 is watched, from a reference of (0, 0.5), limit 1.
+        let mut guard = DivergenceGuard::new(&system, &[0.0, 0.5], vec![1], 1.0);
+        // Within the limit (and DOF 0, unwatched, far off): the run goes on.
+        assert!(guard.observe(0, 0.0, &state([50.0, 1.4])).is_continue());
+        // Between checks nothing is read, even past the limit.
+        assert!(guard.observe(5, 0.005, &state([0.0, 9.0])).is_continue());
+        assert!((guard.largest_departure() - 0.9).abs() < 1e-15);
+        assert!(guard.verdict().is_ok());
+        // At the next check, 1.2 m beyond its reference: stopped, with the time, step and place.
+        assert!(guard.observe(10, 0.01, &state([0.0, -0.7])).is_break());
+        match guard.verdict() {
+            Err(IntegrationError::Runaway { time, step, departure, limit, location }) => {
+                assert_eq!((time, step, limit, location.as_str()), (0.01, 10, 1.0, "mass 1"));
+                assert!((departure + 1.2).abs() < 1e-12, "{departure}");
+            }
+            other => panic!("expected a runaway, got {other:?}"),
+        }
+        // The verdict is taken once.
+        assert!(guard.verdict().is_ok());
+    }
+}
