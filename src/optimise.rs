@@ -104,32 +104,27 @@ impl ScenarioProblem {
     }
 
     /// The load cases' scenarios for `design`, with their names.
-    pub fn cases_for(&self, design: &[f64]) -> Result<Vec<(String, Scenario)>, EvaluationError> {
+    pub fn cases_for(&self, design: &[f64]) -> Vec<(String, Scenario)> {
         let s = self.scenario_for(design);
         if self.spec.cases.is_empty() {
-            return Ok(vec![("case1".into(), s)]);
+            return vec![("case1".into(), s)];
         }
         apply_cases(&s, &self.spec.cases, "case")
     }
 
     /// The load cases that differ from the scenario as written (a case that replaces nothing
     /// is the scenario itself), for `design`.
-    pub fn distinct_cases_for(&self, design: &[f64]) -> Result<Vec<(String, Scenario)>, EvaluationError> {
+    pub fn distinct_cases_for(&self, design: &[f64]) -> Vec<(String, Scenario)> {
         if self.spec.cases.is_empty() {
-            return Ok(Vec::new());
+            return Vec::new();
         }
         let replaces =
             self.spec.cases.iter().map(|c| c.train.is_some() || c.speed.is_some() || c.seed.is_some());
-        Ok(self
-            .cases_for(design)?
-            .into_iter()
-            .zip(replaces)
-            .filter_map(|(case, r)| r.then_some(case))
-            .collect())
+        self.cases_for(design).into_iter().zip(replaces).filter_map(|(case, r)| r.then_some(case)).collect()
     }
 
     /// The check cases' scenarios for `design` (see [`OptimiseSpec::checks`]).
-    pub fn checks_for(&self, design: &[f64]) -> Result<Vec<(String, Scenario)>, EvaluationError> {
+    pub fn checks_for(&self, design: &[f64]) -> Vec<(String, Scenario)> {
         apply_cases(&self.scenario_for(design), &self.spec.checks, "check")
     }
 
@@ -159,7 +154,7 @@ impl Problem for ScenarioProblem {
     }
     fn evaluate(&self, design: &[f64]) -> Result<Evaluation, EvaluationError> {
         let mut per_case: Vec<Vec<crate::pipeline::CriterionValue>> = Vec::new();
-        for (name, s) in self.cases_for(design)? {
+        for (name, s) in self.cases_for(design) {
             let o = crate::simulate(&s).map_err(|e| EvaluationError(format!("{name}: {e}")))?;
             per_case.push(o.criteria);
         }
@@ -199,14 +194,10 @@ impl Problem for ScenarioProblem {
 }
 
 /// `scenario` under each load case of `cases`, named by the case or `<prefix><i>`.
-fn apply_cases(
-    scenario: &Scenario,
-    cases: &[LoadCase],
-    prefix: &str,
-) -> Result<Vec<(String, Scenario)>, EvaluationError> {
-    Ok(cases
+fn apply_cases(scenario: &Scenario, cases: &[LoadCase], prefix: &str) -> Vec<(String, Scenario)> {
+    cases
         .iter()
         .enumerate()
         .map(|(i, c)| (c.name.clone().unwrap_or_else(|| format!("{prefix}{}", i + 1)), scenario.with_case(c)))
-        .collect())
+        .collect()
 }

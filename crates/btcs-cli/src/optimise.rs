@@ -590,7 +590,6 @@ fn write_results(
         ("cases", problem.distinct_cases_for(&initial), problem.distinct_cases_for(&chosen.design)),
         ("checks", problem.checks_for(&initial), problem.checks_for(&chosen.design)),
     ] {
-        let (before, after) = (before.map_err(|e| e.to_string())?, after.map_err(|e| e.to_string())?);
         for ((name, b), (_, a)) in before.iter().zip(&after) {
             let dir = stage.join(kind).join(name);
             pairs.push((

@@ -54,12 +54,10 @@ impl Share {
     }
 
     /// Factor on the matrices of a vehicle whose parameters are whole-vehicle values that it
-    /// halves for one rail ([`crate::Vehicle::halves_for_one_rail`]).
+    /// halves for one rail ([`crate::Vehicle::halves_for_one_rail`]): the share of the axle
+    /// load over the half the vehicle applies.
     pub fn whole_vehicle_factor(self) -> f64 {
-        match self {
-            Share::OneRail => 1.0,
-            Share::WholeTrack => 2.0,
-        }
+        self.of_axle_load() / 0.5
     }
 
     /// The scenario spelling (`one-rail`, `whole-track`).
