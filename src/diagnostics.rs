@@ -104,15 +104,19 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 /// [`parse`] locates its own.
 pub fn locate(path: &Path, issues: Vec<Issue>) -> ScenarioError {
     let file = path.display().to_string();
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(source) => return ScenarioError::Io { file, source },
-    };
-    let locator = Locator::new(&text, Format::from_path(path));
+    match std::fs::read_to_string(path) {
+        Ok(text) => locate_in(&text, &file, Format::from_path(path), issues),
+        Err(source) => ScenarioError::Io { file, source },
+    }
+}
+
+/// As [`locate`], in scenario text held in memory (named `file` in messages).
+pub fn locate_in(text: &str, file: &str, format: Format, issues: Vec<Issue>) -> ScenarioError {
+    let locator = Locator::new(text, format);
     let mut diagnostics: Vec<Diagnostic> =
-        issues.into_iter().map(|i| locator.diagnostic(&file, &i.path, i.message)).collect();
+        issues.into_iter().map(|i| locator.diagnostic(file, &i.path, i.message)).collect();
     diagnostics.sort_by_key(|d| (d.line, d.column));
-    ScenarioError::Invalid { file, source_text: text, diagnostics }
+    ScenarioError::Invalid { file: file.to_string(), source_text: text.to_string(), diagnostics }
 }
 
 /// Parses and validates scenario text; `file` names it in messages, and its folder is where

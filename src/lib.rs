@@ -32,6 +32,7 @@ pub mod parquet;
 pub mod pipeline;
 pub mod scenario;
 mod schema_check;
+pub mod source;
 pub mod study;
 
 pub use btcs_criteria as criteria;

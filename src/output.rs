@@ -217,6 +217,45 @@ pub fn finish_run(
     staging.commit()
 }
 
+/// Why a run into an output directory failed.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum RunDirError {
+    /// The directory or one of its files could not be written.
+    #[error("cannot write results to {}: {source}", .dir.display())]
+    Write {
+        /// The output directory.
+        dir: std::path::PathBuf,
+        /// What failed.
+        source: std::io::Error,
+    },
+    /// The run itself failed.
+    #[error(transparent)]
+    Run(#[from] crate::RunError),
+}
+
+/// Runs `prepared` into `dir` as `btcs simulate` does: staged beside `dir` from the start —
+/// the provenance first, then the histories as they are recorded ([`CsvSink`]), so that a
+/// killed run leaves a readable, marked prefix — then `summary.json`, the files `extra` adds
+/// (figures, another format), and the rename onto `dir`. `observer` sees every step. Take
+/// the directory's lock first ([`crate::out_dir::Lock`]).
+pub fn run_into(
+    prepared: crate::Prepared,
+    dir: &Path,
+    provenance: &Provenance,
+    observer: &mut dyn btcs_integrators::Observer,
+    extra: impl FnOnce(&Path, &Outcome) -> std::io::Result<()>,
+) -> Result<Outcome, RunDirError> {
+    let cannot_write = |source| RunDirError::Write { dir: dir.to_path_buf(), source };
+    let staging = Staging::begin(dir).map_err(cannot_write)?;
+    provenance.write(staging.path()).map_err(cannot_write)?;
+    let mut sink = CsvSink::create(&staging.path().join("histories.csv")).map_err(cannot_write)?;
+    let outcome = prepared.run_streaming(observer, Some(&mut sink))?;
+    finish_run(staging, &outcome, &provenance.scenario.title, |tmp| extra(tmp, &outcome))
+        .map_err(cannot_write)?;
+    Ok(outcome)
+}
+
 /// Fills a temporary sibling of `dir` with `fill` (and the [`crate::out_dir::MARKER`]), then
 /// renames it onto `dir` ([`Staging`]).
 pub fn write_dir_atomically(

@@ -2,10 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-mod optimise;
-mod plot;
-mod plugins;
-mod sweep;
+use btcs_cli::{optimise, plot, plugins, sweep};
 
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
@@ -216,61 +213,26 @@ fn main() -> ExitCode {
 
 type CliResult = Result<(), Vec<Report>>;
 
-/// Reads the scenario `file` with its `--set` overrides: `KEY=VALUE` ones on the document
-/// first (`btcs::overrides`), then `NAME=FILE` controlling functions from CSV files.
+/// Reads the scenario `file` with its `--set` overrides (`btcs::source::load`).
 fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>> {
-    let (controls, keys): (Vec<&String>, Vec<&String>) =
-        overrides.iter().partition(|o| btcs::overrides::is_control_file(o));
-    let keys: Vec<btcs::overrides::KeyOverride> = keys
-        .iter()
-        .map(|k| btcs::overrides::KeyOverride::parse(k))
-        .collect::<Result<_, _>>()
-        .map_err(|e| vec![Report::msg(e)])?;
-    let mut s = if keys.is_empty() {
-        diagnostics::load(file).map_err(scenario_reports)?
-    } else {
-        let format = diagnostics::Format::from_path(file);
-        let text = std::fs::read_to_string(file)
-            .map_err(|e| vec![Report::msg(format!("cannot read {}: {e}", file.display()))])?;
-        let rewritten = btcs::overrides::apply(&text, format, &keys)
-            .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
-        diagnostics::parse(&rewritten, &file.display().to_string(), format).map_err(|e| {
-            let set: Vec<&str> = keys.iter().map(|k| k.text.as_str()).collect();
+    use btcs::source::LoadError;
+    btcs::source::load(&btcs::source::Source::File(file), overrides).map_err(|e| match e {
+        LoadError::Scenario { error, rewritten_by } if !rewritten_by.is_empty() => {
             let mut r = vec![Report::msg(format!(
                 "{} with --set {} (the lines below are those of the file as rewritten):",
                 file.display(),
-                set.join(", ")
+                rewritten_by.join(", ")
             ))];
-            r.extend(scenario_reports(e));
+            r.extend(scenario_reports(error));
             r
-        })?
-    };
-    for o in controls {
-        let Some((name, path)) = o.split_once('=') else { unreachable!("partitioned on `=`") };
-        let slot = s.controls.by_name(name).ok_or_else(|| {
-            vec![Report::msg(format!(
-                "--set {o}: unknown controlling function `{name}`; known: gamma, delta, alpha"
-            ))]
-        })?;
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| vec![Report::msg(format!("--set {o}: cannot read `{path}`: {e}"))])?;
-        let mut control = slot.clone().unwrap_or_else(|| btcs::model::Control {
-            interpolation: btcs::model::controls::Interpolation::Linear,
-            ..btcs::model::Control::constant(1.0)
-        });
-        control.set_from_csv(name, &text).map_err(|e| vec![Report::msg(format!("{path}: {e}"))])?;
-        *slot = Some(control);
-    }
-    if !overrides.is_empty() {
-        let issues = s.validate();
-        if !issues.is_empty() {
-            return Err(issues
-                .into_iter()
-                .map(|i| Report::msg(format!("after --set {}: {i}", overrides.join(", "))))
-                .collect());
         }
-    }
-    Ok(s)
+        LoadError::Scenario { error, .. } => scenario_reports(error),
+        LoadError::AfterOverrides { overrides, issues } => issues
+            .into_iter()
+            .map(|i| Report::msg(format!("after --set {}: {i}", overrides.join(", "))))
+            .collect(),
+        e => vec![Report::msg(e.to_string())],
+    })
 }
 
 /// One miette report per located problem, each with the offending line underlined.
@@ -366,34 +328,24 @@ fn simulate(
         s.analysis.time_step
     ));
     let mut progress = Progress::new(prepared.steps as u64, quiet);
-    // The run is staged beside DIR from the start: its provenance first, then its histories
-    // as they are recorded, so that a killed run leaves a readable, marked prefix.
-    let cannot_write =
-        |e: std::io::Error| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))];
-    let staging = btcs::output::Staging::begin(out).map_err(cannot_write)?;
-    btcs::output::Provenance { scenario: &s, source: Some(file), overrides }
-        .write(staging.path())
-        .map_err(cannot_write)?;
-    let mut sink =
-        btcs::output::CsvSink::create(&staging.path().join("histories.csv")).map_err(cannot_write)?;
-    let outcome = prepared
-        .run_streaming(&mut progress, Some(&mut sink))
-        .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])?;
-    progress.bar.finish_and_clear();
-    btcs::output::finish_run(staging, &outcome, &s.title, |tmp| {
+    let provenance = btcs::output::Provenance { scenario: &s, source: Some(file), overrides };
+    let outcome = btcs::output::run_into(prepared, out, &provenance, &mut progress, |tmp, outcome| {
         if format == HistoryFormat::Parquet {
-            write_parquet(tmp, &outcome)?;
+            write_parquet(tmp, outcome)?;
         }
         match plots {
             None => Ok(()),
             Some(vehicle) => {
                 phase("drawing the figures");
-                let data = plot::RunData::from_outcome(&outcome, &s.title);
+                let data = plot::RunData::from_outcome(outcome, &s.title);
                 plot::write_figures_and_report(&data, tmp, vehicle).map(|_| ()).map_err(std::io::Error::other)
             }
         }
     })
-    .map_err(|e| vec![Report::msg(format!("cannot write results to {}: {e}", out.display()))])?;
+    .map_err(|e| match e {
+        btcs::output::RunDirError::Run(e) => vec![Report::msg(format!("{}: {e}", file.display()))],
+        e => vec![Report::msg(e.to_string())],
+    })?;
     // The constraints' verdicts, always (also with -q): a failed constraint must not look
     // like a clean run.
     let verdicts = optimise::verdicts(&outcome, "FAIL");
@@ -489,6 +441,9 @@ impl Progress {
 }
 
 impl Observer for Progress {
+    fn finish(&mut self, _step: usize, _t: f64, _state: &State) {
+        self.bar.finish_and_clear();
+    }
     fn observe(&mut self, step: usize, t: f64, _state: &State) -> ControlFlow<()> {
         if step.is_multiple_of(512) && !self.quiet {
             if self.plain {

@@ -701,7 +701,7 @@ fn constraint_verdicts(outcome: &btcs::Outcome) -> Option<String> {
 
 /// One `NAME VALUE ≥|≤ LIMIT pass|FAIL` per limit of every criterion of a run, `fail` the
 /// word for a failed one (for the report and the command line alike).
-pub(crate) fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
+pub fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
     outcome
         .criteria
         .iter()

@@ -1,0 +1,144 @@
+//! Where a scenario comes from — a file or text in memory — and the `--set` overrides applied
+//! to it on the way in.
+//!
+//! Every front end reads a scenario the same way: the command line (`btcs simulate FILE
+//! --set …`), the Python package (`btcs.simulate("file.toml", set={...})`, or a TOML string or
+//! a dict) and a library user. The order is fixed: `KEY=VALUE` overrides rewrite the
+//! document before it is read ([`crate::overrides`]), so every check of the scenario applies
+//! to the result and its errors point at the rewritten text; then `NAME=FILE` controlling
+//! functions are read from their CSV files; then the scenario is validated once more.
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use btcs_model::error::Issue;
+
+use crate::diagnostics::{self, Format, ScenarioError};
+use crate::overrides::{self, KeyOverride};
+use crate::scenario::Scenario;
+
+/// A scenario's text and the name it goes by in messages.
+#[derive(Debug, Clone, Copy)]
+pub enum Source<'a> {
+    /// A file, TOML or (by its extension) JSON; relative paths inside it are read from its
+    /// folder.
+    File(&'a Path),
+    /// Text in memory; relative paths inside it are read from the folder of `name` (the
+    /// current directory for a bare name such as `<string>`).
+    Text {
+        /// The document.
+        text: &'a str,
+        /// What messages call it.
+        name: &'a str,
+        /// Its syntax.
+        format: Format,
+    },
+}
+
+impl Source<'_> {
+    /// The name messages give it.
+    pub fn name(&self) -> String {
+        match self {
+            Source::File(p) => p.display().to_string(),
+            Source::Text { name, .. } => (*name).to_string(),
+        }
+    }
+
+    /// Its syntax.
+    pub fn format(&self) -> Format {
+        match self {
+            Source::File(p) => Format::from_path(p),
+            Source::Text { format, .. } => *format,
+        }
+    }
+
+    /// Its text.
+    pub fn text(&self) -> Result<Cow<'_, str>, ScenarioError> {
+        match self {
+            Source::File(p) => std::fs::read_to_string(p)
+                .map(Cow::Owned)
+                .map_err(|source| ScenarioError::Io { file: self.name(), source }),
+            Source::Text { text, .. } => Ok(Cow::Borrowed(text)),
+        }
+    }
+
+    /// Locates `issues` found after loading (by the assembly, say) in this source's text.
+    pub fn locate(&self, issues: Vec<Issue>) -> ScenarioError {
+        match self.text() {
+            Ok(text) => diagnostics::locate_in(&text, &self.name(), self.format(), issues),
+            Err(e) => e,
+        }
+    }
+}
+
+/// Why a scenario with its overrides could not be loaded.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The document (as rewritten by `rewritten_by`, when any) is not a valid scenario.
+    #[error("{error}")]
+    Scenario {
+        /// The located problems.
+        error: ScenarioError,
+        /// The `KEY=VALUE` overrides that rewrote the document, as given; empty for the
+        /// document as written.
+        rewritten_by: Vec<String>,
+    },
+    /// An override is malformed, names nothing, or its CSV file cannot be read.
+    #[error("{0}")]
+    Override(String),
+    /// The overrides leave a scenario that is inconsistent.
+    #[error("after --set {}: {}", .overrides.join(", "), .issues.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
+    AfterOverrides {
+        /// The overrides, as given.
+        overrides: Vec<String>,
+        /// What is wrong.
+        issues: Vec<Issue>,
+    },
+}
+
+/// Reads the scenario of `source` with `overrides` (`KEY=VALUE` or `NAME=FILE` arguments of
+/// `--set`, applied in the order described in the module docs).
+pub fn load(source: &Source, overrides: &[String]) -> Result<Scenario, LoadError> {
+    let (controls, keys): (Vec<&String>, Vec<&String>) =
+        overrides.iter().partition(|o| overrides::is_control_file(o));
+    let keys: Vec<KeyOverride> =
+        keys.iter().map(|k| KeyOverride::parse(k)).collect::<Result<_, _>>().map_err(LoadError::Override)?;
+    let text = source.text().map_err(|error| LoadError::Scenario { error, rewritten_by: vec![] })?;
+    let name = source.name();
+    let mut s = if keys.is_empty() {
+        diagnostics::parse(&text, &name, source.format())
+            .map_err(|error| LoadError::Scenario { error, rewritten_by: vec![] })?
+    } else {
+        let rewritten = overrides::apply(&text, source.format(), &keys)
+            .map_err(|e| LoadError::Override(format!("{name}: {e}")))?;
+        diagnostics::parse(&rewritten, &name, source.format()).map_err(|error| LoadError::Scenario {
+            error,
+            rewritten_by: keys.iter().map(|k| k.text.clone()).collect(),
+        })?
+    };
+    for o in controls {
+        let Some((name, path)) = o.split_once('=') else { unreachable!("partitioned on `=`") };
+        let slot = s.controls.by_name(name).ok_or_else(|| {
+            LoadError::Override(format!(
+                "--set {o}: unknown controlling function `{name}`; known: {}",
+                overrides::CONTROL_FILES.join(", ")
+            ))
+        })?;
+        let csv = std::fs::read_to_string(path)
+            .map_err(|e| LoadError::Override(format!("--set {o}: cannot read `{path}`: {e}")))?;
+        let mut control = slot.clone().unwrap_or_else(|| btcs_model::Control {
+            interpolation: btcs_model::controls::Interpolation::Linear,
+            ..btcs_model::Control::constant(1.0)
+        });
+        control.set_from_csv(name, &csv).map_err(|e| LoadError::Override(format!("{path}: {e}")))?;
+        *slot = Some(control);
+    }
+    if !overrides.is_empty() {
+        let issues = s.validate();
+        if !issues.is_empty() {
+            return Err(LoadError::AfterOverrides { overrides: overrides.to_vec(), issues });
+        }
+    }
+    Ok(s)
+}
