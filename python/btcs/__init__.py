@@ -1,0 +1,166 @@
+"""btcs — bridge–track–car system dynamics, from Python.
+
+Runs the btcs engine (the same code as the ``btcs`` command line, so the same numbers bit for
+bit) on a scenario given as a file path, a TOML string or a dict::
+
+    import btcs
+    run = btcs.simulate("examples/verification/fryba.toml", set={"speed": 100.0})
+    run.criteria            # {"midspan-deflection-max": ..., ...}
+    run.histories           # pandas DataFrame: t and one column per probe (SI units, run.units)
+
+Errors: :class:`ScenarioError` (file, line, column, key of each problem, before anything
+runs) and :class:`RunError` (time, step and place where a run stopped). ``btcs.pymoo``
+adapts a scenario's ``[optimise]`` study to pymoo.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import tempfile
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+from . import _btcs
+from ._errors import BtcsError, Diagnostic, RunError, ScenarioError
+from ._run import Constraint, Run, load_run
+from ._source import Overrides, Scenario, overrides as _overrides, source as _source
+from ._tables import Tables, read_table
+
+__version__: str = _btcs.version()
+
+__all__ = [
+    "BtcsError",
+    "Constraint",
+    "Diagnostic",
+    "Run",
+    "RunError",
+    "ScenarioError",
+    "Tables",
+    "check",
+    "load_run",
+    "optimise",
+    "plugins",
+    "read_table",
+    "schema",
+    "simulate",
+    "sweep",
+    "trains",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def check(scenario: Scenario, set: Overrides = None) -> Dict[str, Any]:
+    """Validates a scenario as ``btcs check`` does — reading, overrides, assembly — without
+    running it. Returns its key figures (``dofs``, ``beams``, ``loads``, ``probes``, ``steps``,
+    ``time_step``, ``duration``, ``structure``); raises :class:`ScenarioError` otherwise."""
+    return _btcs.check(*_source(scenario), _overrides(set))
+
+
+def simulate(
+    scenario: Scenario,
+    out: Optional[PathLike] = None,
+    set: Overrides = None,
+    format: str = "csv",
+) -> Run:
+    """Runs a scenario (the GIL released). With ``out``, also writes its run directory as
+    ``btcs simulate --out`` does (atomically; an existing directory is replaced only when it
+    is a btcs output); ``format="parquet"`` writes ``histories.parquet`` there instead of
+    ``histories.csv``. Ctrl-C stops the run and leaves ``out`` as it was."""
+    kind, text, name = _source(scenario)
+    raw = _btcs.simulate(kind, text, name, _overrides(set), None if out is None else os.fspath(out), format)
+    return Run._from_engine(raw, None if out is None else pathlib.Path(out))
+
+
+def _speeds(speeds: Union[str, Sequence[float]]) -> List[float]:
+    # "FROM:TO:STEP" as the command line reads it (the same speeds to the last bit).
+    return _btcs.parse_speeds(speeds) if isinstance(speeds, str) else [float(v) for v in speeds]
+
+
+def _study_dir(out: Optional[PathLike]):
+    if out is not None:
+        return pathlib.Path(out), None
+    tmp = tempfile.TemporaryDirectory(prefix="btcs-")
+    return pathlib.Path(tmp.name) / "out", tmp
+
+
+def sweep(
+    scenario: Scenario,
+    speeds: Union[str, Sequence[float]],
+    trains: Optional[Sequence[str]] = None,
+    out: Optional[PathLike] = None,
+    set: Overrides = None,
+    jobs: int = 0,
+    progress: bool = False,
+) -> Tables:
+    """``btcs sweep``: the scenario at each speed (km/h; ``"200:420:5"`` or a list) and for
+    each library train (``["hslm-a"]`` is the ten HSLM-A trains), in parallel on ``jobs``
+    threads (0: one per core; the results do not depend on it). Returns the tables
+    (``"sweep"``, and ``"envelope"`` over several trains); with ``out`` the whole directory
+    (figures, report) stays there."""
+    kind, text, name = _source(scenario)
+    path, tmp = _study_dir(out)
+    try:
+        _btcs.sweep(kind, text, name, _overrides(set), _speeds(speeds), list(trains or []), os.fspath(path), jobs, not progress)
+        return Tables(path, keep=tmp is None)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+
+
+def optimise(
+    scenario: Scenario,
+    out: Optional[PathLike] = None,
+    set: Overrides = None,
+    resume: bool = False,
+    force: bool = False,
+    stop_after: Optional[int] = None,
+    jobs: int = 0,
+    progress: bool = False,
+) -> Tables:
+    """``btcs optimise``: the scenario's ``[optimise]`` study, resumable in ``out``
+    (``resume=True`` continues from its checkpoint; ``force=True`` replaces an earlier study
+    there; ``stop_after`` generations in this call). Returns the tables (``"pareto"``,
+    ``"history"``, ``"compromise"``, …); without ``out`` the study runs in a temporary
+    directory that is removed after its tables are read."""
+    kind, text, name = _source(scenario)
+    path, tmp = _study_dir(out)
+    try:
+        _btcs.optimise(kind, text, name, _overrides(set), os.fspath(path), resume, force, stop_after, jobs, not progress)
+        return Tables(path, keep=tmp is None)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+
+
+def trains() -> List[Dict[str, Any]]:
+    """The train library as ``btcs trains`` lists it: name, cars, axle positions (m, from
+    the first axle), whole-axle loads (N) and a description."""
+    return [
+        {"name": n, "cars": c, "axles": list(a), "axle_loads": list(l), "description": d}
+        for n, c, a, l, d in _btcs.trains()
+    ]
+
+
+def plugins() -> List[Dict[str, Any]]:
+    """Every registered plugin: kind, name, summary, the JSON Schema of its parameters and
+    an example, as ``btcs plugins`` lists them."""
+    return [
+        {"kind": k, "name": n, "summary": s, "schema": json.loads(sc), "example": e}
+        for k, n, s, sc, e in _btcs.plugins()
+    ]
+
+
+def schema() -> Dict[str, Any]:
+    """The JSON Schema of scenario files (``btcs schema``)."""
+    return json.loads(_btcs.schema())
+
+
+def __getattr__(name: str):
+    # `btcs.pymoo` is imported on first use, so that pymoo stays optional.
+    if name == "pymoo":
+        import importlib
+
+        return importlib.import_module(".pymoo", __name__)
+    raise AttributeError(f"module 'btcs' has no attribute {name!r}")
