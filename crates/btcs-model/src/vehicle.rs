@@ -945,7 +945,7 @@ impl RandomProfile {
         }
     }
 
-    /// `(Ωᵢ, amplitude, phase)` of every harmonic (deterministic for a seed: splitmix64).
+    /// `(Ωᵢ, amplitude, phase)` of every harmonic (deterministic for a seed: SplitMix64).
     pub fn components(&self) -> Vec<(f64, f64, f64)> {
         let (w0, w1) = (
             2.0 * std::f64::consts::PI / self.wavelength_max,
@@ -971,14 +971,11 @@ impl RandomProfile {
                 * h
                 / 3.0
         };
-        let mut state = self.seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut next = || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            (z ^ (z >> 31)) as f64 / u64::MAX as f64
-        };
+        // SplitMix64 started one increment past the seed (the phases of every profile
+        // written so far depend on it).
+        use rand_xoshiro::rand_core::{Rng as _, SeedableRng};
+        let mut rng = rand_xoshiro::SplitMix64::seed_from_u64(self.seed.wrapping_add(0x9E37_79B9_7F4A_7C15));
+        let mut next = || rng.next_u64() as f64 / u64::MAX as f64;
         (0..n)
             .map(|i| {
                 let a = w0 + i as f64 * dw;

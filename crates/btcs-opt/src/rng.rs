@@ -1,41 +1,25 @@
-//! A small deterministic random number generator whose whole state is four words, so an
-//! optimiser's state — generator included — serialises and a resumed run continues bit for
-//! bit. xoshiro256** (Blackman & Vigna 2018), seeded through SplitMix64.
+//! The optimisers' random generator: xoshiro256** (Blackman & Vigna 2018) seeded through
+//! SplitMix64, from `rand_xoshiro`. Its whole state is four words, so an optimiser's state —
+//! generator included — serialises (`{"s": [...]}`) and a resumed run continues bit for bit.
 
+use rand_xoshiro::Xoshiro256StarStar;
+use rand_xoshiro::rand_core::{Rng as _, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-/// xoshiro256** with its state.
+/// xoshiro256** with its state, and the two draws the optimisers make.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Rng {
-    s: [u64; 4],
-}
+#[serde(transparent)]
+pub struct Rng(Xoshiro256StarStar);
 
 impl Rng {
     /// A generator from a seed (any seed, 0 included, gives a full-period state).
     pub fn seeded(seed: u64) -> Self {
-        let mut z = seed;
-        let mut next = || {
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^ (x >> 31)
-        };
-        Self { s: [next(), next(), next(), next()] }
+        Self(Xoshiro256StarStar::seed_from_u64(seed))
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
+        self.0.next_u64()
     }
 
     /// Uniform in [0, 1) with 53 random bits.
@@ -71,5 +55,21 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!((mean - 0.5).abs() < 0.005 && (var - 1.0 / 12.0).abs() < 0.002, "{mean} {var}");
         assert!((0..1000).all(|_| r.below(7) < 7));
+    }
+
+    #[test]
+    fn the_stream_and_the_checkpoint_form_are_those_of_the_earlier_hand_written_generator() {
+        // Seed 7 through SplitMix64 (its reference recurrence, computed by hand in Python)
+        // and the first xoshiro256** output: checkpoints written before the switch to
+        // rand_xoshiro resume bit for bit.
+        let mut r = Rng::seeded(7);
+        let json = serde_json::to_string(&r).unwrap();
+        assert_eq!(
+            json,
+            r#"{"s":[7191089600892374487,309689372594955804,16616101746815609346,10753165928301472203]}"#
+        );
+        assert_eq!(r.next_u64(), 12923355070828475994);
+        let back: Rng = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, Rng::seeded(7));
     }
 }
