@@ -1,0 +1,310 @@
+//! A study's final outputs — Pareto set, history, compromise and simplest designs, before/after
+//! runs with their figures, `report.md` — staged and published as one set.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use btcs::opt::Problem;
+use btcs::opt::nsga2::Member;
+use btcs::optimise::{OptimiseSpec, ScenarioProblem};
+
+use super::figures::figures;
+use super::select::{compromise, simplest};
+use super::*;
+
+/// The study's final outputs (fronts, compromise, runs, figures, report), written as one set:
+/// into a staging directory first, then moved into `out` by [`publish`].
+pub(super) fn finish(
+    scenario: &btcs::Scenario,
+    spec: &OptimiseSpec,
+    problem: &ScenarioProblem,
+    state: &Checkpoint,
+    out: &Path,
+    quiet: bool,
+) -> Result<(), String> {
+    remove_stale_stages(out);
+    if !quiet {
+        let extra = spec.cases.len() + spec.checks.len();
+        eprintln!(
+            "btcs: search done ({} evaluations); final runs of the initial and compromise designs{} and figures",
+            state.evaluations,
+            if extra > 0 { format!(" over {extra} load cases and checks") } else { String::new() }
+        );
+    }
+    let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
+    std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
+    if let Err(e) =
+        write_results(scenario, spec, problem, state, &stage).and_then(|()| publish(&stage, out, state))
+    {
+        let _ = std::fs::remove_dir_all(&stage);
+        return Err(e);
+    }
+    if !quiet {
+        eprintln!("{} evaluations → {}", state.evaluations, out.display());
+    }
+    Ok(())
+}
+
+/// Staging directories of the final outputs: `.results-partial-<process>`.
+pub(super) const STAGE_PREFIX: &str = ".results-partial-";
+
+/// The manifest of a complete set of final outputs.
+pub(super) const MANIFEST: &str = "results.json";
+
+/// Removes the staging directories a killed `finish` left (the study's lock is held, so no
+/// live run owns one).
+pub(super) fn remove_stale_stages(out: &Path) {
+    for e in std::fs::read_dir(out).into_iter().flatten().flatten() {
+        if e.file_name().to_string_lossy().starts_with(STAGE_PREFIX) {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+/// Moves every staged entry onto its namesake in `out` as one set. The previous manifest goes
+/// first, so that a set caught half-moved (a kill between two renames) is not described as
+/// complete; the new manifest, written last, lists the files and the generation and
+/// evaluations they describe.
+pub(super) fn publish(stage: &Path, out: &Path, state: &Checkpoint) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let manifest = out.join(MANIFEST);
+    match std::fs::remove_file(&manifest) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io(&manifest, e)),
+    }
+    let mut names: Vec<String> = Vec::new();
+    for e in std::fs::read_dir(stage).map_err(|e| io(stage, e))? {
+        let e = e.map_err(|e| io(stage, e))?;
+        names.push(e.file_name().to_string_lossy().into_owned());
+    }
+    names.sort();
+    for name in &names {
+        let (from, to) = (stage.join(name), out.join(name));
+        // The namesake is the previous set's (the study directory is btcs's own and locked).
+        if to.is_dir() {
+            std::fs::remove_dir_all(&to).map_err(|e| io(&to, e))?;
+        }
+        std::fs::rename(&from, &to).map_err(|e| io(&to, e))?;
+    }
+    std::fs::remove_dir(stage).map_err(|e| io(stage, e))?;
+    let doc = serde_json::json!({
+        "complete": true,
+        "generation": state.optimizer.generation(),
+        "evaluations": state.evaluations,
+        "files": names,
+    });
+    write_atomically(&manifest, &serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?)
+}
+
+pub(super) fn write_results(
+    scenario: &btcs::Scenario,
+    spec: &OptimiseSpec,
+    problem: &ScenarioProblem,
+    state: &Checkpoint,
+    stage: &Path,
+) -> Result<(), String> {
+    let opt = &state.optimizer;
+    // pareto.csv: the first front, feasible or not.
+    let mut csv = String::new();
+    let header: Vec<String> = problem
+        .variables()
+        .iter()
+        .map(|v| v.name.clone())
+        .chain(problem.objectives().iter().map(|o| o.name.clone()))
+        .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
+        .chain(["violation".to_string(), "feasible".to_string()])
+        .collect();
+    let _ = writeln!(csv, "{}", header.join(","));
+    let mut front: Vec<&Member> = opt.members().into_iter().filter(|m| m.rank == 0).collect();
+    front.sort_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]));
+    for m in &front {
+        let cells: Vec<String> = m
+            .design
+            .iter()
+            .chain(&m.evaluation.objectives)
+            .chain(&m.evaluation.constraints)
+            .map(|v| v.to_string())
+            .chain([m.violation.to_string(), feasible(m).to_string()])
+            .collect();
+        let _ = writeln!(csv, "{}", cells.join(","));
+    }
+    write_atomically(&stage.join("pareto.csv"), &csv)?;
+    let chosen = compromise(opt);
+    // The compromise's controlling functions: x, value per knot.
+    let best = problem.scenario_for(&chosen.design);
+    write_atomically(&stage.join("compromise.csv"), &functions_csv(&best, None))?;
+    // One `x,value` file per function, ready for `--set NAME=FILE`.
+    for name in ["gamma", "delta", "alpha"] {
+        if best.controls.clone().by_name(name).is_some_and(|c| c.is_some()) {
+            write_atomically(
+                &stage.join(format!("compromise-{name}.csv")),
+                &functions_csv(&best, Some(name)),
+            )?;
+        }
+    }
+    // Before and after: the scenario as written and the compromise, each with its figures;
+    // then the same pair for every check case.
+    let mut runs = Vec::new();
+    for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
+        runs.push((dir.to_string(), full_run(&s, &stage.join(dir))?));
+    }
+    // Every load case that is not the scenario as written, and every check case.
+    let initial = problem.design_of(scenario);
+    let mut pairs = Vec::new();
+    for (kind, before, after) in [
+        ("cases", problem.distinct_cases_for(&initial), problem.distinct_cases_for(&chosen.design)),
+        ("checks", problem.checks_for(&initial), problem.checks_for(&chosen.design)),
+    ] {
+        for ((name, b), (_, a)) in before.iter().zip(&after) {
+            let dir = stage.join(kind).join(name);
+            pairs.push((
+                kind,
+                name.clone(),
+                full_run(b, &dir.join("initial"))?,
+                full_run(a, &dir.join("compromise"))?,
+            ));
+        }
+    }
+    crate::plot::register_font();
+    let units: Vec<(String, String)> =
+        runs[0].1.criteria.iter().map(|c| (c.name.clone(), c.unit.clone())).collect();
+    let figs = figures(stage, problem, opt, chosen, &state.history, &units)?;
+    // report.md
+    let mut r = format!("# Optimisation: {}\n\n", scenario.title);
+    let _ = writeln!(
+        r,
+        "{}, {} generations (iterations), {} evaluations; {} designs in the first front, {} feasible. Outputs: `pareto.csv`, `history.csv`, `compromise.csv`, `initial/`, `compromise/`.\n",
+        opt.label(),
+        opt.generation(),
+        state.evaluations,
+        front.len(),
+        front.iter().filter(|m| feasible(m)).count()
+    );
+    let _ = writeln!(
+        r,
+        "## Compromise design (nearest to the ideal point of the feasible front)\n\nCriteria of the scenario as written (its own train, speed and irregularity) for the initial and the compromise design; the search used the worst value over the load cases (`pareto.csv`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
+    );
+    criteria_table(&mut r, &runs[0].1, &runs[1].1);
+    let _ = writeln!(
+        r,
+        "\nConstraints of the compromise over every load case: {}.\n",
+        if feasible(chosen) { "all satisfied" } else { "**violated** (no feasible design found)" }
+    );
+    if let (Some(before), Some(after)) = (constraint_verdicts(&runs[0].1), constraint_verdicts(&runs[1].1)) {
+        let _ = writeln!(r, "Scenario as written — initial design: {before}; compromise: {after}.\n");
+    }
+    let _ = writeln!(
+        r,
+        "Controlling functions of the compromise (`compromise.csv`): {}.\n",
+        design_list(problem, &chosen.design)
+    );
+    let simple = simplest(opt, problem, chosen, spec.simplest_within);
+    let _ = writeln!(
+        r,
+        "Simplest design within {:.0} % of the compromise in every objective (least total variation of the knot values: {:.4} against the compromise's {:.4}; `simplest.csv`): {}.\n",
+        100.0 * spec.simplest_within,
+        problem.total_variation(&simple.design),
+        problem.total_variation(&chosen.design),
+        design_list(problem, &simple.design)
+    );
+    write_atomically(
+        &stage.join("simplest.csv"),
+        &functions_csv(&problem.scenario_for(&simple.design), None),
+    )?;
+    for (kind, name, before, after) in &pairs {
+        let heading = if *kind == "cases" {
+            format!(
+                "## Load case `{name}`\n\nOne of the cases the search held every constraint in (`cases/{name}/`)."
+            )
+        } else {
+            format!(
+                "## Check `{name}`\n\nRun on the initial and the compromise design after the search, not used by it (`checks/{name}/`)."
+            )
+        };
+        let _ = writeln!(r, "{heading}\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|");
+        criteria_table(&mut r, before, after);
+        let _ = writeln!(
+            r,
+            "\nConstraints on the compromise: {}.\n",
+            constraint_verdicts(after).unwrap_or_else(|| "none defined".into())
+        );
+    }
+    let _ = writeln!(r, "## Figures\n");
+    for (file, caption) in figs {
+        let _ = writeln!(r, "![{caption}]({file})\n\n*{caption}*\n");
+    }
+    let _ = writeln!(r, "Before/after figures of each design: `initial/report.md`, `compromise/report.md`.");
+    write_atomically(&stage.join("report.md"), &r)?;
+    Ok(())
+}
+
+/// Simulates `scenario` and writes its run, with figures and report, atomically to `dir`.
+pub(super) fn full_run(scenario: &btcs::Scenario, dir: &Path) -> Result<btcs::Outcome, String> {
+    let outcome = btcs::simulate(scenario).map_err(|e| format!("{}: {e}", dir.display()))?;
+    btcs::output::write_run_with(dir, &outcome, &scenario.title, |tmp| {
+        btcs::output::Provenance { scenario, source: None, overrides: &[] }.write(tmp)?;
+        let data = crate::plot::RunData::from_outcome(&outcome, &scenario.title);
+        crate::plot::write_figures_and_report(&data, tmp, None).map(|_| ()).map_err(std::io::Error::other)
+    })
+    .map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(outcome)
+}
+
+/// Rows `| criterion | before | after | unit |` of two runs of the same criteria.
+pub(super) fn criteria_table(r: &mut String, before: &btcs::Outcome, after: &btcs::Outcome) {
+    for c in &before.criteria {
+        let value = after.criteria.iter().find(|d| d.name == c.name).map_or(f64::NAN, |d| d.value);
+        let _ = writeln!(r, "| {} | {:.5e} | {:.5e} | {} |", c.name, c.value, value, c.unit);
+    }
+}
+
+/// `R_min 3.1e4 ≥ 2.38e4 pass, …` for every limited criterion of a run; `None` without limits.
+pub(super) fn constraint_verdicts(outcome: &btcs::Outcome) -> Option<String> {
+    let list = verdicts(outcome, "**fail**");
+    (!list.is_empty()).then(|| list.join(", "))
+}
+
+/// One `NAME VALUE ≥|≤ LIMIT pass|FAIL` per limit of every criterion of a run, `fail` the
+/// word for a failed one (for the report and the command line alike).
+pub fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
+    outcome
+        .criteria
+        .iter()
+        .flat_map(|c| {
+            c.limits.check(c.value).into_iter().map(move |k| {
+                let op = k.kind.operator();
+                let verdict = if k.pass { "pass" } else { fail };
+                format!("{} {:.4e} {op} {:.4e} {verdict}", c.name, c.value, k.limit)
+            })
+        })
+        .collect()
+}
+
+/// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,
+/// or, for one `function`, plain `x,value` rows (the form `--set NAME=FILE` reads).
+pub(super) fn functions_csv(scenario: &btcs::Scenario, function: Option<&str>) -> String {
+    let mut controls = scenario.controls.clone();
+    let mut csv = if function.is_none() { String::from("function,x,value\n") } else { String::new() };
+    for name in ["gamma", "delta", "alpha"].into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
+        if let Some(Some(c)) = controls.by_name(name) {
+            for (x, v) in c.knots.iter().zip(&c.values) {
+                let _ = match function {
+                    None => writeln!(csv, "{name},{x},{v}"),
+                    Some(_) => writeln!(csv, "{x},{v}"),
+                };
+            }
+        }
+    }
+    csv
+}
+
+/// `gamma[1] = 0.4394, …` for a report.
+pub(super) fn design_list(problem: &ScenarioProblem, design: &[f64]) -> String {
+    design
+        .iter()
+        .zip(problem.variables())
+        .map(|(v, d)| format!("{} = {v:.4}", d.name))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
