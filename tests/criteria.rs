@@ -241,7 +241,7 @@ fn bridge_frequencies_and_the_en1990_cut_off() {
     for (got, k) in f.iter().zip([1.0, 4.0, 9.0]) {
         assert!((got - k * f1).abs() / (k * f1) < 5e-3, "{got} vs {}", k * f1);
     }
-    let cut = btcs::criteria::passage::en1990_cutoff(f);
+    let cut = btcs::criteria::signal::en1990_cutoff(f);
     assert!((cut - f[2]).abs() < 1e-12 && cut > 30.0);
 }
 

@@ -2,7 +2,7 @@
 //! `sosfiltfilt(butter(4, fc, fs=fs, output="sos"), x)` on the same signal
 //! (`tests/data/low_pass_reference.csv`, written by `bench/scipy/low_pass_reference.py`).
 
-use btcs::criteria::passage::low_pass;
+use btcs::criteria::signal::low_pass;
 
 const REFERENCE: &str = include_str!("data/low_pass_reference.csv");
 

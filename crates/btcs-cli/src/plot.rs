@@ -10,6 +10,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use btcs::model::ChannelKind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
@@ -91,6 +92,8 @@ pub struct RunData {
     pub time: Vec<f64>,
     /// `(name, values)` per probe.
     pub channels: Vec<(String, Vec<f64>)>,
+    /// What each channel records (in the order of `channels`).
+    pub kinds: Vec<ChannelKind>,
     /// The `summary.json` document.
     pub summary: Value,
     /// Envelopes along x.
@@ -106,6 +109,7 @@ impl RunData {
         Self {
             time: outcome.response.time.clone(),
             channels: outcome.response.channels.iter().map(|c| (c.name.clone(), c.values.clone())).collect(),
+            kinds: outcome.response.channels.iter().map(|c| c.kind.clone()).collect(),
             summary: btcs::output::summary(outcome, title),
             envelopes: outcome
                 .envelopes
@@ -130,7 +134,7 @@ impl RunData {
                 btcs::parquet::read_histories(&parquet).map_err(|e| format!("{}: {e}", parquet.display()))?;
             let time = if cols.is_empty() { Vec::new() } else { cols.remove(0) };
             let channels = names.into_iter().skip(1).zip(cols).collect();
-            return Ok(Self { time, channels, summary, envelopes });
+            return Ok(Self::with_kinds(time, channels, summary, envelopes));
         }
         let text =
             std::fs::read_to_string(&hist).map_err(|e| format!("cannot read {}: {e}", hist.display()))?;
@@ -155,7 +159,29 @@ impl RunData {
         }
         let time = cols.first().cloned().unwrap_or_default();
         let channels = header.iter().skip(1).map(|h| h.to_string()).zip(cols.into_iter().skip(1)).collect();
-        Ok(Self { time, channels, summary, envelopes })
+        Ok(Self::with_kinds(time, channels, summary, envelopes))
+    }
+
+    /// A run read from files, whose channels are known by name only: their kinds from the
+    /// names and the vehicles of the layout.
+    fn with_kinds(
+        time: Vec<f64>,
+        channels: Vec<(String, Vec<f64>)>,
+        summary: Value,
+        envelopes: Vec<EnvelopeData>,
+    ) -> Self {
+        let vehicles: Vec<&str> = summary["layout"]["vehicles"]
+            .as_array()
+            .map(|v| v.iter().filter_map(|e| e["name"].as_str()).collect())
+            .unwrap_or_default();
+        let kinds = channels.iter().map(|(n, _)| ChannelKind::of_name(n, &vehicles)).collect();
+        Self { time, channels, kinds, summary, envelopes }
+    }
+
+    /// The channel of `kind`: its name and values.
+    fn channel_of(&self, kind: &ChannelKind) -> Option<(&str, &[f64])> {
+        let k = self.kinds.iter().position(|c| c == kind)?;
+        Some((self.channels[k].0.as_str(), self.channels[k].1.as_slice()))
     }
 
     fn channel(&self, name: &str) -> Option<&[f64]> {
@@ -369,9 +395,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         let mut r_min: Option<(&str, &Value)> = None;
         let mut forces: Vec<Series> = Vec::new();
         for j in 0..offsets.len() {
-            let channel = format!("{name}.wheel{}.contact", j + 1);
-            let Some(c) = data.channel(&channel) else { continue };
-            let reader = reader_of(data, "min-contact-force", &channel);
+            let kind = ChannelKind::WheelContact { vehicle: name.clone(), wheel: j + 1 };
+            let Some((channel, c)) = data.channel_of(&kind) else { continue };
+            let reader = reader_of(data, "min-contact-force", channel);
             r_min = r_min.or(reader);
             let label = format!("wheel {}", j + 1);
             let window = reader.and_then(|r| window_of(r.1));
@@ -415,7 +441,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         let (t0, t1) =
             (passage[0].as_f64().unwrap_or(f64::NEG_INFINITY), passage[1].as_f64().unwrap_or(f64::INFINITY));
         for j in 0..offsets.len() {
-            if let Some(c) = data.channel(&format!("{name}.wheel{}.bed-load", j + 1)) {
+            if let Some((_, c)) =
+                data.channel_of(&ChannelKind::WheelBedLoad { vehicle: name.clone(), wheel: j + 1 })
+            {
                 all.extend(
                     data.time.iter().zip(c).filter(|(t, _)| (t0..=t1).contains(*t)).map(|(_, x)| x * 1e-3),
                 );
@@ -448,7 +476,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         let body: Vec<&(String, Vec<f64>)> = data
             .channels
             .iter()
-            .filter(|(n, _)| n.starts_with(&format!("{name}.body")) && n.contains(".acceleration"))
+            .zip(&data.kinds)
+            .filter(|(_, k)| matches!(k, ChannelKind::BodyAcceleration { vehicle, .. } if *vehicle == name))
+            .map(|(c, _)| c)
             .collect();
         let w_max = body.iter().find_map(|(n, _)| reader_of(data, "max-body-acceleration", n));
         let mut acc: Vec<Series> = Vec::new();
@@ -528,7 +558,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             let raw: Vec<(f64, f64)> = data.time.iter().copied().zip(c.iter().copied()).collect();
             deck.push(Series { label: format!("{n}, unfiltered"), points: raw, color: GREY, dashed: false });
             let filtered = match cutoff {
-                Some(f) if fs > 0.0 => btcs::criteria::passage::low_pass(c, f, fs),
+                Some(f) if fs > 0.0 => btcs::criteria::signal::low_pass(c, f, fs),
                 _ => c.to_vec(),
             };
             let color = PALETTE[(deck.len() / 2) % PALETTE.len()];
@@ -585,13 +615,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
     // Every probe of the scenario's own (not a vehicle's channels, not a criterion's
     // accumulator) against time, one panel per unit: a run without vehicles gets its
     // figure too.
-    let vehicles: Vec<String> = data.summary["layout"]["vehicles"]
-        .as_array()
-        .map(|v| v.iter().filter_map(|e| e["name"].as_str().map(|n| format!("{n}."))).collect())
-        .unwrap_or_default();
     let mut by_unit: Vec<(String, Vec<Series>)> = Vec::new();
-    for (n, c) in &data.channels {
-        if n.starts_with("criterion.") || vehicles.iter().any(|v| n.starts_with(v.as_str())) {
+    for ((n, c), kind) in data.channels.iter().zip(&data.kinds) {
+        if n.starts_with("criterion.") || *kind != ChannelKind::Probe {
             continue;
         }
         let unit = units[n]["unit"].as_str().unwrap_or("").to_string();

@@ -601,7 +601,7 @@ fn figures_draw_what_the_criteria_read() {
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     let (t, a): (Vec<f64>, Vec<f64>) = rows.iter().map(|r| (r[0], r[col])).unzip();
     let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
-    let filtered = btcs::criteria::passage::low_pass(&a, 20.0, fs);
+    let filtered = btcs::criteria::signal::low_pass(&a, 20.0, fs);
     let peak = filtered.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let raw = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     println!("deck: filtered peak {peak} (criterion {}), unfiltered {raw}", deck["value"]);

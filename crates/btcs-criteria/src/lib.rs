@@ -209,6 +209,7 @@ impl Limits {
 }
 
 pub mod passage;
+pub mod signal;
 
 dyn_clone::clone_trait_object!(Criterion);
 btcs_model::plugin_slot_schema!(crate::Criterion, kind::CRITERION, "Criterion");
@@ -349,7 +350,12 @@ mod tests {
             window: None,
             bridge_frequencies: vec![],
             time: vec![0.0, 1.0, 2.0, 3.0],
-            channels: vec![Channel { name: "w".into(), unit: "m", values: vec![0.0, -3.0, 4.0, 1.0] }],
+            channels: vec![Channel {
+                name: "w".into(),
+                kind: btcs_model::ChannelKind::Probe,
+                unit: "m",
+                values: vec![0.0, -3.0, 4.0, 1.0],
+            }],
         };
         let s = statistics(&r.time, &r.channels[0].values).unwrap();
         assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));

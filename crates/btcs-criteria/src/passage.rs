@@ -11,9 +11,10 @@ use btcs_model::error::{Issue, KeyPath};
 use btcs_model::probe::{BedMeasure, ProbeSpec, Quantity};
 use btcs_model::register_plugin;
 use btcs_model::registry::kind;
-use btcs_model::response::{Channel, Response};
+use btcs_model::response::{BodyPosition, Channel, ChannelKind, Response};
 use serde::{Deserialize, Serialize};
 
+pub use crate::signal::{en1990_cutoff, low_pass};
 use crate::{Basis, Criterion, CriterionError, Limits, Span};
 
 /// The reference paper's minimum admissible wheel–rail force, N (derailment safety).
@@ -40,39 +41,45 @@ fn windowed<'r>(
     response.time.iter().zip(&c.values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
 }
 
-/// `<vehicle>.wheel<j>.<suffix>` channels, optionally of one vehicle and one wheel.
+/// What a wheel channel records.
+#[derive(Clone, Copy)]
+enum WheelQuantity {
+    /// The contact force (`<vehicle>.wheel<j>.contact`).
+    Contact,
+    /// The bed load under the wheel (`<vehicle>.wheel<j>.bed-load`).
+    BedLoad,
+}
+
+/// The wheels' channels of `what`, optionally of one vehicle and one wheel (1-based), in
+/// recording order.
 fn wheel_channels<'r>(
     response: &'r Response,
     vehicle: Option<&'r str>,
     wheel: Option<usize>,
-    suffix: &'r str,
+    what: WheelQuantity,
 ) -> impl Iterator<Item = &'r Channel> + 'r {
     response.channels.iter().filter(move |c| {
-        let Some(rest) = c.name.strip_suffix(suffix).and_then(|r| r.strip_suffix('.')) else { return false };
-        let Some((veh, w)) = rest.rsplit_once(".wheel") else { return false };
-        let Ok(j) = w.parse::<usize>() else { return false };
-        vehicle.is_none_or(|v| v == veh) && wheel.is_none_or(|k| k == j)
+        let (v, j) = match (&c.kind, what) {
+            (ChannelKind::WheelContact { vehicle, wheel }, WheelQuantity::Contact)
+            | (ChannelKind::WheelBedLoad { vehicle, wheel }, WheelQuantity::BedLoad) => (vehicle, *wheel),
+            _ => return false,
+        };
+        vehicle.is_none_or(|want| want == v) && wheel.is_none_or(|k| k == j)
     })
 }
 
-/// `<vehicle>.body[k].acceleration[.front|.rear]` channels.
+/// The car bodies' acceleration channels, optionally of one vehicle, at the centres only or
+/// over the bogies too.
 fn body_channels<'r>(
     response: &'r Response,
     vehicle: Option<&'r str>,
     centre_only: bool,
 ) -> impl Iterator<Item = &'r Channel> + 'r {
-    response.channels.iter().filter(move |c| {
-        let (head, point) = match c.name.strip_suffix(".front").or_else(|| c.name.strip_suffix(".rear")) {
-            Some(h) => (h, false),
-            None => (c.name.as_str(), true),
-        };
-        if centre_only && !point {
-            return false;
+    response.channels.iter().filter(move |c| match &c.kind {
+        ChannelKind::BodyAcceleration { vehicle: v, point } => {
+            (!centre_only || point.at == BodyPosition::Centre) && vehicle.is_none_or(|want| want == v)
         }
-        let Some(rest) = head.strip_suffix(".acceleration") else { return false };
-        let Some((veh, body)) = rest.rsplit_once('.') else { return false };
-        let is_body = body == "body" || body.strip_prefix("body").is_some_and(|k| k.parse::<usize>().is_ok());
-        is_body && vehicle.is_none_or(|v| v == veh)
+        _ => false,
     })
 }
 
@@ -220,7 +227,7 @@ impl Criterion for MinContactForce {
     fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
         let mut min = f64::INFINITY;
         let mut any = false;
-        for c in wheel_channels(response, self.vehicle.as_deref(), self.wheel, "contact") {
+        for c in wheel_channels(response, self.vehicle.as_deref(), self.wheel, WheelQuantity::Contact) {
             any = true;
             min = windowed(response, c, self.window).fold(min, f64::min);
         }
@@ -239,7 +246,7 @@ impl Criterion for MinContactForce {
         self.window.map_or(Span::Passage, Span::Window)
     }
     fn basis(&self, response: &Response) -> Basis {
-        let channels = wheel_channels(response, self.vehicle.as_deref(), self.wheel, "contact");
+        let channels = wheel_channels(response, self.vehicle.as_deref(), self.wheel, WheelQuantity::Contact);
         Basis {
             channels: channels.map(|c| c.name.clone()).collect(),
             window: Basis::window_of(self.span(), response),
@@ -293,7 +300,7 @@ impl Criterion for WheelUnloading {
     }
     fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
         let mut worst = f64::NEG_INFINITY;
-        for c in wheel_channels(response, self.vehicle.as_deref(), None, "contact") {
+        for c in wheel_channels(response, self.vehicle.as_deref(), None, WheelQuantity::Contact) {
             let Some(&q0) = c.values.first() else { continue };
             if q0 > 0.0 {
                 let min = windowed(response, c, self.window).fold(f64::INFINITY, f64::min);
@@ -310,7 +317,7 @@ impl Criterion for WheelUnloading {
         self.window.map_or(Span::Passage, Span::Window)
     }
     fn basis(&self, response: &Response) -> Basis {
-        let channels = wheel_channels(response, self.vehicle.as_deref(), None, "contact");
+        let channels = wheel_channels(response, self.vehicle.as_deref(), None, WheelQuantity::Contact);
         Basis {
             channels: channels.map(|c| c.name.clone()).collect(),
             window: Basis::window_of(self.span(), response),
@@ -458,7 +465,7 @@ impl Criterion for BedLoadUnderWheels {
     }
     fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
         let (mut n, mut sum, mut sq, mut max) = (0usize, 0.0, 0.0, f64::NEG_INFINITY);
-        for c in wheel_channels(response, Some(&self.vehicle), None, "bed-load") {
+        for c in wheel_channels(response, Some(&self.vehicle), None, WheelQuantity::BedLoad) {
             for x in windowed(response, c, self.window) {
                 n += 1;
                 sum += x;
@@ -483,7 +490,7 @@ impl Criterion for BedLoadUnderWheels {
         self.window.map_or(Span::Passage, Span::Window)
     }
     fn basis(&self, response: &Response) -> Basis {
-        let channels = wheel_channels(response, Some(&self.vehicle), None, "bed-load");
+        let channels = wheel_channels(response, Some(&self.vehicle), None, WheelQuantity::BedLoad);
         Basis {
             channels: channels.map(|c| c.name.clone()).collect(),
             window: Basis::window_of(self.span(), response),
@@ -526,13 +533,6 @@ pub struct DeckAcceleration {
     /// Upper limit, m/s²; default 3.5 (ballasted track).
     #[serde(default = "deck_limit")]
     pub upper: f64,
-}
-
-/// EN 1990 A2.4.4.2.1's highest frequency to consider: max(30 Hz, 1.5 f₁, f₃).
-pub fn en1990_cutoff(frequencies: &[f64]) -> f64 {
-    let f1 = frequencies.first().copied().unwrap_or(0.0);
-    let f3 = frequencies.get(2).copied().unwrap_or(0.0);
-    30.0f64.max(1.5 * f1).max(f3)
 }
 
 fn deck_limit() -> f64 {
@@ -667,77 +667,4 @@ register_plugin! {
     ty: DynamicAmplification,
     summary: "dynamic amplification max|w − w(0)| / max|w_static| of a deflection (e.g. at a mid-span)",
     example: r#"{ type = "dynamic-amplification", beam = "bridge", x = 298.0 }"#,
-}
-
-/// Zero-phase 4th-order Butterworth low-pass of `x` sampled at `fs` Hz: two biquads by the
-/// bilinear transform with pre-warping, run forwards then backwards, with the ends treated as
-/// scipy's `sosfiltfilt` treats them — the signal extended at each end by its odd reflection
-/// (`PAD` samples), and each pass started in the steady state of its first value — so that
-/// the result is scipy's `sosfiltfilt(butter(4, fc, fs=fs, output="sos"), x)` to round-off
-/// (`tests/filters.rs`) and a constant passes unchanged. No filtering at or above Nyquist.
-pub fn low_pass(x: &[f64], cutoff: f64, fs: f64) -> Vec<f64> {
-    if x.is_empty() || cutoff >= 0.5 * fs {
-        return x.to_vec();
-    }
-    let k = (std::f64::consts::PI * cutoff / fs).tan();
-    // [b0, b1, b2, a1, a2] per section, a0 = 1.
-    let sections: Vec<[f64; 5]> = [0.541_196_100_146_197, 1.306_562_964_876_376_5]
-        .iter()
-        .map(|&q| {
-            let norm = 1.0 / (1.0 + k / q + k * k);
-            let b0 = k * k * norm;
-            [b0, 2.0 * b0, b0, 2.0 * (k * k - 1.0) * norm, (1.0 - k / q + k * k) * norm]
-        })
-        .collect();
-    // scipy's default pad length, 3 (2 sections + 1), at most the signal's length − 1.
-    const PAD: usize = 15;
-    let n = x.len();
-    let pad = PAD.min(n - 1);
-    let mut ext = Vec::with_capacity(n + 2 * pad);
-    ext.extend((1..=pad).rev().map(|i| 2.0 * x[0] - x[i]));
-    ext.extend_from_slice(x);
-    ext.extend((1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
-    // One pass of the cascade in transposed direct form II, each section starting in the
-    // steady state of a constant input equal to the first sample (scipy's `sosfilt_zi`).
-    let pass = |v: &mut Vec<f64>| {
-        let mut level = v[0];
-        for s in &sections {
-            let gain = (s[0] + s[1] + s[2]) / (1.0 + s[3] + s[4]);
-            let y0 = gain * level;
-            let mut z2 = s[2] * level - s[4] * y0;
-            let mut z1 = s[1] * level - s[3] * y0 + z2;
-            for u in v.iter_mut() {
-                let y = s[0] * *u + z1;
-                z1 = s[1] * *u - s[3] * y + z2;
-                z2 = s[2] * *u - s[4] * y;
-                *u = y;
-            }
-            level = y0;
-        }
-    };
-    pass(&mut ext);
-    ext.reverse();
-    pass(&mut ext);
-    ext.reverse();
-    ext[pad..pad + n].to_vec()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_low_pass_keeps_slow_motion_and_removes_fast() {
-        let fs = 1000.0;
-        let t: Vec<f64> = (0..4000).map(|i| i as f64 / fs).collect();
-        let tau = std::f64::consts::TAU;
-        let slow: Vec<f64> = t.iter().map(|t| (tau * 5.0 * t).sin()).collect();
-        let mixed: Vec<f64> = t.iter().zip(&slow).map(|(t, s)| s + (tau * 150.0 * t).sin()).collect();
-        let y = low_pass(&mixed, 30.0, fs);
-        // Away from the ends, the 5 Hz wave is kept (gain |H(5)|² ≈ 1) and 150 Hz is gone.
-        let worst = y[500..3500].iter().zip(&slow[500..3500]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        assert!(worst < 0.01, "{worst}");
-        // A constant passes unchanged.
-        assert!(low_pass(&[2.0; 100], 30.0, fs).iter().all(|v| (v - 2.0).abs() < 1e-12));
-    }
 }

@@ -178,8 +178,8 @@ pub struct MountedVehicle {
     pub beam: usize,
     /// Nominal static load per wheel, N (weight / wheels).
     pub nominal_load: f64,
-    /// Recorded body points: `(name, [(global DOF, weight)])`.
-    pub body_points: Vec<(String, Vec<(usize, f64)>)>,
+    /// Recorded body points: `(point, [(global DOF, weight)])`.
+    pub body_points: Vec<(crate::response::BodyPoint, Vec<(usize, f64)>)>,
 }
 
 /// One element of a meshed beam.
@@ -528,7 +528,7 @@ impl StructuralModel {
                         .matrices
                         .body_points
                         .iter()
-                        .map(|(name, t)| (name.clone(), t.iter().map(|&(j, w)| (g(j), w)).collect()))
+                        .map(|(point, t)| (*point, t.iter().map(|&(j, w)| (g(j), w)).collect()))
                         .collect(),
                 }
             })

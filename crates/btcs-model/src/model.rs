@@ -379,14 +379,19 @@ impl ModelSpec<'_> {
         });
         for (vi, veh) in structure.vehicles.iter().enumerate() {
             for (j, &(_, offset)) in veh.wheels.iter().enumerate() {
+                use crate::response::ChannelKind;
+                let contact = ChannelKind::WheelContact { vehicle: veh.name.clone(), wheel: j + 1 };
                 probes.push(CompiledProbe {
-                    name: format!("{}.wheel{}.contact", veh.name, j + 1),
+                    name: contact.name().unwrap_or_default(),
                     quantity: crate::probe::Quantity::ContactForce,
                     kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
+                    channel: contact,
                 });
                 if !supports.is_empty() {
+                    let bed = ChannelKind::WheelBedLoad { vehicle: veh.name.clone(), wheel: j + 1 };
                     probes.push(CompiledProbe {
-                        name: format!("{}.wheel{}.bed-load", veh.name, j + 1),
+                        name: bed.name().unwrap_or_default(),
+                        channel: bed,
                         quantity: crate::probe::Quantity::BedForce,
                         kind: crate::probe::ProbeKind::MovingBedForce {
                             x0: veh.start - offset,
@@ -397,8 +402,13 @@ impl ModelSpec<'_> {
                 }
             }
             for (point, terms) in &veh.body_points {
+                let channel = crate::response::ChannelKind::BodyAcceleration {
+                    vehicle: veh.name.clone(),
+                    point: *point,
+                };
                 probes.push(CompiledProbe {
-                    name: format!("{}.{point}", veh.name),
+                    name: channel.name().unwrap_or_default(),
+                    channel,
                     quantity: crate::probe::Quantity::Acceleration,
                     kind: crate::probe::ProbeKind::Linear {
                         field: crate::probe::StateField::Acceleration,
@@ -589,6 +599,7 @@ fn static_influence(
         name: spec.name.clone(),
         quantity: Quantity::StaticDisplacement,
         kind: ProbeKind::StaticInfluence { line, axles },
+        channel: crate::response::ChannelKind::Probe,
     })
 }
 

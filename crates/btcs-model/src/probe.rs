@@ -216,6 +216,9 @@ pub struct CompiledProbe {
     pub quantity: Quantity,
     /// How its value is computed.
     pub kind: ProbeKind,
+    /// What its channel records (a scenario probe, or a wheel's or body's channel the model
+    /// adds).
+    pub channel: crate::response::ChannelKind,
 }
 
 impl CompiledProbe {
@@ -226,7 +229,12 @@ impl CompiledProbe {
         speed: f64,
         path: &KeyPath,
     ) -> Result<Self, Issue> {
-        let make = |kind| Self { name: spec.name.clone(), quantity: spec.quantity, kind };
+        let make = |kind| Self {
+            name: spec.name.clone(),
+            quantity: spec.quantity,
+            kind,
+            channel: crate::response::ChannelKind::Probe,
+        };
         let cs = &model.connections;
         match spec.quantity {
             Quantity::ContactForce => {

@@ -3,11 +3,144 @@
 use crate::assembly::StructuralModel;
 use crate::probe::{CompiledProbe, ProbeKind};
 
+/// A position on a car body whose vertical acceleration is recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyPosition {
+    /// The body's centre of mass.
+    Centre,
+    /// Over the front bogie.
+    Front,
+    /// Over the rear bogie.
+    Rear,
+}
+
+/// A recorded point of a vehicle's body: which body (`None` for a vehicle of one body,
+/// named `body`; `Some(k)`, 1-based, for `body<k>` of an articulated set) and where on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BodyPoint {
+    /// Which body.
+    pub body: Option<usize>,
+    /// Where on it.
+    pub at: BodyPosition,
+}
+
+impl BodyPoint {
+    /// The point's part of a channel name: `body.acceleration`, `body2.acceleration.front`.
+    pub fn suffix(&self) -> String {
+        let body = self.body.map_or_else(|| "body".to_string(), |k| format!("body{k}"));
+        match self.at {
+            BodyPosition::Centre => format!("{body}.acceleration"),
+            BodyPosition::Front => format!("{body}.acceleration.front"),
+            BodyPosition::Rear => format!("{body}.acceleration.rear"),
+        }
+    }
+}
+
+/// What a channel records, for the stages that read histories by meaning — the criteria and
+/// the figures — instead of by name. The model sets it where it makes the channel; a reader
+/// of `histories.csv`, which holds names only, recovers it with [`ChannelKind::of_name`].
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ChannelKind {
+    /// A probe of the scenario's `[[probes]]` (or any channel of no other kind).
+    Probe,
+    /// The contact force of wheel `wheel` (1-based) of vehicle `vehicle`, N.
+    WheelContact {
+        /// Vehicle name.
+        vehicle: String,
+        /// Wheel, 1-based.
+        wheel: usize,
+    },
+    /// The rail-bed load under that wheel (the top layer's support nearest to it), N.
+    WheelBedLoad {
+        /// Vehicle name.
+        vehicle: String,
+        /// Wheel, 1-based.
+        wheel: usize,
+    },
+    /// A car body's vertical acceleration at `point`, m/s².
+    BodyAcceleration {
+        /// Vehicle name.
+        vehicle: String,
+        /// Where on which body.
+        point: BodyPoint,
+    },
+}
+
+impl ChannelKind {
+    /// The channel name the model gives a channel of this kind (`car2.wheel1.contact`,
+    /// `car2.wheel1.bed-load`, `car2.body.acceleration.front`); `None` for a probe, which is
+    /// named by the scenario.
+    pub fn name(&self) -> Option<String> {
+        match self {
+            ChannelKind::Probe => None,
+            ChannelKind::WheelContact { vehicle, wheel } => Some(format!("{vehicle}.wheel{wheel}.contact")),
+            ChannelKind::WheelBedLoad { vehicle, wheel } => Some(format!("{vehicle}.wheel{wheel}.bed-load")),
+            ChannelKind::BodyAcceleration { vehicle, point } => Some(format!("{vehicle}.{}", point.suffix())),
+        }
+    }
+
+    /// The kind of a channel read back by name, among the vehicles `vehicles` of the run (a
+    /// name of no vehicle is a probe); the inverse of [`ChannelKind::name`].
+    pub fn of_name(name: &str, vehicles: &[&str]) -> Self {
+        // The longest vehicle name that prefixes `name.` (a vehicle may be named `car1.x`).
+        let Some((vehicle, rest)) = vehicles
+            .iter()
+            .filter_map(|v| name.strip_prefix(v).and_then(|r| r.strip_prefix('.')).map(|r| (*v, r)))
+            .max_by_key(|(v, _)| v.len())
+        else {
+            return ChannelKind::Probe;
+        };
+        let vehicle = vehicle.to_string();
+        let wheel = |r: &str, what: &str| {
+            r.strip_prefix("wheel")
+                .and_then(|r| r.strip_suffix(what))
+                .and_then(|k| k.strip_suffix('.'))
+                .and_then(|k| k.parse::<usize>().ok())
+                .filter(|&k| k > 0)
+        };
+        if let Some(w) = wheel(rest, "contact") {
+            return ChannelKind::WheelContact { vehicle, wheel: w };
+        }
+        if let Some(w) = wheel(rest, "bed-load") {
+            return ChannelKind::WheelBedLoad { vehicle, wheel: w };
+        }
+        let (head, at) = match (rest.strip_suffix(".front"), rest.strip_suffix(".rear")) {
+            (Some(h), _) => (h, BodyPosition::Front),
+            (_, Some(h)) => (h, BodyPosition::Rear),
+            _ => (rest, BodyPosition::Centre),
+        };
+        let body = match head.strip_suffix(".acceleration") {
+            Some("body") => Some(None),
+            Some(b) => {
+                b.strip_prefix("body").and_then(|k| k.parse::<usize>().ok()).filter(|&k| k > 0).map(Some)
+            }
+            None => None,
+        };
+        match body {
+            Some(body) => ChannelKind::BodyAcceleration { vehicle, point: BodyPoint { body, at } },
+            None => ChannelKind::Probe,
+        }
+    }
+
+    /// The vehicle this channel belongs to, if any.
+    pub fn vehicle(&self) -> Option<&str> {
+        match self {
+            ChannelKind::Probe => None,
+            ChannelKind::WheelContact { vehicle, .. }
+            | ChannelKind::WheelBedLoad { vehicle, .. }
+            | ChannelKind::BodyAcceleration { vehicle, .. } => Some(vehicle),
+        }
+    }
+}
+
 /// The recorded history of one probe.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Channel {
     /// Probe name.
     pub name: String,
+    /// What it records.
+    pub kind: ChannelKind,
     /// SI unit of the values.
     pub unit: &'static str,
     /// One value per recorded time.
@@ -58,6 +191,7 @@ impl ProbeRecorder {
             .iter()
             .map(|p| Channel {
                 name: p.name.clone(),
+                kind: p.channel.clone(),
                 unit: p.quantity.unit(),
                 values: Vec::with_capacity(records),
             })
@@ -140,5 +274,44 @@ impl ProbeRecorder {
     /// The histories recorded so far.
     pub fn response(&self) -> &Response {
         &self.response
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channel_names_and_kinds_are_inverse() {
+        let vehicles = ["car1", "car2", "set.a"];
+        let point = |body, at| BodyPoint { body, at };
+        let kinds = [
+            ChannelKind::WheelContact { vehicle: "car2".into(), wheel: 3 },
+            ChannelKind::WheelBedLoad { vehicle: "car1".into(), wheel: 12 },
+            ChannelKind::BodyAcceleration {
+                vehicle: "car2".into(),
+                point: point(None, BodyPosition::Centre),
+            },
+            ChannelKind::BodyAcceleration {
+                vehicle: "set.a".into(),
+                point: point(Some(2), BodyPosition::Front),
+            },
+            ChannelKind::BodyAcceleration { vehicle: "car1".into(), point: point(None, BodyPosition::Rear) },
+        ];
+        for k in kinds {
+            let name = k.name().unwrap();
+            assert_eq!(ChannelKind::of_name(&name, &vehicles), k, "{name}");
+        }
+        for probe in [
+            "midspan_w",
+            "car3.wheel1.contact",
+            "car2.wheel0.contact",
+            "car2.wheelx.contact",
+            "car2.body0.acceleration",
+            "car2.bodywork.acceleration",
+            "car2.wheel1.contact.x",
+        ] {
+            assert_eq!(ChannelKind::of_name(probe, &vehicles), ChannelKind::Probe, "{probe}");
+        }
     }
 }

@@ -1,0 +1,102 @@
+//! A measured rail-top profile read from a CSV file.
+
+use std::fmt::Debug;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Issue, KeyPath};
+use crate::register_plugin;
+
+use super::Irregularity;
+use crate::vehicle::kinds;
+
+/// A measured rail-top profile from a CSV file of `x,z` rows (m, m; a header row is allowed),
+/// interpolated linearly and 0 outside the measured range. A relative `file` is read from the
+/// working directory. The file is read once, when the scenario is validated.
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredProfile {
+    /// CSV file with `x,z` rows, m.
+    pub file: String,
+    #[serde(skip)]
+    #[schemars(skip)]
+    points: std::sync::OnceLock<Result<Vec<(f64, f64)>, String>>,
+}
+
+impl MeasuredProfile {
+    /// A profile read from `file`.
+    pub fn new(file: impl Into<String>) -> Self {
+        Self { file: file.into(), points: std::sync::OnceLock::new() }
+    }
+
+    fn points(&self) -> &Result<Vec<(f64, f64)>, String> {
+        self.points.get_or_init(|| {
+            let text = std::fs::read_to_string(&self.file)
+                .map_err(|e| format!("cannot read `{}`: {e}", self.file))?;
+            let mut pts = Vec::new();
+            for (n, line) in text.lines().enumerate() {
+                let line = line.trim();
+                if line.is_empty() || line.starts_with('#') {
+                    continue;
+                }
+                let mut cols = line.split(',').map(str::trim);
+                match (cols.next().map(str::parse::<f64>), cols.next().map(str::parse::<f64>)) {
+                    (Some(Ok(x)), Some(Ok(z))) if x.is_finite() && z.is_finite() => pts.push((x, z)),
+                    // `NaN` and `inf` parse as numbers: a hole in a measurement, never a header.
+                    (Some(Ok(_)), Some(Ok(_))) => {
+                        return Err(format!(
+                            "`{}` line {}: x and z must be finite numbers (m), found `{line}`",
+                            self.file,
+                            n + 1
+                        ));
+                    }
+                    _ if pts.is_empty() => {} // header
+                    _ => {
+                        return Err(format!(
+                            "`{}` line {}: expected `x,z`, found `{line}`",
+                            self.file,
+                            n + 1
+                        ));
+                    }
+                }
+            }
+            if pts.len() < 2 || pts.windows(2).any(|w| w[1].0 <= w[0].0) {
+                return Err(format!("`{}`: need at least two rows with increasing x", self.file));
+            }
+            Ok(pts)
+        })
+    }
+}
+
+#[typetag::serde(name = "measured")]
+impl Irregularity for MeasuredProfile {
+    fn elevation(&self, x: f64) -> f64 {
+        let Ok(p) = self.points() else { return 0.0 };
+        if !(x >= p[0].0 && x <= p[p.len() - 1].0) {
+            return 0.0;
+        }
+        let i = p.partition_point(|q| q.0 <= x).clamp(1, p.len() - 1);
+        let (a, b) = (p[i - 1], p[i]);
+        a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        match self.points() {
+            Ok(_) => vec![],
+            Err(e) => vec![Issue::new(path.key("file"), e.clone())],
+        }
+    }
+    fn resolve_paths(&mut self, base: &std::path::Path) {
+        if std::path::Path::new(&self.file).is_relative() {
+            self.file = base.join(&self.file).to_string_lossy().into_owned();
+            self.points = std::sync::OnceLock::new();
+        }
+    }
+}
+
+register_plugin! {
+    kind: kinds::IRREGULARITY,
+    name: "measured",
+    ty: MeasuredProfile,
+    summary: "measured rail-top profile from a CSV file of x,z rows (m), linear between rows",
+    example: r#"{ type = "measured", file = "profile.csv" }"#,
+}
