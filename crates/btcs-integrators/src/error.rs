@@ -53,10 +53,71 @@ pub enum IntegrationError {
         /// Subsystem and place of the largest change.
         location: String,
     },
-    /// The scheme's parameters or the time step are unusable for this system.
+    /// The time step is not a positive, finite number.
+    #[error("time step must be > 0, got {dt}")]
+    InvalidTimeStep {
+        /// The time step given, s.
+        dt: f64,
+    },
+    /// A state handed to the stepper does not have the system's size.
+    #[error("{what} state has the wrong dimension (system has {dofs} DOF)")]
+    StateDimension {
+        /// Which state (`initial`, `restart`).
+        what: &'static str,
+        /// The system's number of DOFs.
+        dofs: usize,
+    },
+    /// A conditionally stable scheme at a time step beyond its stability limit.
+    #[error(
+        "Newmark β = {beta}, γ = {gamma} is only conditionally stable: the mesh's highest frequency \
+         {frequency:.4e} Hz needs Δt ≤ {limit:.3e} s, got {dt:e} s (use average-acceleration or HHT-α, or refine Δt)"
+    )]
+    ConditionallyUnstable {
+        /// Newmark's β.
+        beta: f64,
+        /// Newmark's γ.
+        gamma: f64,
+        /// The highest natural frequency of the system, Hz.
+        frequency: f64,
+        /// The largest stable time step, s.
+        limit: f64,
+        /// The time step given, s.
+        dt: f64,
+    },
+    /// The static start failed.
+    #[error("static equilibrium: {0}")]
+    Static(StaticFailure),
+    /// A solver was handed a system it does not apply to (an error of the calling code, not
+    /// of the scenario).
     #[error("{0}")]
-    Setup(String),
+    Misuse(&'static str),
     /// The effective matrix could not be factorised.
     #[error(transparent)]
     Model(#[from] btcs_model::ModelError),
+}
+
+/// Why the static start failed.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum StaticFailure {
+    /// The stiffness cannot be factorised even with the start's contact and layer tangents:
+    /// the structure is a mechanism under its load.
+    #[error("the structure cannot carry its static load (a mechanism): {0}")]
+    Mechanism(btcs_model::ModelError),
+    /// Newton's iterates stopped being finite.
+    #[error("Newton's method diverged (a non-finite displacement)")]
+    Diverged,
+    /// Newton's method did not reach the tolerance.
+    #[error(
+        "Newton's method did not converge in {iterations} iterations (last correction {correction:.3e} m, \
+         largest displacement {largest:.3e} m)"
+    )]
+    NotConverged {
+        /// Iterations made.
+        iterations: usize,
+        /// The last iteration's largest displacement correction, m.
+        correction: f64,
+        /// The largest displacement, m.
+        largest: f64,
+    },
 }

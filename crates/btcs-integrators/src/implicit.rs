@@ -94,12 +94,10 @@ impl<'s> ImplicitStepper<'s> {
         let choice = options.solver;
         let n = system.dim();
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(IntegrationError::Setup(format!("time step must be > 0, got {dt}")));
+            return Err(IntegrationError::InvalidTimeStep { dt });
         }
         if initial.u.len() != n || initial.v.len() != n || initial.a.len() != n {
-            return Err(IntegrationError::Setup(format!(
-                "initial state has the wrong dimension (system has {n} DOF)"
-            )));
+            return Err(IntegrationError::StateDimension { what: "initial", dofs: n });
         }
         let s = scheme.effective_matrix(system, dt)?;
         let mut solver = factorise(&s, choice)?;
@@ -188,9 +186,7 @@ impl<'s> ImplicitStepper<'s> {
     pub fn restart_from(&mut self, t: f64, state: State) -> Result<(), IntegrationError> {
         let n = self.system.dim();
         if state.u.len() != n || state.v.len() != n || state.a.len() != n {
-            return Err(IntegrationError::Setup(format!(
-                "restart state has the wrong dimension (system has {n} DOF)"
-            )));
+            return Err(IntegrationError::StateDimension { what: "restart", dofs: n });
         }
         self.state = state;
         self.t0 = t;
@@ -234,11 +230,13 @@ fn check_conditional_stability(
     let omega_max = lambda.sqrt();
     let limit = 1.0 / (gamma / 2.0 - beta).sqrt() / omega_max;
     if dt > limit {
-        return Err(IntegrationError::Setup(format!(
-            "Newmark β = {beta}, γ = {gamma} is only conditionally stable: the mesh's highest frequency \
-             {:.4e} Hz needs Δt ≤ {limit:.3e} s, got {dt:e} s (use average-acceleration or HHT-α, or refine Δt)",
-            omega_max / (2.0 * std::f64::consts::PI)
-        )));
+        return Err(IntegrationError::ConditionallyUnstable {
+            beta,
+            gamma,
+            frequency: omega_max / (2.0 * std::f64::consts::PI),
+            limit,
+            dt,
+        });
     }
     Ok(())
 }

@@ -40,7 +40,7 @@ pub mod statics;
 pub mod stepper;
 pub mod system;
 
-pub use error::IntegrationError;
+pub use error::{IntegrationError, StaticFailure};
 pub use executor::{NoObserver, Observer, Observers, RunStats};
 pub use guard::DivergenceGuard;
 pub use implicit::{ImplicitStepper, NewmarkStepper};

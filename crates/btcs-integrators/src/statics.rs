@@ -3,7 +3,7 @@
 
 use btcs_model::linalg::{SolverChoice, entries, factorise, mul_vec_add, sparse_from_triplets};
 
-use crate::error::IntegrationError;
+use crate::error::{IntegrationError, StaticFailure};
 use crate::system::SecondOrderSystem;
 
 /// Solves the static equilibrium at time `t0` by Newton's method with the full tangent of
@@ -25,7 +25,9 @@ pub fn static_equilibrium(
     system.static_initial_guess(t0, &mut u);
     let mut tangent = Vec::new();
     let k_entries: Vec<(usize, usize, f64)> = entries(system.stiffness()).collect();
-    for iteration in 0..60 {
+    const ITERATIONS: usize = 60;
+    let (mut correction, mut largest) = (f64::NAN, f64::NAN);
+    for iteration in 0..ITERATIONS {
         let mut r = f.clone();
         mul_vec_add(system.stiffness(), &u, -1.0, &mut r);
         if let Some(nonlinear) = system.nonlinear() {
@@ -60,11 +62,8 @@ pub fn static_equilibrium(
                 only_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
                 match factorise(&sparse_from_triplets(n, &with_start)?, solver) {
                     Ok(s) => s,
-                    Err(_) => factorise(&sparse_from_triplets(n, &only_start)?, solver).map_err(|e| {
-                        IntegrationError::Setup(format!(
-                            "static equilibrium: the structure cannot carry its static load (a mechanism): {e}"
-                        ))
-                    })?,
+                    Err(_) => factorise(&sparse_from_triplets(n, &only_start)?, solver)
+                        .map_err(|e| IntegrationError::Static(StaticFailure::Mechanism(e)))?,
                 }
             }
         };
@@ -76,16 +75,15 @@ pub fn static_equilibrium(
         }
         let u_max = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if !u_max.is_finite() {
-            return Err(IntegrationError::Setup("static equilibrium diverged".into()));
+            return Err(IntegrationError::Static(StaticFailure::Diverged));
         }
         if system.nonlinear().is_none() || du_max <= 1e-10 * u_max.max(1e-300) {
             return Ok(u);
         }
-        if iteration == 59 {
+        (correction, largest) = (du_max, u_max);
+        if iteration == ITERATIONS - 1 {
             break;
         }
     }
-    Err(IntegrationError::Setup(
-        "static equilibrium: Newton's method did not converge in 60 iterations".into(),
-    ))
+    Err(IntegrationError::Static(StaticFailure::NotConverged { iterations: ITERATIONS, correction, largest }))
 }

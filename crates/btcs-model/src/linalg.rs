@@ -30,10 +30,8 @@ pub type SparseMatrix = SparseColMat<usize, f64>;
 /// Builds an `n × n` sparse matrix from (row, col, value) entries; duplicates are summed.
 pub fn sparse_from_triplets(n: usize, entries: &[(usize, usize, f64)]) -> Result<SparseMatrix, ModelError> {
     let t: Vec<Triplet<usize, usize, f64>> = entries.iter().map(|&(r, c, v)| Triplet::new(r, c, v)).collect();
-    SparseColMat::try_new_from_triplets(n, n, &t).map_err(|e| ModelError::LinearAlgebra {
-        context: "sparse assembly".into(),
-        message: format!("{e:?}"),
-    })
+    SparseColMat::try_new_from_triplets(n, n, &t)
+        .map_err(|e| ModelError::LinearAlgebra { context: "sparse assembly".into(), message: e.to_string() })
 }
 
 /// The stored entries `(row, col, value)` of a matrix, column by column.
@@ -452,7 +450,7 @@ impl SparseCholesky {
             SymmetricOrdering::Amd,
             CholeskySymbolicParams::default(),
         )
-        .map_err(|e| fail("sparse Cholesky analysis", format!("{e:?}")))?;
+        .map_err(|e| fail("sparse Cholesky analysis", e.to_string()))?;
         let mut values = vec![0.0; symbolic.len_val()];
         let mut mem =
             MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()));
@@ -467,7 +465,7 @@ impl SparseCholesky {
                 Default::default(),
             )
             .map_err(|e| {
-                fail("sparse Cholesky factorisation", format!("{e:?}: matrix not positive definite"))
+                fail("sparse Cholesky factorisation", format!("{e}: matrix not positive definite"))
             })?;
         let workspace = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         Ok(Self { symbolic, values, workspace })

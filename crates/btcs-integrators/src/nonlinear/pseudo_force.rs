@@ -106,9 +106,7 @@ impl NonlinearSolver for PseudoForce {
     ) -> Result<(), IntegrationError> {
         let (c_u, c_v, w) = (eq.c_u, eq.c_v, eq.weight);
         let Some(forces) = system.nonlinear() else {
-            return Err(IntegrationError::Setup(
-                "a nonlinear solver for a system without nonlinear forces".into(),
-            ));
+            return Err(IntegrationError::Misuse("a nonlinear solver for a system without nonlinear forces"));
         };
         let (point_view, fields) = views(system);
         // A point force's reach into its own closure and rate per unit compliance.
