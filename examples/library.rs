@@ -5,30 +5,24 @@
 use btcs::criteria::{ProbeStatistic, Statistic};
 use btcs::integrators::HhtAlpha;
 use btcs::model::{
-    BeamSpec, Damping, EndCondition, EulerBernoulli, MovingForce, ProbeSpec, Quantity, Share, StructureSpec,
+    BeamSpec, Damping, EulerBernoulli, MovingForce, ProbeSpec, Quantity, Share, StructureSpec,
 };
 use btcs::{AnalysisSpec, Scenario};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Two 20 m spans, continuous over the middle support, 1 % damping at modes 1 and 2.
     let deck = BeamSpec {
-        name: "deck".into(),
-        x0: 0.0,
-        spans: Some(vec![20.0, 20.0]),
-        length: None,
-        element_length: 0.5,
-        left_end: EndCondition::Pinned,
-        right_end: EndCondition::Pinned,
-        continuous: true,
-        springs: vec![],
         damping: Damping { ratio: Some(0.01), modes: Some([1, 2]), ..Damping::default() },
-        element: Box::new(EulerBernoulli {
-            youngs_modulus: 3.45e10,
-            second_moment: 8.0,
-            mass_per_length: 25_000.0,
-        }),
-        extra_nodes: vec![],
-        section_scale: None,
+        ..BeamSpec::over_spans(
+            "deck",
+            vec![20.0, 20.0],
+            0.5,
+            Box::new(EulerBernoulli {
+                youngs_modulus: 3.45e10,
+                second_moment: 8.0,
+                mass_per_length: 25_000.0,
+            }),
+        )
     };
     // A bogie: two 170 kN axles 2.5 m apart.
     let bogie = MovingForce { load: 1.7e5, offsets: vec![0.0, 2.5], start: 0.0, beam: None };
@@ -40,13 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         structure: StructureSpec { beams: vec![deck] },
         loads: vec![Box::new(bogie)],
         probes: vec![ProbeSpec { x: 10.0, ..ProbeSpec::new("w_span1", Quantity::Displacement) }],
-        criteria: vec![Box::new(ProbeStatistic {
-            probe: "w_span1".into(),
-            statistic: Statistic::AbsMax,
-            name: None,
-            lower: None,
-            upper: None,
-        })],
+        criteria: vec![Box::new(ProbeStatistic::new("w_span1", Statistic::AbsMax))],
         // Everything else at its default: no gravity, no track, no vehicles, every step recorded.
         ..Scenario::new(
             300.0 / 3.6,

@@ -286,6 +286,13 @@ pub struct ProbeStatistic {
     pub upper: Option<f64>,
 }
 
+impl ProbeStatistic {
+    /// `statistic` of the probe `probe`, reported under its default name, without limits.
+    pub fn new(probe: impl Into<String>, statistic: Statistic) -> Self {
+        Self { probe: probe.into(), statistic, name: None, lower: None, upper: None }
+    }
+}
+
 #[typetag::serde(name = "probe-statistic")]
 impl Criterion for ProbeStatistic {
     fn name(&self) -> String {

@@ -163,6 +163,33 @@ fn yes() -> bool {
 }
 
 impl BeamSpec {
+    /// A beam named `name` over `spans` (m, from x = 0) of `element`, meshed at
+    /// `element_length` (m) — with the defaults a scenario file gives: pinned at both ends,
+    /// continuous over its inner supports, no springs, no damping. Change the rest by struct
+    /// update: `BeamSpec { x0: 100.0, ..BeamSpec::over_spans(...) }`.
+    pub fn over_spans(
+        name: impl Into<String>,
+        spans: Vec<f64>,
+        element_length: f64,
+        element: Box<dyn BeamElement>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            x0: 0.0,
+            spans: Some(spans),
+            length: None,
+            element_length,
+            left_end: pinned(),
+            right_end: pinned(),
+            continuous: yes(),
+            springs: vec![],
+            damping: Damping::default(),
+            element,
+            extra_nodes: vec![],
+            section_scale: None,
+        }
+    }
+
     /// Span lengths (a single span when only `length` is given).
     pub fn span_lengths(&self) -> Vec<f64> {
         match (&self.spans, self.length) {
