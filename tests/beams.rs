@@ -34,13 +34,21 @@ fn frequency(lambda_l: f64, l: f64) -> f64 {
     lambda_l * lambda_l / (2.0 * PI * l * l) * (E * I / M).sqrt()
 }
 
-fn assert_frequencies(spec: BeamSpec, expected: &[f64], tol: f64) {
+/// The FE frequencies against `expected`, each within `tol` (the engineering tolerance) and
+/// within its regression bound: ten times the error measured per mode (VALIDATION.md).
+fn assert_frequencies(spec: BeamSpec, expected: &[f64], tol: f64, measured: &[f64]) {
     let model = StructuralModel::assemble(&[spec]).unwrap();
     let f = model.natural_frequencies(expected.len()).unwrap();
+    assert_eq!(measured.len(), expected.len());
     for (j, (fe, ex)) in f.iter().zip(expected).enumerate() {
         let err = (fe - ex).abs() / ex;
         println!("mode {}: FE {fe:.6} Hz, closed form {ex:.6} Hz, error {err:.2e}", j + 1);
-        assert!(err < tol, "mode {}: {fe} vs {ex} ({err:e})", j + 1);
+        common::check_error(
+            &format!("mode {}: {fe} Hz against {ex} Hz", j + 1),
+            err,
+            tol,
+            10.0 * measured[j],
+        );
     }
 }
 
@@ -48,7 +56,7 @@ fn assert_frequencies(spec: BeamSpec, expected: &[f64], tol: f64) {
 fn simply_supported_first_three_frequencies() {
     let l = 25.0;
     let exact: Vec<f64> = (1..=3).map(|j| frequency(j as f64 * PI, l)).collect();
-    assert_frequencies(beam("length = 25.0"), &exact, 1e-3);
+    assert_frequencies(beam("length = 25.0"), &exact, 1e-3, &[1.1e-8, 1.7e-7, 8.8e-7]);
 }
 
 #[test]
@@ -65,6 +73,7 @@ fn clamped_clamped_and_cantilever() {
         ),
         &cc.map(|x| frequency(x, l)),
         1e-3,
+        &[5.6e-8, 4.2e-7, 1.6e-6],
     );
     assert_frequencies(
         beam(
@@ -74,6 +83,7 @@ fn clamped_clamped_and_cantilever() {
         ),
         &cf.map(|x| frequency(x, l)),
         1e-3,
+        &[6.5e-10, 5.4e-8, 4.2e-7],
     );
 }
 
@@ -86,12 +96,14 @@ fn two_span_continuous_and_hinged() {
         beam("spans = [20.0, 20.0]"),
         &[frequency(PI, l), frequency(3.926602312, l), frequency(2.0 * PI, l)],
         1e-3,
+        &[2.6e-8, 6.5e-8, 4.2e-7],
     );
     // Simply supported spans in a row: two independent spans, each frequency twice.
     assert_frequencies(
         beam("spans = [20.0, 20.0]\ncontinuous = false"),
         &[frequency(PI, l), frequency(PI, l), frequency(2.0 * PI, l), frequency(2.0 * PI, l)],
         1e-3,
+        &[2.6e-8, 2.6e-8, 4.2e-7, 4.2e-7],
     );
 }
 

@@ -84,7 +84,10 @@ fn bed_integrals_of_a_slow_load_on_a_winkler_rail() {
             got[0], err[0], got[1], err[1], got[2], err[2]
         );
         if le == 0.075 {
-            assert!(err[0] < 0.01 && err[1] < 0.03 && err[2] < 0.01, "{err:?}");
+            // Measured 7.7e-4, 1.0e-3, 3.1e-4 (the mesh's O(h²) part).
+            common::check_error("d21", err[0], 0.01, 7.7e-3);
+            common::check_error("d22", err[1], 0.03, 1.0e-2);
+            common::check_error("d23", err[2], 0.01, 3.1e-3);
         }
         // Mesh refinement does not move d21 away from the closed form.
         assert!(err[0] <= last[0] * 1.05 + 1e-4, "{err:?} vs {last:?}");
@@ -211,8 +214,9 @@ fn dynamic_amplification_of_frybas_moving_force() {
             "α = {alpha}: DAF {daf:.5} vs series {reference:.5} ({:.2e}); static peak error {e_static:.2e}",
             (daf - reference).abs() / reference
         );
-        assert!((daf - reference).abs() / reference < 0.01);
-        assert!(e_static < 2e-3, "{e_static}");
+        // Measured ≤ 3.8e-5 (DAF) and ≤ 5.6e-7 (the static companion's peak).
+        common::check_error(&format!("α = {alpha}: DAF"), (daf - reference).abs() / reference, 0.01, 3.8e-4);
+        common::check_error(&format!("α = {alpha}: static peak"), e_static, 2e-3, 5.6e-6);
     }
 }
 

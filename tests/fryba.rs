@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{FrybaCase, parse, relative_rms_error};
+use common::{FrybaCase, check_error, parse, relative_rms_error};
 
 /// Runs the FE model of `case` and returns (time, midspan_w history).
 fn run(case: &FrybaCase, elements: usize, dt: f64, free: f64) -> (Vec<f64>, Vec<f64>) {
@@ -32,28 +32,36 @@ fn errors(alpha: f64) -> (f64, f64) {
 fn speed_parameter_0_10() {
     let (peak, rms) = errors(0.1);
     println!("alpha = 0.10: peak error {peak:.3e}, RMS curve error {rms:.3e}");
-    assert!(peak < 0.01 && rms < 0.02, "peak {peak}, rms {rms}");
+    // Measured 3.4e-5 and 5.9e-5.
+    check_error("alpha = 0.10, peak", peak, 0.01, 3.4e-4);
+    check_error("alpha = 0.10, RMS", rms, 0.02, 5.9e-4);
 }
 
 #[test]
 fn speed_parameter_0_25() {
     let (peak, rms) = errors(0.25);
     println!("alpha = 0.25: peak error {peak:.3e}, RMS curve error {rms:.3e}");
-    assert!(peak < 0.01 && rms < 0.02, "peak {peak}, rms {rms}");
+    // Measured 1.9e-5 and 1.1e-4.
+    check_error("alpha = 0.25, peak", peak, 0.01, 1.9e-4);
+    check_error("alpha = 0.25, RMS", rms, 0.02, 1.1e-3);
 }
 
 #[test]
 fn speed_parameter_0_50() {
     let (peak, rms) = errors(0.5);
     println!("alpha = 0.50: peak error {peak:.3e}, RMS curve error {rms:.3e}");
-    assert!(peak < 0.01 && rms < 0.02, "peak {peak}, rms {rms}");
+    // Measured 4.3e-6 and 1.3e-4.
+    check_error("alpha = 0.50, peak", peak, 0.01, 4.3e-5);
+    check_error("alpha = 0.50, RMS", rms, 0.02, 1.3e-3);
 }
 
 #[test]
 fn speed_parameter_1_00_resonant_term() {
     let (peak, rms) = errors(1.0);
     println!("alpha = 1.00: peak error {peak:.3e}, RMS curve error {rms:.3e}");
-    assert!(peak < 0.01 && rms < 0.02, "peak {peak}, rms {rms}");
+    // Measured 2.3e-5 and 6.6e-5.
+    check_error("alpha = 1.00, peak", peak, 0.01, 2.3e-4);
+    check_error("alpha = 1.00, RMS", rms, 0.02, 6.6e-4);
 }
 
 #[test]
@@ -77,7 +85,9 @@ fn slow_crossing_gives_the_static_deflection() {
     let peak = -w.iter().cloned().fold(0.0, f64::min);
     let err = (peak - case.static_midspan()).abs() / case.static_midspan();
     println!("v -> 0: peak {peak:.6e} m vs PL^3/48EI = {:.6e} m, error {err:.3e}", case.static_midspan());
-    assert!(err < 0.005, "{err}");
+    // Measured 2.0e-3: the O(α) dynamic part itself, not a discretisation error, so the
+    // regression bound is set just above it rather than ten times it.
+    check_error("v -> 0", err, 0.005, 2.5e-3);
 }
 
 #[test]
@@ -92,5 +102,6 @@ fn example_file_matches_the_series() {
     let peak = out.criteria.iter().find(|c| c.name == "peak_midspan_deflection").unwrap().value;
     let err = (peak - reference.abs()).abs() / reference.abs();
     println!("fryba.toml: peak {peak:.6e} m vs series {:.6e} m, error {err:.3e}", reference.abs());
-    assert!(err < 0.01, "{err}");
+    // Measured 5.6e-5.
+    check_error("fryba.toml", err, 0.01, 5.6e-4);
 }

@@ -95,7 +95,11 @@ fn winkler_beam_under_a_static_point_load() {
     println!(
         "Winkler: w0 {w0:.5e} vs {exact_w:.5e} ({ew:.2e}); M0 {m0:.5e} vs {exact_m:.5e} ({em:.2e}); zero {zero:.4} vs {exact_zero:.4} m ({ez:.2e})"
     );
-    assert!(ew < 0.01 && em < 0.01 && ez < 0.02);
+    // Measured 7.9e-7, 2.3e-3 (the moment is the mean of two elements' end values) and
+    // 1.5e-4 (the zero is searched on a 1 mm grid: its regression bound is that grid).
+    common::check_error("Winkler, deflection under the load", ew, 0.01, 7.9e-6);
+    common::check_error("Winkler, moment under the load", em, 0.01, 5e-3);
+    common::check_error("Winkler, first zero", ez, 0.02, 1e-3 / exact_zero + 1.5e-4);
 }
 
 #[test]
@@ -150,7 +154,8 @@ fn moving_load_at_half_the_critical_speed() {
     println!(
         "v = 0.5 v_cr = {v:.1} m/s: peak {peak:.5e} m vs w_static/√(1−¼) = {exact:.5e} m, error {err:.2e}"
     );
-    assert!(err < 0.02);
+    // Measured 2.0e-3 (damping ≈ 0.5 % and the start transient's rest).
+    common::check_error("moving load at 0.5 v_cr", err, 0.02, 5e-3);
 }
 
 proptest! {
@@ -330,7 +335,10 @@ fn timoshenko_matches_euler_bernoulli_when_slender_and_departs_at_short_waveleng
     let (wt, we) = (static_w(timo), static_w(eb));
     let ds = (wt - we).abs() / we.abs();
     println!("slender static: Timoshenko {wt:.6e}, Euler–Bernoulli {we:.6e} m ({ds:.2e})");
+    // The shear deflection itself (measured 0.34 %), physics rather than error: kept within
+    // 2 % of its value as its regression bound.
     assert!(ds < 0.005);
+    assert!((ds - 3.4e-3).abs() < 0.02 * 3.4e-3 + 5e-5, "shear deflection share {ds:.4e}: it was 3.4e-3");
     // Frequencies of a 2 m simply supported rail segment: the closed form of the Timoshenko
     // beam, det [κGAk² − mω², −κGAk; −κGAk, EIk² + κGA − ρIω²] = 0, k = nπ/L.
     let (e, i, m, a, g, kap) = (2.1e11, 3.055e-5, 60.21, 7.69e-3, 7.7e10, 0.38);
@@ -352,7 +360,14 @@ fn timoshenko_matches_euler_bernoulli_when_slender_and_departs_at_short_waveleng
             fe[n - 1],
             100.0 * (eb_exact / exact - 1.0)
         );
-        assert!(err < 0.005);
+        // Measured 2.7e-6, 1.3e-4, 1.0e-3 for modes 1, 3, 6: bounds ten times those, for mode 6
+        // 4e-3 (ten times would pass the tolerance itself).
+        let bound = match n {
+            1 => 2.7e-5,
+            3 => 1.3e-3,
+            _ => 4e-3,
+        };
+        common::check_error(&format!("Timoshenko mode {n}"), err, 0.005, bound);
     }
     // At mode 6 (wavelength 0.67 m) shear and rotary inertia matter: EB is ≥ 10 % too stiff.
     assert!(fe[5] > 1.10 * ft[5]);

@@ -117,7 +117,9 @@ fn sprung_mass_crossing_a_simply_supported_beam() {
     println!(
         "sprung mass: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
     );
-    assert!(e_w < 0.01 && e_a < 0.03);
+    // Measured 4.1e-6 and 4.8e-5.
+    common::check_error("sprung mass, peak mid-span deflection", e_w, 0.01, 4.1e-5);
+    common::check_error("sprung mass, peak body acceleration", e_a, 0.03, 4.8e-4);
 }
 
 /// A 1800 kg wheel (its weight the only load) with Hertz contact (G for R = 0.43 m) over a
@@ -199,8 +201,10 @@ fn wheel_over_a_dip_lifts_off_above_the_threshold_only() {
         assert!((a - b).abs() <= (0.02 * b).max(5e-5), "airborne {a} vs {b}");
         let peak = p.iter().cloned().fold(0.0, f64::max);
         let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::max);
-        println!("  peak contact force {peak:.1} N vs reference {ref_peak:.1} N");
-        assert!((peak - ref_peak).abs() / ref_peak < 0.05);
+        let err = (peak - ref_peak).abs() / ref_peak;
+        println!("  peak contact force {peak:.1} N vs reference {ref_peak:.1} N ({err:.2e})");
+        // Measured ≤ 9.1e-7 (the 2 mm dip's landing, 660 449.5 N against 660 450.1 N).
+        common::check_error("peak contact force", err, 0.05, 1e-5);
         assert_eq!(t.len(), p.len());
     }
 }
@@ -440,7 +444,8 @@ fn moving_force_limit_of_the_vehicle_model() {
     let (pv, pf) = (peak(&vehicle), peak(&force));
     let err = (pv - pf).abs() / pf.abs();
     println!("moving-force limit: vehicle {pv:.5e} m, force train {pf:.5e} m ({err:.2e})");
-    assert!(err < 0.01);
+    // Measured 3.7e-4 (the mass ratio, 0.17 %, makes the two differ physically by that much).
+    common::check_error("moving-force limit", err, 0.01, 3.7e-3);
 }
 
 /// Energy balance of a vehicle–beam passage over an irregular rail, step by step:

@@ -152,6 +152,24 @@ pub fn parse(text: &str) -> btcs::Scenario {
     }
 }
 
+/// Checks a verification case's error against two bounds: the engineering tolerance (what the
+/// physics and the discretisation allow, justified beside each case) and a regression bound,
+/// about ten times the error measured when the case was last reviewed (VALIDATION.md). The
+/// second catches a change that degrades a result long before the first would.
+#[track_caller]
+#[allow(dead_code)] // not every test binary that includes this module has such a case
+pub fn check_error(case: &str, error: f64, tolerance: f64, regression: f64) {
+    assert!(
+        error.is_finite() && error < tolerance,
+        "{case}: error {error:.3e} exceeds the engineering tolerance {tolerance:.1e}"
+    );
+    assert!(
+        error < regression,
+        "{case}: error {error:.3e} exceeds its regression bound {regression:.1e} (about ten times the error \
+         measured at the last review, VALIDATION.md): a change has degraded this result"
+    );
+}
+
 /// RMS of the difference of two equally sampled histories, relative to the RMS of `reference`.
 pub fn relative_rms_error(values: &[f64], reference: &[f64]) -> f64 {
     let num: f64 = values.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum();
