@@ -9,6 +9,7 @@
 //! reasonable, smooth functions; a `catalogue` on a control restricts its values to graded,
 //! mass-produced parts.
 
+use btcs_model::controls::ControlFunction;
 use btcs_opt::{Constraint, DesignVariable, Domain, Evaluation, EvaluationError, Objective, Problem, Sense};
 
 use crate::scenario::Scenario;
@@ -23,7 +24,7 @@ pub struct ScenarioProblem {
     spec: OptimiseSpec,
     variables: Vec<DesignVariable>,
     /// Per variable: (function, knot index).
-    slots: Vec<(String, usize)>,
+    slots: Vec<(ControlFunction, usize)>,
     objectives: Vec<Objective>,
     constraints: Vec<Constraint>,
 }
@@ -33,11 +34,11 @@ impl ScenarioProblem {
     pub fn new(scenario: &Scenario, spec: &OptimiseSpec) -> Self {
         let mut variables = Vec::new();
         let mut slots = Vec::new();
-        let mut controls = scenario.controls.clone();
         for entry in &spec.variables {
+            // The study was validated: every entry names a function the scenario sets.
             let Ok((name, knots)) = parse_variable(entry) else { continue };
-            let name = &name;
-            if let Some(Some(c)) = controls.by_name(name) {
+            let Some(function) = ControlFunction::from_key(&name) else { continue };
+            if let Some(c) = scenario.controls.get(function) {
                 let domain = match &c.catalogue {
                     Some(values) => {
                         let mut v = values.clone();
@@ -48,14 +49,13 @@ impl ScenarioProblem {
                         Domain::Continuous { lower: c.lower.unwrap_or(0.0), upper: c.upper.unwrap_or(1.0) }
                     }
                 };
-                let unit = if name == "delta" { "m" } else { "1" };
                 for k in knots.unwrap_or_else(|| (0..c.values.len()).collect()) {
                     variables.push(DesignVariable {
-                        name: format!("{name}[{k}]"),
-                        unit: unit.into(),
+                        name: format!("{function}[{k}]"),
+                        unit: function.unit().into(),
                         domain: domain.clone(),
                     });
-                    slots.push((name.clone(), k));
+                    slots.push((function, k));
                 }
             }
         }
@@ -82,22 +82,18 @@ impl ScenarioProblem {
 
     /// The design vector of a scenario's controlling functions (the design as written).
     pub fn design_of(&self, scenario: &Scenario) -> Vec<f64> {
-        let mut controls = scenario.controls.clone();
         self.slots
             .iter()
-            .map(|(name, k)| match controls.by_name(name) {
-                Some(Some(c)) => c.values[*k],
-                _ => f64::NAN,
-            })
+            .map(|&(function, k)| scenario.controls.get(function).map_or(f64::NAN, |c| c.values[k]))
             .collect()
     }
 
     /// The scenario with the controlling functions of `design`.
     pub fn scenario_for(&self, design: &[f64]) -> Scenario {
         let mut s = self.base.clone();
-        for ((name, k), &x) in self.slots.iter().zip(design) {
-            if let Some(Some(c)) = s.controls.by_name(name) {
-                c.values[*k] = x;
+        for (&(function, k), &x) in self.slots.iter().zip(design) {
+            if let Some(c) = s.controls.slot(function) {
+                c.values[k] = x;
             }
         }
         s
@@ -131,13 +127,13 @@ impl ScenarioProblem {
     /// Σ|vₖ₊₁ − vₖ| over each optimised function's knot values with `design` applied.
     pub fn total_variation(&self, design: &[f64]) -> f64 {
         // Over every knot of each optimised function, the fixed ones included.
-        let mut controls = self.scenario_for(design).controls;
-        let mut names: Vec<&str> = self.slots.iter().map(|(n, _)| n.as_str()).collect();
-        names.dedup();
-        names
+        let controls = self.scenario_for(design).controls;
+        let mut functions: Vec<ControlFunction> = self.slots.iter().map(|&(f, _)| f).collect();
+        functions.dedup();
+        functions
             .into_iter()
-            .filter_map(|n| controls.by_name(n).and_then(|c| c.as_ref().map(|c| c.values.clone())))
-            .map(|v| v.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
+            .filter_map(|f| controls.get(f))
+            .map(|c| c.values.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
             .sum()
     }
 }

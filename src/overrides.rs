@@ -14,6 +14,8 @@
 
 use serde_json::Value;
 
+use btcs_model::controls::ControlFunction;
+
 use crate::diagnostics::Format;
 
 /// One step of a key path.
@@ -32,13 +34,14 @@ pub struct KeyOverride {
     value: Value,
 }
 
-/// The controlling functions whose `NAME=FILE` form reads a CSV file instead.
-pub const CONTROL_FILES: [&str; 3] = ["gamma", "delta", "alpha"];
+/// The controlling functions' keys, whose `NAME=FILE` form reads a CSV file instead.
+pub const CONTROL_FILES: [&str; 3] =
+    [ControlFunction::Gamma.key(), ControlFunction::Delta.key(), ControlFunction::Alpha.key()];
 
 /// `true` for the `gamma=pads.csv` form (a controlling function from a CSV file), `false`
 /// for a key override.
 pub fn is_control_file(arg: &str) -> bool {
-    arg.split_once('=').is_some_and(|(name, _)| CONTROL_FILES.contains(&name.trim()))
+    arg.split_once('=').is_some_and(|(name, _)| ControlFunction::from_key(name.trim()).is_some())
 }
 
 impl KeyOverride {

@@ -512,7 +512,7 @@ impl Prepared<'_> {
             .dofs
             .iter()
             .enumerate()
-            .filter(|(_, l)| l.component == "w")
+            .filter(|(_, l)| l.component == btcs_model::assembly::Component::Displacement)
             .map(|(k, _)| k)
             .collect();
         let mut guard =

@@ -35,8 +35,26 @@ pub struct DofLabel {
     pub owner: Owner,
     /// Global x of its node or mass, m.
     pub x: f64,
-    /// `"w"` (displacement) or `"θ"` (rotation).
-    pub component: &'static str,
+    /// A displacement or a rotation.
+    pub component: Component,
+}
+
+/// Which motion a degree of freedom is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Component {
+    /// A vertical displacement `w`, m.
+    Displacement,
+    /// A rotation `θ` (a beam's slope, a body's pitch), rad.
+    Rotation,
+}
+
+impl std::fmt::Display for Component {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Component::Displacement => "w",
+            Component::Rotation => "θ",
+        })
+    }
 }
 
 /// A point mass with one vertical DOF (a sleeper, a ballast block).
@@ -302,7 +320,7 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     let mut elements = Vec::with_capacity(nodes.len().saturating_sub(1));
     let mut supports = Vec::new();
     let mut next = labels.len();
-    let mut new_dof = |x: f64, component: &'static str, labels: &mut Vec<DofLabel>| {
+    let mut new_dof = |x: f64, component: Component, labels: &mut Vec<DofLabel>| {
         labels.push(DofLabel { owner, x, component });
         next += 1;
         next - 1
@@ -322,9 +340,9 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
         if fix_w {
             supports.push(x);
         }
-        let w = (!fix_w).then(|| new_dof(x, "w", labels));
-        let theta_left = (!fix_theta).then(|| new_dof(x, "θ", labels));
-        let theta_right = if hinge { Some(new_dof(x, "θ", labels)) } else { theta_left };
+        let w = (!fix_w).then(|| new_dof(x, Component::Displacement, labels));
+        let theta_left = (!fix_theta).then(|| new_dof(x, Component::Rotation, labels));
+        let theta_right = if hinge { Some(new_dof(x, Component::Rotation, labels)) } else { theta_left };
         if ni > 0 {
             let xs = nodes[ni - 1];
             elements.push(MeshElement { x_start: xs, length: x - xs, dofs: [prev.0, prev.1, w, theta_left] });
@@ -402,7 +420,7 @@ impl StructuralModel {
         }
         let mut masses = Vec::new();
         for (i, (group, x, m)) in input.masses.iter().enumerate() {
-            labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: "w" });
+            labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: Component::Displacement });
             masses.push(PointMass { group: group.clone(), x: *x, mass: *m, dof: labels.len() - 1 });
         }
         // Vehicle DOFs last (x = ∞ in the ordering): they couple only among themselves in M, C,
@@ -411,7 +429,8 @@ impl StructuralModel {
         for (vi, v) in input.vehicles.iter().enumerate() {
             let first = labels.len();
             for j in 0..v.matrices.n {
-                let component = if v.matrices.vertical[j] { "w" } else { "θ" };
+                let component =
+                    if v.matrices.vertical[j] { Component::Displacement } else { Component::Rotation };
                 labels.push(DofLabel { owner: Owner::Vehicle(vi, j), x: f64::INFINITY, component });
             }
             vehicle_dofs.push(first);
@@ -601,7 +620,11 @@ impl StructuralModel {
     /// The gravity load `−g M e` (N), e = 1 on every vertical-displacement DOF: the
     /// consistent self-weight of beams and masses.
     pub fn gravity_load(&self, g: f64) -> Vec<f64> {
-        let e: Vec<f64> = self.dofs.iter().map(|l| if l.component == "w" { 1.0 } else { 0.0 }).collect();
+        let e: Vec<f64> = self
+            .dofs
+            .iter()
+            .map(|l| if l.component == Component::Displacement { 1.0 } else { 0.0 })
+            .collect();
         let mut f = vec![0.0; self.dim()];
         crate::linalg::mul_vec(&self.mass, &e, &mut f);
         f.iter_mut().for_each(|x| *x *= -g);

@@ -45,7 +45,7 @@ impl StructuralModel {
             let mean = veh.wheels.iter().map(|w| contact.irregularity.elevation(x(w.1))).sum::<f64>()
                 / veh.wheels.len().max(1) as f64;
             for &d in &veh.dofs {
-                if self.dofs[d].component == "w" {
+                if self.dofs[d].component == crate::assembly::Component::Displacement {
                     u[d] = mean;
                 }
             }

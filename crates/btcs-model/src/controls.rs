@@ -231,12 +231,72 @@ pub struct ControlsSpec {
     pub alpha: Option<Control>,
 }
 
+/// One of the three controlling functions along the track (the reference paper's design levers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ControlFunction {
+    /// γ(x): pad stiffness scale.
+    Gamma,
+    /// δ(x): sleeper spacing.
+    Delta,
+    /// α(x): bridge section scale.
+    Alpha,
+}
+
+impl ControlFunction {
+    /// All three, in the order of the scenario's `[controls]`.
+    pub const ALL: [ControlFunction; 3] =
+        [ControlFunction::Gamma, ControlFunction::Delta, ControlFunction::Alpha];
+
+    /// The scenario's key: `gamma`, `delta`, `alpha`.
+    pub const fn key(self) -> &'static str {
+        match self {
+            ControlFunction::Gamma => "gamma",
+            ControlFunction::Delta => "delta",
+            ControlFunction::Alpha => "alpha",
+        }
+    }
+
+    /// The function named by its key.
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.key() == key)
+    }
+
+    /// Unit of its values: m for δ, dimensionless for γ and α.
+    pub fn unit(self) -> &'static str {
+        if self == ControlFunction::Delta { "m" } else { "1" }
+    }
+}
+
+impl std::fmt::Display for ControlFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.key())
+    }
+}
+
 impl ControlsSpec {
+    /// The function `f`, if the scenario sets it.
+    pub fn get(&self, f: ControlFunction) -> Option<&Control> {
+        match f {
+            ControlFunction::Gamma => self.gamma.as_ref(),
+            ControlFunction::Delta => self.delta.as_ref(),
+            ControlFunction::Alpha => self.alpha.as_ref(),
+        }
+    }
+
+    /// The slot of the function `f` (empty when the scenario does not set it).
+    pub fn slot(&mut self, f: ControlFunction) -> &mut Option<Control> {
+        match f {
+            ControlFunction::Gamma => &mut self.gamma,
+            ControlFunction::Delta => &mut self.delta,
+            ControlFunction::Alpha => &mut self.alpha,
+        }
+    }
+
     /// Checks that zone names used by the controls exist, in zone order.
     pub fn validate_zones(&self, path: &KeyPath, extents: &[(String, f64, f64)]) -> Vec<Issue> {
         let mut v = Vec::new();
-        for (k, c) in [("gamma", &self.gamma), ("delta", &self.delta), ("alpha", &self.alpha)] {
-            let Some(c) = c else { continue };
+        for f in ControlFunction::ALL {
+            let (k, Some(c)) = (f.key(), self.get(f)) else { continue };
             let mut last = f64::NEG_INFINITY;
             for (i, z) in c.zones.iter().enumerate() {
                 match extents.iter().find(|e| &e.0 == z) {
@@ -272,8 +332,9 @@ impl ControlsSpec {
     /// Semantic checks.
     pub fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        for (k, c) in [("gamma", &self.gamma), ("delta", &self.delta), ("alpha", &self.alpha)] {
-            if let Some(c) = c {
+        for f in ControlFunction::ALL {
+            let k = f.key();
+            if let Some(c) = self.get(f) {
                 v.extend(c.validate(&path.key(k)));
                 if c.values.iter().any(|&x| x <= 0.0) {
                     v.push(Issue::new(path.key(k).key("values"), format!("{k}(x) must be > 0 everywhere")));
@@ -283,14 +344,10 @@ impl ControlsSpec {
         v
     }
 
-    /// Mutable access by name (`gamma`, `delta`, `alpha`), creating the control if absent.
+    /// The slot of the function keyed `name` (`gamma`, `delta`, `alpha`); `None` for another
+    /// name.
     pub fn by_name(&mut self, name: &str) -> Option<&mut Option<Control>> {
-        match name {
-            "gamma" => Some(&mut self.gamma),
-            "delta" => Some(&mut self.delta),
-            "alpha" => Some(&mut self.alpha),
-            _ => None,
-        }
+        ControlFunction::from_key(name).map(|f| self.slot(f))
     }
 }
 

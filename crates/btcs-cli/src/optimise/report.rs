@@ -10,6 +10,8 @@ use btcs::optimise::{OptimiseSpec, ScenarioProblem};
 
 use super::figures::figures;
 use super::select::{compromise, simplest};
+use btcs::model::controls::ControlFunction;
+
 use super::*;
 
 /// The study's final outputs (fronts, compromise, runs, figures, report), written as one set:
@@ -135,11 +137,11 @@ pub(super) fn write_results(
     let best = problem.scenario_for(&chosen.design);
     write_atomically(&stage.join("compromise.csv"), &functions_csv(&best, None))?;
     // One `x,value` file per function, ready for `--set NAME=FILE`.
-    for name in ["gamma", "delta", "alpha"] {
-        if best.controls.clone().by_name(name).is_some_and(|c| c.is_some()) {
+    for function in ControlFunction::ALL {
+        if best.controls.get(function).is_some() {
             write_atomically(
-                &stage.join(format!("compromise-{name}.csv")),
-                &functions_csv(&best, Some(name)),
+                &stage.join(format!("compromise-{function}.csv")),
+                &functions_csv(&best, Some(function)),
             )?;
         }
     }
@@ -283,11 +285,10 @@ pub fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
 
 /// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,
 /// or, for one `function`, plain `x,value` rows (the form `--set NAME=FILE` reads).
-pub(super) fn functions_csv(scenario: &btcs::Scenario, function: Option<&str>) -> String {
-    let mut controls = scenario.controls.clone();
+pub(super) fn functions_csv(scenario: &btcs::Scenario, function: Option<ControlFunction>) -> String {
     let mut csv = if function.is_none() { String::from("function,x,value\n") } else { String::new() };
-    for name in ["gamma", "delta", "alpha"].into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
-        if let Some(Some(c)) = controls.by_name(name) {
+    for name in ControlFunction::ALL.into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
+        if let Some(c) = scenario.controls.get(name) {
             for (x, v) in c.knots.iter().zip(&c.values) {
                 let _ = match function {
                     None => writeln!(csv, "{name},{x},{v}"),
