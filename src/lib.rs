@@ -34,6 +34,7 @@ pub mod scenario;
 mod schema_check;
 pub mod source;
 pub mod study;
+pub mod table;
 
 pub use btcs_criteria as criteria;
 pub use btcs_integrators as integrators;

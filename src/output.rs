@@ -32,35 +32,48 @@ use std::path::Path;
 use serde_json::{Map, Value, json};
 
 use crate::pipeline::Outcome;
+use crate::table::TableWriter;
 
 /// Writes `histories.csv`.
 pub fn write_histories(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<()> {
     let r = &outcome.response;
-    write!(w, "t")?;
+    let mut t = TableWriter::new(w);
+    history_header(&mut t, r)?;
+    for i in 0..r.time.len() {
+        history_row(&mut t, r, i)?;
+    }
+    t.flush()
+}
+
+/// `t` and the channel names.
+fn history_header<W: Write>(t: &mut TableWriter<W>, r: &btcs_model::Response) -> std::io::Result<()> {
+    t.row(std::iter::once("t").chain(r.channels.iter().map(|c| c.name.as_str())))
+}
+
+/// Record `i`: its time and every channel's value.
+fn history_row<W: Write>(t: &mut TableWriter<W>, r: &btcs_model::Response, i: usize) -> std::io::Result<()> {
+    t.cell(r.time[i])?;
     for c in &r.channels {
-        write!(w, ",{}", c.name)?;
+        t.cell(c.values[i])?;
     }
-    writeln!(w)?;
-    for (i, t) in r.time.iter().enumerate() {
-        write!(w, "{t}")?;
-        for c in &r.channels {
-            write!(w, ",{}", c.values[i])?;
-        }
-        writeln!(w)?;
-    }
-    Ok(())
+    t.end_row()
 }
 
 /// Writes `envelopes.csv`: `envelope,x,max,t_max,min,t_min`, one row per point of each
 /// envelope, in scenario order and by x.
 pub fn write_envelopes(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<()> {
-    writeln!(w, "envelope,x,max,t_max,min,t_min")?;
+    let mut t = TableWriter::new(w);
+    t.row(["envelope", "x", "max", "t_max", "min", "t_min"])?;
     for e in &outcome.envelopes {
         for k in 0..e.x.len() {
-            writeln!(w, "{},{},{},{},{},{}", e.name, e.x[k], e.max[k], e.t_max[k], e.min[k], e.t_min[k])?;
+            t.cell(&e.name)?;
+            for v in [e.x[k], e.max[k], e.t_max[k], e.min[k], e.t_min[k]] {
+                t.cell(v)?;
+            }
+            t.end_row()?;
         }
     }
-    Ok(())
+    t.flush()
 }
 
 /// The `summary.json` document.
@@ -361,44 +374,64 @@ impl Drop for Staging {
 /// format of [`write_histories`]. Rows are collected and written in whole rows, some 64 KiB
 /// at a time, so that a killed run's file ends on a complete row.
 pub struct CsvSink {
+    table: Option<TableWriter<WholeRows>>,
+}
+
+/// The file under a [`CsvSink`]: what the CSV writer hands it is held until a row is complete
+/// (the sink flushes after every row) and written once 64 KiB have gathered.
+struct WholeRows {
     file: fs::File,
     pending: Vec<u8>,
 }
 
-impl CsvSink {
+impl WholeRows {
     /// Rows written together, bytes.
     const CHUNK: usize = 64 * 1024;
+}
 
+impl Write for WholeRows {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.pending.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    /// Called after every complete row: writes the gathered rows once there are enough.
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.pending.len() >= Self::CHUNK {
+            self.file.write_all(&self.pending)?;
+            self.pending.clear();
+        }
+        Ok(())
+    }
+}
+
+impl CsvSink {
     /// Creates `path`.
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        Ok(Self { file: fs::File::create(path)?, pending: Vec::with_capacity(2 * Self::CHUNK) })
+        let file = fs::File::create(path)?;
+        let rows = WholeRows { file, pending: Vec::with_capacity(2 * WholeRows::CHUNK) };
+        Ok(Self { table: Some(TableWriter::new(rows)) })
     }
 
-    fn write_pending(&mut self) -> std::io::Result<()> {
-        self.file.write_all(&self.pending)?;
-        self.pending.clear();
-        Ok(())
+    fn table(&mut self) -> std::io::Result<&mut TableWriter<WholeRows>> {
+        self.table.as_mut().ok_or_else(|| std::io::Error::other("histories.csv is already closed"))
     }
 }
 
 impl crate::pipeline::RecordSink for CsvSink {
     fn begin(&mut self, response: &btcs_model::Response) -> std::io::Result<()> {
-        write!(self.pending, "t")?;
-        for c in &response.channels {
-            write!(self.pending, ",{}", c.name)?;
-        }
-        writeln!(self.pending)
+        let t = self.table()?;
+        history_header(t, response)?;
+        t.flush()
     }
     fn record(&mut self, response: &btcs_model::Response, i: usize) -> std::io::Result<()> {
-        write!(self.pending, "{}", response.time[i])?;
-        for c in &response.channels {
-            write!(self.pending, ",{}", c.values[i])?;
-        }
-        writeln!(self.pending)?;
-        if self.pending.len() >= Self::CHUNK { self.write_pending() } else { Ok(()) }
+        let t = self.table()?;
+        history_row(t, response, i)?;
+        t.flush()
     }
     fn end(&mut self) -> std::io::Result<()> {
-        self.write_pending()?;
-        self.file.sync_all()
+        let Some(t) = self.table.take() else { return Ok(()) };
+        let mut rows = t.into_inner()?;
+        rows.file.write_all(&rows.pending)?;
+        rows.file.sync_all()
     }
 }

@@ -136,29 +136,12 @@ impl RunData {
             let channels = names.into_iter().skip(1).zip(cols).collect();
             return Ok(Self::with_kinds(time, channels, summary, envelopes));
         }
-        let text =
-            std::fs::read_to_string(&hist).map_err(|e| format!("cannot read {}: {e}", hist.display()))?;
-        let mut lines = text.lines();
-        let header: Vec<&str> =
-            lines.next().ok_or_else(|| format!("{}: empty", hist.display()))?.split(',').collect();
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
-        for (i, line) in lines.enumerate() {
-            for (k, v) in line.split(',').enumerate() {
-                let x = v.parse::<f64>().map_err(|_| {
-                    format!(
-                        "{}:{}: column `{}`: `{v}` is not a number",
-                        hist.display(),
-                        i + 2,
-                        header.get(k).unwrap_or(&"?")
-                    )
-                })?;
-                if let Some(c) = cols.get_mut(k) {
-                    c.push(x);
-                }
-            }
-        }
-        let time = cols.first().cloned().unwrap_or_default();
-        let channels = header.iter().skip(1).map(|h| h.to_string()).zip(cols.into_iter().skip(1)).collect();
+        // Strictly: a row of the wrong width or a cell that is not a number is an error
+        // naming the file and line (a killed run's prefix is whole rows).
+        let table = btcs::table::read_numeric_file(&hist)?;
+        let mut cols = table.columns.into_iter();
+        let time = cols.next().unwrap_or_default();
+        let channels = table.header.into_iter().skip(1).zip(cols).collect();
         Ok(Self::with_kinds(time, channels, summary, envelopes))
     }
 
@@ -203,18 +186,23 @@ impl RunData {
 /// run has no envelopes.
 fn read_envelopes(path: &Path) -> Result<Vec<EnvelopeData>, String> {
     let Ok(text) = std::fs::read_to_string(path) else { return Ok(Vec::new()) };
+    let file = path.display().to_string();
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
     let mut out: Vec<EnvelopeData> = Vec::new();
-    for (i, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
+    for record in reader.records() {
+        let record = record.map_err(|e| btcs::table::located(&file, &e))?;
+        let line = record.position().map_or(0, |p| p.line());
         let num = |k: usize| {
-            f.get(k).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| {
-                format!("{}:{}: expected envelope,x,max,t_max,min,t_min", path.display(), i + 1)
-            })
+            record
+                .get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| format!("{file}:{line}: expected envelope,x,max,t_max,min,t_min"))
         };
         let point = (num(1)?, num(2)?, num(4)?);
+        let name = record.get(0).unwrap_or_default();
         match out.last_mut() {
-            Some((name, points)) if name == f[0] => points.push(point),
-            _ => out.push((f[0].to_string(), vec![point])),
+            Some((n, points)) if n == name => points.push(point),
+            _ => out.push((name.to_string(), vec![point])),
         }
     }
     Ok(out)

@@ -108,28 +108,26 @@ pub fn sweep(
     bar.finish_and_clear();
 
     let names: Vec<String> = results[0].criteria.iter().map(|c| c.name.clone()).collect();
-    let mut table = String::from("train,speed_kmh");
-    for n in &names {
-        let _ = write!(table, ",{n}");
-    }
-    table.push_str(",feasible\n");
-    for r in &results {
-        let _ = write!(table, "{},{}", r.train, r.speed_kmh);
-        for c in &r.criteria {
-            let _ = write!(table, ",{}", c.value);
+    let table = btcs::table::to_string(|t| {
+        t.row(
+            ["train", "speed_kmh"].into_iter().chain(names.iter().map(String::as_str)).chain(["feasible"]),
+        )?;
+        for r in &results {
+            t.cell(&r.train)?;
+            t.cell(r.speed_kmh)?;
+            for c in &r.criteria {
+                t.cell(c.value)?;
+            }
+            t.cell(r.criteria.iter().all(|c| c.limits.check(c.value).iter().all(|k| k.pass)))?;
+            t.end_row()?;
         }
-        let feasible = r.criteria.iter().all(|c| c.limits.check(c.value).iter().all(|k| k.pass));
-        let _ = writeln!(table, ",{feasible}");
-    }
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
     // Envelope over the trains: the worst value per speed (the minimum for a criterion with
     // only a lower limit, e.g. R_min; the maximum otherwise).
     let worst_is_min: Vec<bool> =
         results[0].criteria.iter().map(|c| c.limits.lower.is_some() && c.limits.upper.is_none()).collect();
-    let mut envelope = String::from("speed_kmh");
-    for n in &names {
-        let _ = write!(envelope, ",{n}");
-    }
-    envelope.push('\n');
     let mut env_rows: Vec<(f64, Vec<f64>)> = Vec::new();
     for &kmh in speeds {
         let rows: Vec<&CaseResult> = results.iter().filter(|r| r.speed_kmh == kmh).collect();
@@ -143,13 +141,20 @@ pub fn sweep(
                 }
             })
             .collect();
-        let _ = write!(envelope, "{kmh}");
-        for v in &vals {
-            let _ = write!(envelope, ",{v}");
-        }
-        envelope.push('\n');
         env_rows.push((kmh, vals));
     }
+    let envelope = btcs::table::to_string(|t| {
+        t.row(std::iter::once("speed_kmh").chain(names.iter().map(String::as_str)))?;
+        for (kmh, vals) in &env_rows {
+            t.cell(kmh)?;
+            for v in vals {
+                t.cell(v)?;
+            }
+            t.end_row()?;
+        }
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
     let mut report = format!(
         "# Speed sweep: {}\n\n{} runs: {} × speeds {}–{} km/h. Table: `sweep.csv`{}.\n\n",
         scenario.title,

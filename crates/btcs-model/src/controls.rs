@@ -91,12 +91,9 @@ impl Control {
     pub fn set_from_csv(&mut self, name: &str, text: &str) -> Result<(), String> {
         let (mut knots, mut values) = (Vec::new(), Vec::new());
         let mut rows = 0;
-        for (n, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        for row in crate::csv_input::rows(text) {
+            let (line, record) = row?;
+            let cols: Vec<&str> = record.iter().collect();
             let pair = match cols.as_slice() {
                 [x, y] => Some((*x, *y)),
                 [f, x, y] if f.parse::<f64>().is_err() => {
@@ -109,7 +106,7 @@ impl Control {
                 _ => None,
             };
             let Some((a, b)) = pair else {
-                return Err(format!("line {}: expected `x,value` or `function,x,value`", n + 1));
+                return Err(format!("line {line}: expected `x,value` or `function,x,value`"));
             };
             match (a.parse::<f64>(), b.parse::<f64>()) {
                 (Ok(x), Ok(y)) => {
@@ -117,7 +114,7 @@ impl Control {
                     values.push(y);
                 }
                 _ if knots.is_empty() && rows == 0 => rows += 1, // header
-                _ => return Err(format!("line {}: `{line}` is not two numbers", n + 1)),
+                _ => return Err(format!("line {line}: `{}` is not two numbers", cols.join(","))),
             }
         }
         if knots.is_empty() {

@@ -37,6 +37,7 @@ pub mod connection;
 pub mod contact;
 pub mod contact_law;
 pub mod controls;
+mod csv_input;
 pub mod element;
 pub mod envelope;
 pub mod error;

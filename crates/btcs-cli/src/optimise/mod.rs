@@ -15,7 +15,6 @@
 //! | `report.rs` | the final outputs: tables, before/after runs, `report.md`, published as one set |
 //! | `figures.rs` | the Pareto front and the iteration history |
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use btcs::opt::nsga2::{Member, Nsga2, Nsga2Settings};
@@ -161,25 +160,32 @@ fn history_row(
 }
 
 fn history_csv(history: &[HistoryRow], problem: &ScenarioProblem) -> String {
-    let mut s = String::from("generation,evaluations,feasible_fraction");
-    for o in problem.objectives() {
-        let _ = write!(s, ",best_{}", o.name);
-    }
-    for c in problem.constraints() {
-        let _ = write!(s, ",leader_{}", c.name);
-    }
-    s.push_str(",hypervolume\n");
-    for r in history {
-        let _ = write!(s, "{},{},{}", r.generation, r.evaluations, r.feasible_fraction);
-        for b in &r.best {
-            let _ = write!(s, ",{}", b.map_or(String::new(), |v| v.to_string()));
+    let header: Vec<String> = ["generation".to_string(), "evaluations".into(), "feasible_fraction".into()]
+        .into_iter()
+        .chain(problem.objectives().iter().map(|o| format!("best_{}", o.name)))
+        .chain(problem.constraints().iter().map(|c| format!("leader_{}", c.name)))
+        .chain(["hypervolume".to_string()])
+        .collect();
+    let written = btcs::table::to_string(|t| {
+        t.row(&header)?;
+        for r in history {
+            t.cell(r.generation)?;
+            t.cell(r.evaluations)?;
+            t.cell(r.feasible_fraction)?;
+            // Without a feasible design there is no best value: an empty cell.
+            for b in &r.best {
+                t.cell(b.map_or(String::new(), |v| v.to_string()))?;
+            }
+            for c in &r.best_constraints {
+                t.cell(c)?;
+            }
+            t.cell(r.hypervolume.map_or(String::new(), |v| v.to_string()))?;
+            t.end_row()?;
         }
-        for c in &r.best_constraints {
-            let _ = write!(s, ",{c}");
-        }
-        let _ = writeln!(s, ",{}", r.hypervolume.map_or(String::new(), |v| v.to_string()));
-    }
-    s
+        Ok(())
+    });
+    // In memory, of numbers and the study's names: it cannot fail.
+    written.unwrap_or_default()
 }
 
 /// Makes `out` ready for a study: a fresh start over an existing study (its checkpoint) is

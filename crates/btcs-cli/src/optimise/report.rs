@@ -108,7 +108,6 @@ pub(super) fn write_results(
 ) -> Result<(), String> {
     let opt = &state.optimizer;
     // pareto.csv: the first front, feasible or not.
-    let mut csv = String::new();
     let header: Vec<String> = problem
         .variables()
         .iter()
@@ -117,20 +116,25 @@ pub(super) fn write_results(
         .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
         .chain(["violation".to_string(), "feasible".to_string()])
         .collect();
-    let _ = writeln!(csv, "{}", header.join(","));
     let mut front: Vec<&Member> = opt.members().into_iter().filter(|m| m.rank == 0).collect();
     front.sort_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]));
-    for m in &front {
-        let cells: Vec<String> = m
-            .design
-            .iter()
-            .chain(&m.evaluation.objectives)
-            .chain(&m.evaluation.constraints)
-            .map(|v| v.to_string())
-            .chain([m.violation.to_string(), feasible(m).to_string()])
-            .collect();
-        let _ = writeln!(csv, "{}", cells.join(","));
-    }
+    let n_con = problem.constraints().len();
+    let csv = btcs::table::to_string(|t| {
+        t.row(&header)?;
+        for m in &front {
+            // A failed evaluation holds one NaN constraint even when the study has none.
+            let constraints =
+                (0..n_con).map(|k| m.evaluation.constraints.get(k).copied().unwrap_or(f64::NAN));
+            for v in m.design.iter().chain(&m.evaluation.objectives).copied().chain(constraints) {
+                t.cell(v)?;
+            }
+            t.cell(m.violation)?;
+            t.cell(feasible(m))?;
+            t.end_row()?;
+        }
+        Ok(())
+    })
+    .map_err(|e| format!("pareto.csv: {e}"))?;
     write_atomically(&stage.join("pareto.csv"), &csv)?;
     let chosen = compromise(opt);
     // The compromise's controlling functions: x, value per knot.
@@ -286,18 +290,26 @@ pub fn verdicts(outcome: &btcs::Outcome, fail: &str) -> Vec<String> {
 /// The controlling functions of a scenario as CSV: `function,x,value` rows for every function,
 /// or, for one `function`, plain `x,value` rows (the form `--set NAME=FILE` reads).
 pub(super) fn functions_csv(scenario: &btcs::Scenario, function: Option<ControlFunction>) -> String {
-    let mut csv = if function.is_none() { String::from("function,x,value\n") } else { String::new() };
-    for name in ControlFunction::ALL.into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
-        if let Some(c) = scenario.controls.get(name) {
-            for (x, v) in c.knots.iter().zip(&c.values) {
-                let _ = match function {
-                    None => writeln!(csv, "{name},{x},{v}"),
-                    Some(_) => writeln!(csv, "{x},{v}"),
-                };
+    let written = btcs::table::to_string(|t| {
+        if function.is_none() {
+            t.row(["function", "x", "value"])?;
+        }
+        for name in ControlFunction::ALL.into_iter().filter(|n| function.is_none_or(|f| f == *n)) {
+            if let Some(c) = scenario.controls.get(name) {
+                for (x, v) in c.knots.iter().zip(&c.values) {
+                    if function.is_none() {
+                        t.cell(name)?;
+                    }
+                    t.cell(x)?;
+                    t.cell(v)?;
+                    t.end_row()?;
+                }
             }
         }
-    }
-    csv
+        Ok(())
+    });
+    // In memory, of numbers and fixed names: it cannot fail.
+    written.unwrap_or_default()
 }
 
 /// `gamma[1] = 0.4394, …` for a report.

@@ -34,29 +34,33 @@ impl MeasuredProfile {
             let text = std::fs::read_to_string(&self.file)
                 .map_err(|e| format!("cannot read `{}`: {e}", self.file))?;
             let mut pts = Vec::new();
-            for (n, line) in text.lines().enumerate() {
-                let line = line.trim();
-                if line.is_empty() || line.starts_with('#') {
-                    continue;
-                }
-                let mut cols = line.split(',').map(str::trim);
-                match (cols.next().map(str::parse::<f64>), cols.next().map(str::parse::<f64>)) {
-                    (Some(Ok(x)), Some(Ok(z))) if x.is_finite() && z.is_finite() => pts.push((x, z)),
-                    // `NaN` and `inf` parse as numbers: a hole in a measurement, never a header.
-                    (Some(Ok(_)), Some(Ok(_))) => {
-                        return Err(format!(
-                            "`{}` line {}: x and z must be finite numbers (m), found `{line}`",
-                            self.file,
-                            n + 1
-                        ));
-                    }
-                    _ if pts.is_empty() => {} // header
+            let mut header_seen = false;
+            for row in crate::csv_input::rows(&text) {
+                let (line, record) = row.map_err(|e| format!("`{}` {e}", self.file))?;
+                let cells: Vec<&str> = record.iter().collect();
+                let found = cells.join(",");
+                let numbers = match cells.as_slice() {
+                    [x, z] => (x.parse::<f64>(), z.parse::<f64>()),
                     _ => {
                         return Err(format!(
-                            "`{}` line {}: expected `x,z`, found `{line}`",
-                            self.file,
-                            n + 1
+                            "`{}` line {line}: expected `x,z` (two cells), found `{found}`",
+                            self.file
                         ));
+                    }
+                };
+                match numbers {
+                    (Ok(x), Ok(z)) if x.is_finite() && z.is_finite() => pts.push((x, z)),
+                    // `NaN` and `inf` parse as numbers: a hole in a measurement, never a header.
+                    (Ok(_), Ok(_)) => {
+                        return Err(format!(
+                            "`{}` line {line}: x and z must be finite numbers (m), found `{found}`",
+                            self.file
+                        ));
+                    }
+                    // One header row, before the first numbers.
+                    _ if pts.is_empty() && !header_seen => header_seen = true,
+                    _ => {
+                        return Err(format!("`{}` line {line}: expected `x,z`, found `{found}`", self.file));
                     }
                 }
             }
