@@ -75,11 +75,11 @@ pub struct PointMass {
 pub enum Attach {
     /// Fixed ground (no DOF).
     Ground,
-    /// A point mass, by index in [`StructureInput::masses`].
+    /// A point mass, by index in the structure input's `masses`.
     Mass(usize),
     /// A beam at x, read through the element's shape functions (a node or not).
     Beam {
-        /// Beam index in [`StructureInput::beams`].
+        /// Beam index in the structure input's `beams`.
         beam: usize,
         /// Global x, m.
         x: f64,
@@ -90,37 +90,37 @@ pub enum Attach {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConnectionSpec {
     /// The body above (rail, sleeper).
-    pub upper: Attach,
+    pub(crate) upper: Attach,
     /// The body below (sleeper, ballast, deck, ground).
-    pub lower: Attach,
+    pub(crate) lower: Attach,
     /// Law (index in [`StructureInput::laws`]), γ, weight, layer and x, as assembled.
-    pub item: ConnectionItem,
+    pub(crate) item: ConnectionItem,
 }
 
 /// Everything the assembly needs: beams, point masses, laws and connections.
 #[derive(Debug, Clone, Default)]
 pub struct StructureInput {
     /// Beams.
-    pub beams: Vec<BeamSpec>,
+    pub(crate) beams: Vec<BeamSpec>,
     /// Point-mass groups: `(group, x, mass)`.
-    pub masses: Vec<(String, f64, f64)>,
+    pub(crate) masses: Vec<(String, f64, f64)>,
     /// Foundation laws used by the connections.
-    pub laws: Vec<Box<dyn FoundationLaw>>,
+    pub(crate) laws: Vec<Box<dyn FoundationLaw>>,
     /// Layer names.
-    pub layers: Vec<String>,
+    pub(crate) layers: Vec<String>,
     /// Connections.
-    pub connections: Vec<ConnectionSpec>,
+    pub(crate) connections: Vec<ConnectionSpec>,
     /// Extra inertia `m` at an attachment (`M += m t tᵀ`): distributed track mass integrated
     /// at Gauss points of the rail.
-    pub inertias: Vec<(Attach, f64)>,
+    pub(crate) inertias: Vec<(Attach, f64)>,
     /// Vehicles on the structure.
-    pub vehicles: Vec<VehicleInput>,
+    pub(crate) vehicles: Vec<VehicleInput>,
     /// Wheel–rail contact (required with vehicles).
-    pub contact: Option<Contact>,
+    pub(crate) contact: Option<Contact>,
     /// How many of `beams` come first from a generator (the track's rail and decks) rather
     /// than from `structure.beams`: a problem of beam `i ≥` this is reported at
     /// `structure.beams[i − generated_beams]`, one of a generated beam at `track`.
-    pub generated_beams: usize,
+    pub(crate) generated_beams: usize,
 }
 
 impl StructureInput {
@@ -137,29 +137,29 @@ impl StructureInput {
 #[derive(Debug, Clone)]
 pub struct VehicleInput {
     /// Name (`vehicle1`, …), used in probe columns and messages.
-    pub name: String,
+    pub(crate) name: String,
     /// Its matrices and wheels.
-    pub matrices: crate::vehicle::VehicleMatrices,
+    pub(crate) matrices: crate::vehicle::VehicleMatrices,
     /// x of the leading wheel at t = 0, m.
-    pub start: f64,
+    pub(crate) start: f64,
     /// Speed, m/s.
-    pub speed: f64,
+    pub(crate) speed: f64,
     /// Beam its wheels run on.
-    pub beam: usize,
+    pub(crate) beam: usize,
     /// Gravitational acceleration (for the nominal wheel load of the static start), m/s².
-    pub gravity: f64,
+    pub(crate) gravity: f64,
 }
 
 /// The wheel–rail contact law and the rail irregularity.
 #[derive(Debug, Clone)]
 pub struct Contact {
     /// Contact law.
-    pub law: Box<dyn crate::vehicle::ContactLaw>,
+    pub(crate) law: Box<dyn crate::vehicle::ContactLaw>,
     /// Rail-top irregularity.
     pub irregularity: Box<dyn crate::vehicle::Irregularity>,
     /// Real wheels each modelled contact stands for ([`crate::share::Share`]): 1 on one
     /// rail, 2 (a wheelset) on the whole track.
-    pub wheels: f64,
+    pub(crate) wheels: f64,
 }
 
 impl Contact {

@@ -14,13 +14,13 @@ use crate::foundation::{FoundationLaw, Reaction, ReferenceRegion};
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConnectionItem {
     /// Index of its law in [`ConnectionSet::laws`].
-    pub law: usize,
+    pub(crate) law: usize,
     /// Stiffness multiplier γ (controlling function).
     pub gamma: f64,
     /// Weight multiplying the reaction: 1 for a discrete support, `length/δ(x)` for an
     /// integration point of a distributed bed.
     pub weight: f64,
-    /// Index of its layer name in [`ConnectionSet::layers`].
+    /// Index of its layer name in the set's `layers`.
     pub layer: usize,
     /// Global x, m.
     pub x: f64,
@@ -49,15 +49,15 @@ pub mod layer {
 #[derive(Debug, Clone, Default)]
 pub struct ConnectionSet {
     /// The laws, shared by many connections.
-    pub laws: Vec<Box<dyn FoundationLaw>>,
+    pub(crate) laws: Vec<Box<dyn FoundationLaw>>,
     /// Layer names (`"pad"`, `"ballast"`, `"bed"`, …).
-    pub layers: Vec<String>,
+    pub(crate) layers: Vec<String>,
     /// Per-connection parameters.
     pub items: Vec<ConnectionItem>,
     /// `terms[ptr[c]..ptr[c+1]]` are connection c's `(dof, weight)` closure terms.
-    pub ptr: Vec<usize>,
+    pub(crate) ptr: Vec<usize>,
     /// Closure terms.
-    pub terms: Vec<(usize, f64)>,
+    pub(crate) terms: Vec<(usize, f64)>,
 }
 
 impl ConnectionSet {

@@ -46,13 +46,13 @@ pub struct EnvelopeSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompiledEnvelope {
     /// Name.
-    pub name: String,
+    pub(crate) name: String,
     /// Quantity.
-    pub quantity: Quantity,
+    pub(crate) quantity: Quantity,
     /// `(x, probe)` per point, by x.
-    pub points: Vec<(f64, CompiledProbe)>,
+    pub(crate) points: Vec<(f64, CompiledProbe)>,
     /// Time window, s.
-    pub window: [f64; 2],
+    pub(crate) window: [f64; 2],
 }
 
 impl EnvelopeSpec {

@@ -213,12 +213,12 @@ pub struct CompiledProbe {
     /// Column name.
     pub name: String,
     /// Quantity recorded.
-    pub quantity: Quantity,
+    pub(crate) quantity: Quantity,
     /// How its value is computed.
     pub kind: ProbeKind,
     /// What its channel records (a scenario probe, or a wheel's or body's channel the model
     /// adds).
-    pub channel: crate::response::ChannelKind,
+    pub(crate) channel: crate::response::ChannelKind,
 }
 
 impl CompiledProbe {

@@ -12,7 +12,7 @@ use crate::response::{BodyPoint, BodyPosition};
 
 /// An articulated trainset: `bodies` car bodies on `bodies + 1` bogies, each intermediate
 /// bogie shared by the adjacent ends of two bodies (Jacobs bogies, as on TGV or Talgo-type
-/// sets). Parameters are whole-vehicle values as for [`Car`] and the model runs on one rail,
+/// sets). Parameters are whole-vehicle values as for [`Car`](super::Car) and the model runs on one rail,
 /// so half of every mass, inertia, stiffness and damping is applied.
 ///
 /// Body k (from the front) rests at its front end on bogie k and at its rear end on bogie
@@ -21,7 +21,7 @@ use crate::response::{BodyPoint, BodyPosition};
 /// bogie's secondary stiffness is `secondary_stiffness`. The bodies' articulation is a
 /// vertical spring–dashpot between adjacent body ends (`coupling_stiffness`, default 0: the
 /// bodies interact only through the shared bogie); a stiff coupling approaches a hinge.
-/// With one body this is exactly [`Car`].
+/// With one body this is exactly [`Car`](super::Car).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Articulated {
