@@ -269,6 +269,60 @@ impl ModelSpec<'_> {
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
+        let (input, train_loads) = self.structure_input();
+        let structure = StructuralModel::assemble_input(&input)?;
+        let mut loads: Vec<BoundLoad> = self
+            .loads
+            .iter()
+            .map(|l| BoundLoad {
+                beam: l.beam().and_then(|b| structure.beam_index(b)).unwrap_or(0),
+                load: l.clone(),
+            })
+            .collect();
+        loads.extend(train_loads);
+        let mut probes = self.scenario_probes(&structure, &loads, &mut issues);
+        probes.extend(vehicle_probes(&structure));
+        let envelopes = self.compiled_envelopes(&structure, &mut issues);
+        if !issues.is_empty() {
+            return Err(ModelError::Invalid(issues));
+        }
+        let self_weight = (self.gravity > 0.0).then(|| {
+            let mut w = structure.gravity_load(self.gravity);
+            if !self.structure_weight {
+                for (wi, label) in w.iter_mut().zip(&structure.dofs) {
+                    if !matches!(label.owner, crate::assembly::Owner::Vehicle(..)) {
+                        *wi = 0.0;
+                    }
+                }
+            }
+            w
+        });
+        let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
+        let moving = !loads.is_empty() || !structure.vehicles.is_empty();
+        let passage = self
+            .default_zone()
+            .filter(|_| moving && self.speed > 0.0)
+            .map(|zone| passage_window(&structure, &loads, self.speed, zone));
+        let nonlinear_connections = structure.connections.nonlinear_indices();
+        Ok(Model {
+            nonlinear_connections,
+            structure,
+            loads,
+            speed: self.speed,
+            probes,
+            envelopes,
+            self_weight,
+            nonlinear,
+            passage,
+            bridge_frequencies: std::sync::OnceLock::new(),
+            has_track: self.track.is_some(),
+        })
+    }
+
+    /// The structure's input — the track the generator emits, the beams as written, the
+    /// vehicles (the scenario's and a library train's cars, scaled to the share) and their
+    /// contact — and the moving forces of a library train of forces.
+    fn structure_input(&self) -> (StructureInput, Vec<BoundLoad>) {
         let mut input = StructureInput::default();
         if let Some(t) = self.track {
             t.generate(self.zones, self.controls, &mut input);
@@ -334,16 +388,17 @@ impl ModelSpec<'_> {
                 wheels: self.share.wheels_per_contact(),
             });
         }
-        let structure = StructuralModel::assemble_input(&input)?;
-        let mut loads: Vec<BoundLoad> = self
-            .loads
-            .iter()
-            .map(|l| BoundLoad {
-                beam: l.beam().and_then(|b| structure.beam_index(b)).unwrap_or(0),
-                load: l.clone(),
-            })
-            .collect();
-        loads.extend(train_loads);
+        (input, train_loads)
+    }
+
+    /// The scenario's probes (and those the criteria derive), compiled on `structure`; the
+    /// problems found go to `issues`.
+    fn scenario_probes(
+        &self,
+        structure: &StructuralModel,
+        loads: &[BoundLoad],
+        issues: &mut Vec<Issue>,
+    ) -> Vec<CompiledProbe> {
         let mut probes = Vec::new();
         let listed = self.probes.iter().enumerate().map(|(i, p)| (KeyPath::root().key("probes").index(i), p));
         let derived = self.derived_probes.iter().map(|(k, p)| (k.clone(), p));
@@ -352,116 +407,42 @@ impl ModelSpec<'_> {
             if p.quantity == crate::probe::Quantity::BedIntegral {
                 p.zone = p.zone.or_else(|| self.default_zone());
                 if let (None, Some(zone)) = (p.window, p.zone) {
-                    p.window = Some(passage_window(&structure, &loads, self.speed, zone));
+                    p.window = Some(passage_window(structure, loads, self.speed, zone));
                 }
             }
             if p.quantity == crate::probe::Quantity::StaticDisplacement {
-                match static_influence(&p, &structure, &loads, self.speed, &at) {
+                match static_influence(&p, structure, loads, self.speed, &at) {
                     Ok(c) => probes.push(c),
                     Err(e) => issues.push(e),
                 }
                 continue;
             }
-            match CompiledProbe::compile(&p, &structure, self.speed, &at) {
+            match CompiledProbe::compile(&p, structure, self.speed, &at) {
                 Ok(c) => probes.push(c),
                 Err(e) => issues.push(e),
             }
         }
-        // Every wheel's contact force and the rail-bed load under it (the top layer's support
-        // nearest to the wheel), and every car body's acceleration are recorded.
-        let cs = &structure.connections;
-        let top = cs.top_layer();
-        let supports: Vec<(f64, usize)> = top.map_or(Vec::new(), |layer| {
-            let mut s: Vec<(f64, usize)> =
-                (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
-            s.sort_by(|a, b| a.0.total_cmp(&b.0));
-            s
-        });
-        for (vi, veh) in structure.vehicles.iter().enumerate() {
-            for (j, &(_, offset)) in veh.wheels.iter().enumerate() {
-                use crate::response::ChannelKind;
-                let contact = ChannelKind::WheelContact { vehicle: veh.name.clone(), wheel: j + 1 };
-                probes.push(CompiledProbe {
-                    name: contact.name().unwrap_or_default(),
-                    quantity: crate::probe::Quantity::ContactForce,
-                    kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
-                    channel: contact,
-                });
-                if !supports.is_empty() {
-                    let bed = ChannelKind::WheelBedLoad { vehicle: veh.name.clone(), wheel: j + 1 };
-                    probes.push(CompiledProbe {
-                        name: bed.name().unwrap_or_default(),
-                        channel: bed,
-                        quantity: crate::probe::Quantity::BedForce,
-                        kind: crate::probe::ProbeKind::MovingBedForce {
-                            x0: veh.start - offset,
-                            speed: veh.speed,
-                            supports: supports.clone(),
-                        },
-                    });
-                }
-            }
-            for (point, terms) in &veh.body_points {
-                let channel = crate::response::ChannelKind::BodyAcceleration {
-                    vehicle: veh.name.clone(),
-                    point: *point,
-                };
-                probes.push(CompiledProbe {
-                    name: channel.name().unwrap_or_default(),
-                    channel,
-                    quantity: crate::probe::Quantity::Acceleration,
-                    kind: crate::probe::ProbeKind::Linear {
-                        field: crate::probe::StateField::Acceleration,
-                        terms: terms.clone(),
-                    },
-                });
-            }
-        }
+        probes
+    }
+
+    /// The scenario's envelopes, compiled on `structure`; problems go to `issues`.
+    fn compiled_envelopes(
+        &self,
+        structure: &StructuralModel,
+        issues: &mut Vec<Issue>,
+    ) -> Vec<crate::envelope::CompiledEnvelope> {
         let mut envelopes = Vec::new();
         for (i, e) in self.envelopes.iter().enumerate() {
             match crate::envelope::CompiledEnvelope::compile(
                 e,
-                &structure,
+                structure,
                 &KeyPath::root().key("envelopes").index(i),
             ) {
                 Ok(c) => envelopes.push(c),
                 Err(e) => issues.push(e),
             }
         }
-        if !issues.is_empty() {
-            return Err(ModelError::Invalid(issues));
-        }
-        let self_weight = (self.gravity > 0.0).then(|| {
-            let mut w = structure.gravity_load(self.gravity);
-            if !self.structure_weight {
-                for (wi, label) in w.iter_mut().zip(&structure.dofs) {
-                    if !matches!(label.owner, crate::assembly::Owner::Vehicle(..)) {
-                        *wi = 0.0;
-                    }
-                }
-            }
-            w
-        });
-        let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
-        let moving = !loads.is_empty() || !structure.vehicles.is_empty();
-        let passage = self
-            .default_zone()
-            .filter(|_| moving && self.speed > 0.0)
-            .map(|zone| passage_window(&structure, &loads, self.speed, zone));
-        let nonlinear_connections = structure.connections.nonlinear_indices();
-        Ok(Model {
-            nonlinear_connections,
-            structure,
-            loads,
-            speed: self.speed,
-            probes,
-            envelopes,
-            self_weight,
-            nonlinear,
-            passage,
-            bridge_frequencies: std::sync::OnceLock::new(),
-            has_track: self.track.is_some(),
-        })
+        envelopes
     }
 
     /// The zone the bed criteria integrate over by default: the bridge zone with its
@@ -601,6 +582,59 @@ fn static_influence(
         kind: ProbeKind::StaticInfluence { line, axles },
         channel: crate::response::ChannelKind::Probe,
     })
+}
+
+/// The channels every vehicle records: each wheel's contact force and the rail-bed load under
+/// it (the top layer's support nearest to the wheel), and each body point's acceleration.
+fn vehicle_probes(structure: &StructuralModel) -> Vec<CompiledProbe> {
+    let mut probes = Vec::new();
+    let cs = &structure.connections;
+    let top = cs.top_layer();
+    let supports: Vec<(f64, usize)> = top.map_or(Vec::new(), |layer| {
+        let mut s: Vec<(f64, usize)> =
+            (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
+        s.sort_by(|a, b| a.0.total_cmp(&b.0));
+        s
+    });
+    for (vi, veh) in structure.vehicles.iter().enumerate() {
+        for (j, &(_, offset)) in veh.wheels.iter().enumerate() {
+            use crate::response::ChannelKind;
+            let contact = ChannelKind::WheelContact { vehicle: veh.name.clone(), wheel: j + 1 };
+            probes.push(CompiledProbe {
+                name: contact.name().unwrap_or_default(),
+                quantity: crate::probe::Quantity::ContactForce,
+                kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
+                channel: contact,
+            });
+            if !supports.is_empty() {
+                let bed = ChannelKind::WheelBedLoad { vehicle: veh.name.clone(), wheel: j + 1 };
+                probes.push(CompiledProbe {
+                    name: bed.name().unwrap_or_default(),
+                    channel: bed,
+                    quantity: crate::probe::Quantity::BedForce,
+                    kind: crate::probe::ProbeKind::MovingBedForce {
+                        x0: veh.start - offset,
+                        speed: veh.speed,
+                        supports: supports.clone(),
+                    },
+                });
+            }
+        }
+        for (point, terms) in &veh.body_points {
+            let channel =
+                crate::response::ChannelKind::BodyAcceleration { vehicle: veh.name.clone(), point: *point };
+            probes.push(CompiledProbe {
+                name: channel.name().unwrap_or_default(),
+                channel,
+                quantity: crate::probe::Quantity::Acceleration,
+                kind: crate::probe::ProbeKind::Linear {
+                    field: crate::probe::StateField::Acceleration,
+                    terms: terms.clone(),
+                },
+            });
+        }
+    }
+    probes
 }
 
 /// From the first axle reaching `zone[0]` to the last one leaving `zone[1]`, s (clamped at 0;

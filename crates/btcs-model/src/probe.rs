@@ -229,172 +229,29 @@ impl CompiledProbe {
         speed: f64,
         path: &KeyPath,
     ) -> Result<Self, Issue> {
-        let make = |kind| Self {
-            name: spec.name.clone(),
-            quantity: spec.quantity,
-            kind,
-            channel: crate::response::ChannelKind::Probe,
-        };
-        let cs = &model.connections;
-        match spec.quantity {
-            Quantity::ContactForce => {
+        let mass_group = spec
+            .beam
+            .as_deref()
+            .filter(|g| model.beam_index(g).is_none() && model.masses.iter().any(|m| m.group == *g));
+        let kind = match (spec.quantity, mass_group) {
+            (Quantity::ContactForce, _) => {
                 return Err(Issue::new(
                     path.key("quantity"),
                     "contact forces are recorded for every wheel automatically (`<vehicle>.wheel<j>.contact`)",
                 ));
             }
-            Quantity::BedForce | Quantity::BedEnergy | Quantity::BedIntegral => {
-                let layer_name = spec.layer.clone().unwrap_or_else(|| cs.top_layer_name().to_string());
-                let layer = cs.layer_index(&layer_name).ok_or_else(|| {
-                    Issue::new(
-                        path.key("layer"),
-                        format!(
-                            "no layer `{layer_name}` in this structure; layers: {}",
-                            cs.layers.join(", ")
-                        ),
-                    )
-                })?;
-                if spec.quantity == Quantity::BedEnergy {
-                    return Ok(make(ProbeKind::BedEnergy { layer }));
-                }
-                if spec.quantity == Quantity::BedIntegral {
-                    let [from, to] = spec
-                        .zone
-                        .ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
-                    let window = spec.window.unwrap_or([0.0, f64::INFINITY]);
-                    if from.partial_cmp(&to) != Some(std::cmp::Ordering::Less)
-                        || window[0].partial_cmp(&window[1]).is_none_or(|o| o.is_gt())
-                    {
-                        return Err(Issue::new(
-                            path.key("zone"),
-                            "the zone and the window must be increasing ranges",
-                        ));
-                    }
-                    let connections: Vec<usize> = (0..cs.len())
-                        .filter(|&c| cs.items[c].layer == layer && (from..=to).contains(&cs.items[c].x))
-                        .collect();
-                    if connections.is_empty() {
-                        return Err(Issue::new(
-                            path.key("zone"),
-                            format!("layer `{layer_name}` has no support in [{from}, {to}] m"),
-                        ));
-                    }
-                    let measure = spec.measure.unwrap_or(BedMeasure::Load);
-                    if measure == BedMeasure::Deviation && spec.target.is_none() {
-                        return Err(Issue::new(
-                            path.key("target"),
-                            "the deviation integral d23 needs the target load Q (N/m)",
-                        ));
-                    }
-                    return Ok(make(ProbeKind::BedIntegral {
-                        measure,
-                        target: spec.target.unwrap_or(0.0),
-                        connections,
-                        window,
-                    }));
-                }
-                if spec.follow {
-                    let mut supports: Vec<(f64, usize)> = (0..cs.len())
-                        .filter(|&c| cs.items[c].layer == layer)
-                        .map(|c| (cs.items[c].x, c))
-                        .collect();
-                    supports.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    return Ok(make(ProbeKind::MovingBedForce { x0: spec.x, speed, supports }));
-                }
-                let connection = cs
-                    .nearest(layer, spec.x)
-                    .ok_or_else(|| Issue::new(path.key("x"), "no support near x"))?;
-                return Ok(make(ProbeKind::BedForce { connection }));
+            (Quantity::BedForce | Quantity::BedEnergy | Quantity::BedIntegral, _) => {
+                bed_kind(spec, model, speed, path)?
             }
-            _ => {}
-        }
-        let field = match spec.quantity {
-            Quantity::Velocity => StateField::Velocity,
-            Quantity::Acceleration => StateField::Acceleration,
-            _ => StateField::Displacement,
+            (_, Some(group)) => mass_kind(spec, model, group, path)?,
+            (_, None) => beam_kind(spec, model, speed, path)?,
         };
-        if let Some(group) = &spec.beam
-            && model.beam_index(group).is_none()
-            && model.masses.iter().any(|m| &m.group == group)
-        {
-            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration)
-            {
-                return Err(Issue::new(
-                    path.key("quantity"),
-                    "a mass has only displacement, velocity and acceleration",
-                ));
-            }
-            if spec.follow {
-                // It would stand at one mass all the same: say so rather than ignore it.
-                return Err(Issue::new(
-                    path.key("follow"),
-                    format!(
-                        "a `{group}` probe reads one mass and cannot travel; `follow` applies to beam \
-                             probes and to bed-force probes (`quantity = \"bed-force\"`, `layer = \"{group}\"`)"
-                    ),
-                ));
-            }
-            let m = model
-                .masses
-                .iter()
-                .filter(|m| &m.group == group)
-                .min_by(|a, b| (a.x - spec.x).abs().total_cmp(&(b.x - spec.x).abs()))
-                .expect("group is not empty");
-            return Ok(make(ProbeKind::Linear { field, terms: vec![(m.dof, 1.0)] }));
-        }
-        let beam = match &spec.beam {
-            Some(name) => model.beam_index(name).ok_or_else(|| {
-                let mut known: Vec<_> = model.beams.iter().map(|b| b.name.as_str()).collect();
-                for m in &model.masses {
-                    if !known.contains(&m.group.as_str()) {
-                        known.push(&m.group);
-                    }
-                }
-                Issue::new(
-                    path.key("beam"),
-                    format!("no beam or mass group named `{name}`; known: {}", known.join(", ")),
-                )
-            })?,
-            None => 0,
-        };
-        let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
-        if spec.follow {
-            if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration)
-            {
-                return Err(Issue::new(
-                    path.key("follow"),
-                    "a moving probe records displacement, velocity, acceleration or bed-force",
-                ));
-            }
-            return Ok(make(ProbeKind::MovingBeam { beam, x0: spec.x, speed }));
-        }
-        let (ei, xi) = b.locate(spec.x).ok_or_else(|| {
-            Issue::new(
-                path.key("x"),
-                format!("x = {} m is off beam `{}` ([{}, {}] m)", spec.x, b.name, b.x0, b.x0 + b.length),
-            )
-        })?;
-        let weights_at = |ei: usize, xi: f64| {
-            let e = &b.elements[ei];
-            let w = match spec.quantity {
-                Quantity::Rotation => b.element.rotation_weights(xi, e.length),
-                Quantity::BendingMoment => {
-                    b.element.moment_weights(xi, e.length).map(|m| m * b.alpha[ei].powi(4))
-                }
-                _ => b.element.displacement_weights(xi, e.length),
-            };
-            e.dofs.iter().zip(w).filter_map(|(d, w)| d.map(|d| (d, w))).collect::<Vec<_>>()
-        };
-        let mut terms = weights_at(ei, xi);
-        // Rotation and moment jump across nodes of a Hermite mesh; on a node, take the mean of
-        // the two adjacent elements (the superconvergent nodal value for the moment).
-        let on_left_node = xi == 0.0 && ei > 0;
-        if on_left_node && matches!(spec.quantity, Quantity::Rotation | Quantity::BendingMoment) {
-            let mut both = weights_at(ei - 1, 1.0);
-            both.extend(terms);
-            terms = both.into_iter().map(|(d, w)| (d, 0.5 * w)).collect();
-        }
-        Ok(make(ProbeKind::Linear { field, terms }))
+        Ok(Self {
+            name: spec.name.clone(),
+            quantity: spec.quantity,
+            kind,
+            channel: crate::response::ChannelKind::Probe,
+        })
     }
 
     /// The probe's value for the given state at time `t` (`BedEnergy` gives the dissipated
@@ -475,5 +332,170 @@ impl CompiledProbe {
                 })
                 .sum(),
         }
+    }
+}
+
+/// A bed probe: the force, energy or space–time integral of one layer's connections.
+fn bed_kind(
+    spec: &ProbeSpec,
+    model: &StructuralModel,
+    speed: f64,
+    path: &KeyPath,
+) -> Result<ProbeKind, Issue> {
+    let cs = &model.connections;
+    let layer_name = spec.layer.clone().unwrap_or_else(|| cs.top_layer_name().to_string());
+    let layer = cs.layer_index(&layer_name).ok_or_else(|| {
+        Issue::new(
+            path.key("layer"),
+            format!("no layer `{layer_name}` in this structure; layers: {}", cs.layers.join(", ")),
+        )
+    })?;
+    if spec.quantity == Quantity::BedEnergy {
+        return Ok(ProbeKind::BedEnergy { layer });
+    }
+    if spec.quantity == Quantity::BedIntegral {
+        let [from, to] =
+            spec.zone.ok_or_else(|| Issue::new(path.key("zone"), "give the zone [from, to] (m)"))?;
+        let window = spec.window.unwrap_or([0.0, f64::INFINITY]);
+        if from.partial_cmp(&to) != Some(std::cmp::Ordering::Less)
+            || window[0].partial_cmp(&window[1]).is_none_or(|o| o.is_gt())
+        {
+            return Err(Issue::new(path.key("zone"), "the zone and the window must be increasing ranges"));
+        }
+        let connections: Vec<usize> = (0..cs.len())
+            .filter(|&c| cs.items[c].layer == layer && (from..=to).contains(&cs.items[c].x))
+            .collect();
+        if connections.is_empty() {
+            return Err(Issue::new(
+                path.key("zone"),
+                format!("layer `{layer_name}` has no support in [{from}, {to}] m"),
+            ));
+        }
+        let measure = spec.measure.unwrap_or(BedMeasure::Load);
+        if measure == BedMeasure::Deviation && spec.target.is_none() {
+            return Err(Issue::new(
+                path.key("target"),
+                "the deviation integral d23 needs the target load Q (N/m)",
+            ));
+        }
+        return Ok(ProbeKind::BedIntegral {
+            measure,
+            target: spec.target.unwrap_or(0.0),
+            connections,
+            window,
+        });
+    }
+    if spec.follow {
+        let mut supports: Vec<(f64, usize)> =
+            (0..cs.len()).filter(|&c| cs.items[c].layer == layer).map(|c| (cs.items[c].x, c)).collect();
+        supports.sort_by(|a, b| a.0.total_cmp(&b.0));
+        return Ok(ProbeKind::MovingBedForce { x0: spec.x, speed, supports });
+    }
+    let connection =
+        cs.nearest(layer, spec.x).ok_or_else(|| Issue::new(path.key("x"), "no support near x"))?;
+    Ok(ProbeKind::BedForce { connection })
+}
+
+/// A probe on the mass of group `group` (a sleeper, a ballast block) nearest to its x.
+fn mass_kind(
+    spec: &ProbeSpec,
+    model: &StructuralModel,
+    group: &str,
+    path: &KeyPath,
+) -> Result<ProbeKind, Issue> {
+    if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) {
+        return Err(Issue::new(
+            path.key("quantity"),
+            "a mass has only displacement, velocity and acceleration",
+        ));
+    }
+    if spec.follow {
+        // It would stand at one mass all the same: say so rather than ignore it.
+        return Err(Issue::new(
+            path.key("follow"),
+            format!(
+                "a `{group}` probe reads one mass and cannot travel; `follow` applies to beam \
+                     probes and to bed-force probes (`quantity = \"bed-force\"`, `layer = \"{group}\"`)"
+            ),
+        ));
+    }
+    let m = model
+        .masses
+        .iter()
+        .filter(|m| m.group == group)
+        .min_by(|a, b| (a.x - spec.x).abs().total_cmp(&(b.x - spec.x).abs()))
+        .expect("group is not empty");
+    Ok(ProbeKind::Linear { field: state_field(spec.quantity), terms: vec![(m.dof, 1.0)] })
+}
+
+/// A probe on a beam: at a fixed x (a linear combination of the element's DOFs) or moving
+/// with the loads (`follow`).
+fn beam_kind(
+    spec: &ProbeSpec,
+    model: &StructuralModel,
+    speed: f64,
+    path: &KeyPath,
+) -> Result<ProbeKind, Issue> {
+    let field = state_field(spec.quantity);
+    let beam = match &spec.beam {
+        Some(name) => model.beam_index(name).ok_or_else(|| {
+            let mut known: Vec<_> = model.beams.iter().map(|b| b.name.as_str()).collect();
+            for m in &model.masses {
+                if !known.contains(&m.group.as_str()) {
+                    known.push(&m.group);
+                }
+            }
+            Issue::new(
+                path.key("beam"),
+                format!("no beam or mass group named `{name}`; known: {}", known.join(", ")),
+            )
+        })?,
+        None => 0,
+    };
+    let b = model.beams.get(beam).ok_or_else(|| Issue::new(path.clone(), "the structure has no beam"))?;
+    if spec.follow {
+        if !matches!(spec.quantity, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) {
+            return Err(Issue::new(
+                path.key("follow"),
+                "a moving probe records displacement, velocity, acceleration or bed-force",
+            ));
+        }
+        return Ok(ProbeKind::MovingBeam { beam, x0: spec.x, speed });
+    }
+    let (ei, xi) = b.locate(spec.x).ok_or_else(|| {
+        Issue::new(
+            path.key("x"),
+            format!("x = {} m is off beam `{}` ([{}, {}] m)", spec.x, b.name, b.x0, b.x0 + b.length),
+        )
+    })?;
+    let weights_at = |ei: usize, xi: f64| {
+        let e = &b.elements[ei];
+        let w = match spec.quantity {
+            Quantity::Rotation => b.element.rotation_weights(xi, e.length),
+            Quantity::BendingMoment => {
+                b.element.moment_weights(xi, e.length).map(|m| m * b.alpha[ei].powi(4))
+            }
+            _ => b.element.displacement_weights(xi, e.length),
+        };
+        e.dofs.iter().zip(w).filter_map(|(d, w)| d.map(|d| (d, w))).collect::<Vec<_>>()
+    };
+    let mut terms = weights_at(ei, xi);
+    // Rotation and moment jump across nodes of a Hermite mesh; on a node, take the mean of
+    // the two adjacent elements (the superconvergent nodal value for the moment).
+    let on_left_node = xi == 0.0 && ei > 0;
+    if on_left_node && matches!(spec.quantity, Quantity::Rotation | Quantity::BendingMoment) {
+        let mut both = weights_at(ei - 1, 1.0);
+        both.extend(terms);
+        terms = both.into_iter().map(|(d, w)| (d, 0.5 * w)).collect();
+    }
+    Ok(ProbeKind::Linear { field, terms })
+}
+
+/// Which part of the state a probe of `quantity` reads.
+fn state_field(quantity: Quantity) -> StateField {
+    match quantity {
+        Quantity::Velocity => StateField::Velocity,
+        Quantity::Acceleration => StateField::Acceleration,
+        _ => StateField::Displacement,
     }
 }

@@ -347,7 +347,21 @@ impl TrackSpec {
             BedFormulation::Continuous => Vec::new(),
         };
         let rail = input.beams.len();
-        input.beams.push(BeamSpec {
+        input.beams.push(self.rail_beam(length, &sleepers));
+        let decks = self.deck_beams(zones, &extents, controls, input);
+        match self.formulation {
+            BedFormulation::Discrete => {
+                self.discrete_bed(rail, &sleepers, &gamma, &gamma_layer, &decks, input)
+            }
+            BedFormulation::Continuous => {
+                self.continuous_bed(rail, length, &delta, &gamma, &gamma_layer, &decks, input)
+            }
+        }
+    }
+
+    /// The rail: one beam over the whole track, with nodes at the sleepers.
+    fn rail_beam(&self, length: f64, sleepers: &[f64]) -> BeamSpec {
+        BeamSpec {
             name: "rail".into(),
             x0: 0.0,
             spans: None,
@@ -359,12 +373,21 @@ impl TrackSpec {
             springs: vec![],
             damping: Damping::default(),
             element: self.rail.clone(),
-            extra_nodes: sleepers.clone(),
+            extra_nodes: sleepers.to_vec(),
             section_scale: None,
-        });
-        // Deck beams, one per bridge zone.
+        }
+    }
+
+    /// One deck beam per bridge zone; returns `(beam, from, to)` of each.
+    fn deck_beams(
+        &self,
+        zones: &[ZoneSpec],
+        extents: &[(String, f64, f64)],
+        controls: &ControlsSpec,
+        input: &mut StructureInput,
+    ) -> Vec<(usize, f64, f64)> {
         let mut decks: Vec<(usize, f64, f64)> = Vec::new();
-        for (z, (name, a, b)) in zones.iter().zip(&extents) {
+        for (z, (name, a, b)) in zones.iter().zip(extents) {
             let Some(br) = &z.bridge else { continue };
             let damping = match br.material {
                 Some(m) => Damping { ratio: Some(m.en1991_damping(br.spans[0])), ..Damping::default() },
@@ -387,135 +410,151 @@ impl TrackSpec {
                 section_scale: controls.alpha.clone(),
             });
         }
-        let base_at = |x: f64| {
-            decks
-                .iter()
-                .find(|&&(_, a, b)| x >= a && x <= b)
-                .map_or(Attach::Ground, |&(beam, _, _)| Attach::Beam { beam, x })
-        };
-        let layer_id_of =
-            |name: &str, input: &mut StructureInput| match input.layers.iter().position(|l| l == name) {
-                Some(i) => i,
-                None => {
-                    input.layers.push(name.to_string());
-                    input.layers.len() - 1
-                }
-            };
-        let law = |l: &(dyn FoundationLaw + 'static), input: &mut StructureInput| {
-            input.laws.push(dyn_clone::clone_box(l));
-            input.laws.len() - 1
-        };
+        decks
+    }
 
-        match self.formulation {
-            BedFormulation::Discrete => {
-                let chain: Vec<(&str, &Box<dyn FoundationLaw>, f64)> = [
-                    (layer::PAD, self.pad.as_ref(), self.sleeper_mass),
-                    (layer::BALLAST, self.ballast.as_ref(), self.ballast_mass),
-                    (layer::SUBGRADE, self.subgrade.as_ref(), 0.0),
-                ]
-                .into_iter()
-                .filter_map(|(n, l, m)| l.map(|l| (n, l, m)))
-                .collect();
-                let ids: Vec<(usize, usize)> =
-                    chain.iter().map(|(n, l, _)| (layer_id_of(n, input), law(l.as_ref(), input))).collect();
-                let mut previous_blocks: Option<usize> = None;
-                let shear_ids = self.ballast_shear.as_ref().map(|sh| {
-                    let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
-                        stiffness: sh.stiffness.max(f64::MIN_POSITIVE),
-                        damping: sh.damping,
-                    });
-                    (layer_id_of("ballast-shear", input), law(kv.as_ref(), input))
-                });
-                // Each sleeper stands for half the distance to each neighbour (its bay).
-                let bay = |i: usize| {
-                    let left = if i > 0 {
-                        sleepers[i] - sleepers[i - 1]
-                    } else {
-                        sleepers.get(1).map_or(0.0, |x| x - sleepers[0])
-                    };
-                    let right = sleepers.get(i + 1).map_or(left, |x| x - sleepers[i]);
-                    0.5 * (left + right)
+    /// The discrete bed: under each sleeper the chain pad → sleeper → ballast → ballast block →
+    /// subgrade → base (the layers the track has), with ballast shear between neighbouring
+    /// blocks; γ(x) scales the stiffness of `gamma_layer`.
+    fn discrete_bed(
+        &self,
+        rail: usize,
+        sleepers: &[f64],
+        gamma: &Control,
+        gamma_layer: &str,
+        decks: &[(usize, f64, f64)],
+        input: &mut StructureInput,
+    ) {
+        let chain: Vec<(&str, &Box<dyn FoundationLaw>, f64)> = [
+            (layer::PAD, self.pad.as_ref(), self.sleeper_mass),
+            (layer::BALLAST, self.ballast.as_ref(), self.ballast_mass),
+            (layer::SUBGRADE, self.subgrade.as_ref(), 0.0),
+        ]
+        .into_iter()
+        .filter_map(|(n, l, m)| l.map(|l| (n, l, m)))
+        .collect();
+        let ids: Vec<(usize, usize)> =
+            chain.iter().map(|(n, l, _)| (layer_id(n, input), add_law(l.as_ref(), input))).collect();
+        let mut previous_blocks: Option<usize> = None;
+        let shear_ids = self.ballast_shear.as_ref().map(|sh| {
+            let kv: Box<dyn FoundationLaw> =
+                Box::new(KelvinVoigt { stiffness: sh.stiffness.max(f64::MIN_POSITIVE), damping: sh.damping });
+            (layer_id("ballast-shear", input), add_law(kv.as_ref(), input))
+        });
+        // Each sleeper stands for half the distance to each neighbour (its bay).
+        let bay = |i: usize| {
+            let left = if i > 0 {
+                sleepers[i] - sleepers[i - 1]
+            } else {
+                sleepers.get(1).map_or(0.0, |x| x - sleepers[0])
+            };
+            let right = sleepers.get(i + 1).map_or(left, |x| x - sleepers[i]);
+            0.5 * (left + right)
+        };
+        for (si, &x) in sleepers.iter().enumerate() {
+            let length = bay(si);
+            let mut upper = Attach::Beam { beam: rail, x };
+            for (k, ((name, _, _), &(layer_id, law_id))) in chain.iter().zip(&ids).enumerate() {
+                let last = k + 1 == chain.len();
+                // The mass below this layer: the sleeper under the pad, the ballast block
+                // under the ballast layer; the base under the last layer.
+                let lower = if last {
+                    base_at(decks, x)
+                } else {
+                    let (group, m) =
+                        if k == 0 { ("sleeper", self.sleeper_mass) } else { ("ballast", self.ballast_mass) };
+                    input.masses.push((group.to_string(), x, m));
+                    Attach::Mass(input.masses.len() - 1)
                 };
-                for (si, &x) in sleepers.iter().enumerate() {
-                    let length = bay(si);
-                    let mut upper = Attach::Beam { beam: rail, x };
-                    for (k, ((name, _, _), &(layer_id, law_id))) in chain.iter().zip(&ids).enumerate() {
-                        let last = k + 1 == chain.len();
-                        // The mass below this layer: the sleeper under the pad, the ballast block
-                        // under the ballast layer; the base under the last layer.
-                        let lower = if last {
-                            base_at(x)
-                        } else {
-                            let (group, m) = if k == 0 {
-                                ("sleeper", self.sleeper_mass)
-                            } else {
-                                ("ballast", self.ballast_mass)
-                            };
-                            input.masses.push((group.to_string(), x, m));
-                            Attach::Mass(input.masses.len() - 1)
-                        };
-                        let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
-                        let item =
-                            ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
-                        input.connections.push(ConnectionSpec { upper, lower, item });
-                        if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower)
-                            && k == 1
-                        {
-                            if let Some(prev) = previous_blocks {
-                                input.connections.push(ConnectionSpec {
-                                    upper: Attach::Mass(prev),
-                                    lower: Attach::Mass(mi),
-                                    item: ConnectionItem {
-                                        law: sh,
-                                        gamma: 1.0,
-                                        weight: 1.0,
-                                        layer: sl,
-                                        x,
-                                        length,
-                                    },
-                                });
-                            }
-                            previous_blocks = Some(mi);
-                        }
-                        upper = lower;
-                    }
-                }
-            }
-            BedFormulation::Continuous => {
-                let Some(bed) = &self.bed else { return };
-                let (layer_id, law_id) = (layer_id_of(layer::BED, input), law(bed.as_ref(), input));
-                // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
-                // products of a linear bed on Hermite elements.
-                let rail_nodes = mesh_positions(length, self.rail_element_length);
-                for w in rail_nodes.windows(2) {
-                    let le = w[1] - w[0];
-                    for &(xi, wg) in &GAUSS_4 {
-                        let x = w[0] + xi * le;
-                        let d = delta.at(x);
-                        let g = if gamma_layer == layer::BED { gamma.at(x) } else { 1.0 };
-                        let item = ConnectionItem {
-                            law: law_id,
-                            gamma: g,
-                            weight: wg * le / d,
-                            layer: layer_id,
-                            x,
-                            length: wg * le,
-                        };
+                let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
+                let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
+                input.connections.push(ConnectionSpec { upper, lower, item });
+                if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower)
+                    && k == 1
+                {
+                    if let Some(prev) = previous_blocks {
                         input.connections.push(ConnectionSpec {
-                            upper: Attach::Beam { beam: rail, x },
-                            lower: base_at(x),
-                            item,
+                            upper: Attach::Mass(prev),
+                            lower: Attach::Mass(mi),
+                            item: ConnectionItem { law: sh, gamma: 1.0, weight: 1.0, layer: sl, x, length },
                         });
-                        if self.sleeper_mass > 0.0 {
-                            input
-                                .inertias
-                                .push((Attach::Beam { beam: rail, x }, wg * le * self.sleeper_mass / d));
-                        }
                     }
+                    previous_blocks = Some(mi);
+                }
+                upper = lower;
+            }
+        }
+    }
+
+    /// The continuous bed: Winkler springs along the rail at 4 Gauss points per rail
+    /// element, each standing for its share of the sleeper spacing δ(x), with the sleepers'
+    /// mass smeared onto the rail.
+    #[allow(clippy::too_many_arguments)]
+    fn continuous_bed(
+        &self,
+        rail: usize,
+        length: f64,
+        delta: &Control,
+        gamma: &Control,
+        gamma_layer: &str,
+        decks: &[(usize, f64, f64)],
+        input: &mut StructureInput,
+    ) {
+        let Some(bed) = &self.bed else { return };
+        let (layer_id, law_id) = (layer_id(layer::BED, input), add_law(bed.as_ref(), input));
+        // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
+        // products of a linear bed on Hermite elements.
+        let rail_nodes = mesh_positions(length, self.rail_element_length);
+        for w in rail_nodes.windows(2) {
+            let le = w[1] - w[0];
+            for &(xi, wg) in &GAUSS_4 {
+                let x = w[0] + xi * le;
+                let d = delta.at(x);
+                let g = if gamma_layer == layer::BED { gamma.at(x) } else { 1.0 };
+                let item = ConnectionItem {
+                    law: law_id,
+                    gamma: g,
+                    weight: wg * le / d,
+                    layer: layer_id,
+                    x,
+                    length: wg * le,
+                };
+                input.connections.push(ConnectionSpec {
+                    upper: Attach::Beam { beam: rail, x },
+                    lower: base_at(decks, x),
+                    item,
+                });
+                if self.sleeper_mass > 0.0 {
+                    input.inertias.push((Attach::Beam { beam: rail, x }, wg * le * self.sleeper_mass / d));
                 }
             }
         }
     }
+}
+
+/// Where the lowest layer at x rests: the deck of the bridge zone holding x, else the ground.
+fn base_at(decks: &[(usize, f64, f64)], x: f64) -> Attach {
+    decks
+        .iter()
+        .find(|&&(_, a, b)| x >= a && x <= b)
+        .map_or(Attach::Ground, |&(beam, _, _)| Attach::Beam { beam, x })
+}
+
+/// The index of layer `name`, added when new.
+fn layer_id(name: &str, input: &mut StructureInput) -> usize {
+    match input.layers.iter().position(|l| l == name) {
+        Some(i) => i,
+        None => {
+            input.layers.push(name.to_string());
+            input.layers.len() - 1
+        }
+    }
+}
+
+/// Adds a copy of `law` to the input's laws; returns its index.
+fn add_law(law: &(dyn FoundationLaw + 'static), input: &mut StructureInput) -> usize {
+    input.laws.push(dyn_clone::clone_box(law));
+    input.laws.len() - 1
 }
 
 /// Node positions of a uniform mesh of `[0, length]` with elements ≤ `le`, as the assembly
