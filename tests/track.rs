@@ -372,3 +372,106 @@ fn timoshenko_matches_euler_bernoulli_when_slender_and_departs_at_short_waveleng
     // At mode 6 (wavelength 0.67 m) shear and rotary inertia matter: EB is ≥ 10 % too stiff.
     assert!(fe[5] > 1.10 * ft[5]);
 }
+
+/// A weightless infinite beam on a tensionless Winkler bed under a point load P (EI, k per
+/// metre): in the contact zone |x| < a, EI y'''' + k y = 0 (y down), with y'(0) = 0 and
+/// EI y'''(0⁺) = P/2 by symmetry (half the load on each side, y down); beyond it the beam is unloaded, so at x = a the deflection
+/// (the bed's level), the moment and the shear vanish. Four constants and a from five
+/// conditions: the constants solve y'(0), y'''(0), y(a), y''(a) exactly, and a is the root of
+/// y'''(a) = 0 by bisection. Returns (a, y(0)).
+// Indexed loops: the 4 × 4 elimination reads and writes two rows of one array.
+#[allow(clippy::needless_range_loop)]
+fn tensionless_point_load(p: f64, ei: f64, k: f64) -> (f64, f64) {
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    // Derivative `n` of the four solutions e^{±βx}(cos βx, sin βx) at x, from the complex
+    // exponentials e^{(±1 + i)βx}.
+    let basis = |x: f64, n: i32| -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for (j, s) in [1.0f64, -1.0].iter().enumerate() {
+            let (re, im) = (s * beta, beta);
+            let (mut pr, mut pi) = (1.0, 0.0);
+            for _ in 0..n {
+                (pr, pi) = (pr * re - pi * im, pr * im + pi * re);
+            }
+            let e = (s * beta * x).exp();
+            let (er, ei_) = (e * (beta * x).cos(), e * (beta * x).sin());
+            out[2 * j] = pr * er - pi * ei_;
+            out[2 * j + 1] = pr * ei_ + pi * er;
+        }
+        out
+    };
+    let solve = |a: f64| -> [f64; 4] {
+        let mut m = [basis(0.0, 1), basis(0.0, 3), basis(a, 0), basis(a, 2)];
+        let mut rhs = [0.0, p / (2.0 * ei), 0.0, 0.0];
+        for c in 0..4 {
+            let piv = (c..4).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs())).unwrap();
+            m.swap(c, piv);
+            rhs.swap(c, piv);
+            for r in c + 1..4 {
+                let f = m[r][c] / m[c][c];
+                for q in c..4 {
+                    m[r][q] -= f * m[c][q];
+                }
+                rhs[r] -= f * rhs[c];
+            }
+        }
+        let mut x = [0.0; 4];
+        for c in (0..4).rev() {
+            x[c] = (rhs[c] - (c + 1..4).map(|q| m[c][q] * x[q]).sum::<f64>()) / m[c][c];
+        }
+        x
+    };
+    let eval =
+        |coef: &[f64; 4], x: f64, n: i32| basis(x, n).iter().zip(coef).map(|(b, c)| b * c).sum::<f64>();
+    let shear_at_end = |a: f64| eval(&solve(a), a, 3);
+    let (mut lo, mut hi) = (0.3 / beta, 3.0 / beta);
+    assert!(shear_at_end(lo).signum() != shear_at_end(hi).signum(), "no root bracketed");
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if shear_at_end(mid).signum() == shear_at_end(lo).signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    (a, eval(&solve(a), 0.0, 0))
+}
+
+#[test]
+fn static_equilibrium_converges_at_the_round_off_floor() {
+    // A weightless rail on a tensionless bed under a standing 200 kN: Newton finds the contact
+    // pattern in a few iterations and then stalls at the round-off floor of the solve, some
+    // 1e-9 … 1e-8 of the deflection for these meshes (issue #15, item 5) — it must stop there
+    // as converged, with the lifted zone of the weighted case's order, not fail after 60
+    // iterations.
+    let bed = "formulation = \"continuous\"\nbed = { type = \"tensionless\", stiffness = 3.0e7 }";
+    for (length, le) in [(20.0, 0.1), (8.0, 0.04), (40.0, 0.02)] {
+        let s = parse(&track(length, le, EB_RAIL, bed, 2.0e5, length / 2.0, ""));
+        let model = btcs::prepare(&s).unwrap().model;
+        let u = match static_equilibrium(&model, 0.0, SolverChoice::Auto) {
+            Ok(u) => u,
+            Err(e) => panic!("{length} m rail at {le} m: {e}"),
+        };
+        let mid = length / 2.0;
+        let w = -rail_w(&model, &u, mid);
+        // Contact ends where the rail rises back to the bed's level (y = 0), on a grid of a
+        // tenth of an element.
+        let mut x = mid;
+        while -rail_w(&model, &u, x) > 0.0 {
+            x += 0.1 * le;
+        }
+        let (a_ref, w_ref) = tensionless_point_load(2.0e5, EI_RAIL, 3.0e7 / 0.6);
+        let (ew, ea) = ((w - w_ref).abs() / w_ref.abs(), (x - mid - a_ref).abs() / a_ref);
+        assert!(w_ref > 0.0, "the reference deflects down: {w_ref}");
+        println!(
+            "{length} m at {le} m: w under the load {w:.6e} m vs {w_ref:.6e} m ({ew:.1e}); contact half-length {:.4} m vs {a_ref:.4} m ({ea:.1e})",
+            x - mid
+        );
+        // The bed is springs at four Gauss points per element: the contact edge is resolved
+        // to about one element, so 1 % on w0 and two elements on a. Measured: w0 within 1.5e-5
+        // (all three meshes), a within one element; regression bound 1e-4 on w0.
+        common::check_error("tensionless point load, w0", ew, 0.01, 1e-4);
+        assert!((x - mid - a_ref).abs() < 2.0 * le + 1e-9, "{} vs {a_ref}", x - mid);
+    }
+}

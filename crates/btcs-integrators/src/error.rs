@@ -110,7 +110,7 @@ pub enum StaticFailure {
     /// Newton's method did not reach the tolerance.
     #[error(
         "Newton's method did not converge in {iterations} iterations (last correction {correction:.3e} m, \
-         largest displacement {largest:.3e} m)"
+         largest displacement {largest:.3e} m; largest residual force {residual:.3e} N at {location})"
     )]
     NotConverged {
         /// Iterations made.
@@ -119,5 +119,9 @@ pub enum StaticFailure {
         correction: f64,
         /// The largest displacement, m.
         largest: f64,
+        /// The largest out-of-balance force before the last correction, N.
+        residual: f64,
+        /// Where it acts (subsystem and place).
+        location: String,
     },
 }

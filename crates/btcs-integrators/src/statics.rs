@@ -11,7 +11,12 @@ use crate::system::SecondOrderSystem;
 /// The first iteration uses the reference (linear) stiffness — at u = 0 a compression-only
 /// layer is exactly at its kink — and so does any iteration whose tangent is singular (every
 /// layer under some body open). Converges when the update is below `1e-10` of the largest
-/// displacement.
+/// displacement, or — after 20 iterations, when the nonlinear forces have settled on their
+/// pattern — when Newton's updates stop contracting below `1e-6` of it: the round-off floor of the solve, which for a
+/// long rail lifted off a tensionless bed lies near 1e-9 (a fixed test there never passes) —
+/// or when the largest out-of-balance force is below `1e-8` of the largest load.
+/// Failing both, the error gives the last correction and the largest residual force and its
+/// place.
 pub fn static_equilibrium(
     system: &dyn SecondOrderSystem,
     t0: f64,
@@ -26,7 +31,18 @@ pub fn static_equilibrium(
     let mut tangent = Vec::new();
     let k_entries: Vec<(usize, usize, f64)> = entries(system.stiffness()).collect();
     const ITERATIONS: usize = 60;
-    let (mut correction, mut largest) = (f64::NAN, f64::NAN);
+    /// Below this share of the largest displacement, an update that no longer halves is the
+    /// solve's round-off, not progress.
+    const FLOOR: f64 = 1e-6;
+    /// Iterations before the two tests below apply: a problem Newton solves converges in a
+    /// handful (and its result stays exactly as before these tests existed); one still going
+    /// after this many is at its floor.
+    const PATIENCE: usize = 20;
+    /// The out-of-balance force, as a share of the largest load, that is equilibrium.
+    const BALANCE: f64 = 1e-8;
+    let load = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (mut correction, mut largest, mut previous) = (f64::NAN, f64::NAN, f64::INFINITY);
+    let mut residual = (0.0f64, 0usize);
     for iteration in 0..ITERATIONS {
         let mut r = f.clone();
         mul_vec_add(system.stiffness(), &u, -1.0, &mut r);
@@ -34,6 +50,13 @@ pub fn static_equilibrium(
             let mut g = vec![0.0; n];
             nonlinear.add_nonlinear_forces(t0, &u, &zero, &mut g);
             r.iter_mut().zip(&g).for_each(|(ri, gi)| *ri -= gi);
+        }
+        residual =
+            r.iter().enumerate().fold((0.0, 0), |m, (i, x)| if x.abs() > m.0 { (x.abs(), i) } else { m });
+        // In balance to a hundred-millionth of the load: converged, even where a nearly free
+        // part (a rail lifted off a tensionless bed) still moves by round-off and kinks.
+        if iteration >= PATIENCE && system.nonlinear().is_some() && residual.0 <= BALANCE * load {
+            return Ok(u);
         }
         tangent.clear();
         if let Some(nonlinear) = system.nonlinear() {
@@ -80,10 +103,19 @@ pub fn static_equilibrium(
         if system.nonlinear().is_none() || du_max <= 1e-10 * u_max.max(1e-300) {
             return Ok(u);
         }
-        (correction, largest) = (du_max, u_max);
+        if iteration >= PATIENCE && du_max <= FLOOR * u_max && du_max > 0.5 * previous {
+            return Ok(u);
+        }
+        (correction, largest, previous) = (du_max, u_max, du_max);
         if iteration == ITERATIONS - 1 {
             break;
         }
     }
-    Err(IntegrationError::Static(StaticFailure::NotConverged { iterations: ITERATIONS, correction, largest }))
+    Err(IntegrationError::Static(StaticFailure::NotConverged {
+        iterations: ITERATIONS,
+        correction,
+        largest,
+        residual: residual.0,
+        location: system.describe_dof(residual.1),
+    }))
 }
