@@ -497,7 +497,18 @@ impl Prepared<'_> {
             ..StepOptions::default()
         };
         let mut initial = State::at_rest(n);
-        if s.analysis.static_initialisation && (self.model.self_weight.is_some() || self.model.nonlinear) {
+        // The static start whenever the state at rest is not the equilibrium: self-weight, a
+        // nonlinear part (contact, layers), or a load standing on the structure at t = 0
+        // (applied suddenly otherwise, it would set the structure vibrating about its static
+        // deflection).
+        let standing = {
+            let mut f0 = vec![0.0; n];
+            btcs_integrators::SecondOrderSystem::external_force(&self.model, 0.0, &mut f0);
+            f0.iter().any(|&f| f != 0.0)
+        };
+        if s.analysis.static_initialisation
+            && (self.model.self_weight.is_some() || self.model.nonlinear || standing)
+        {
             initial.u = btcs_integrators::static_equilibrium(&self.model, 0.0, s.analysis.solver)?;
         }
         let mut stepper: Box<dyn Stepper + '_> =

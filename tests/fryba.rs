@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{FrybaCase, check_error, parse, relative_rms_error};
+use common::{Edit, FrybaCase, check_error, parse, relative_rms_error};
 
 /// Runs the FE model of `case` and returns (time, midspan_w history).
 fn run(case: &FrybaCase, elements: usize, dt: f64, free: f64) -> (Vec<f64>, Vec<f64>) {
@@ -104,4 +104,39 @@ fn example_file_matches_the_series() {
     println!("fryba.toml: peak {peak:.6e} m vs series {:.6e} m, error {err:.3e}", reference.abs());
     // Measured 5.6e-5.
     check_error("fryba.toml", err, 0.01, 5.6e-4);
+}
+
+#[test]
+fn a_standing_load_starts_from_its_static_deflection() {
+    // 100 kN standing at mid-span of the Frýba beam (no gravity, linear): the run starts from
+    // the static state, so the mid-span stays at P L³/48EI instead of vibrating about it
+    // (issue #15, item 5: it was applied suddenly, swinging between 0 and twice the static
+    // deflection). The load creeps at 1 mm/s, 0.5 mm over the run: its own change of the
+    // deflection is second order in 0.5 mm / 25 m, a few 1e-9 of it.
+    let text = |static_start: bool| {
+        include_str!("../examples/verification/fryba.toml")
+            .edit("speed = 100.0", "speed = 1.0e-3")
+            .edit(
+                "start = 0.0                          # m: enters",
+                "start = 12.5 # m: stands at mid-span; was: enters",
+            )
+            .edit("free_vibration = 0.25", &format!("duration = 0.5\nstatic_initialisation = {static_start}"))
+    };
+    let case = FrybaCase { length: 25.0, ei: 2.943e10 * 2.9, mass: 2303.0, force: 1.0e5, speed: 1.0e-3 };
+    let w_static = case.static_midspan();
+    let midspan = |static_start: bool| {
+        let out = btcs::simulate(&parse(&text(static_start))).unwrap();
+        out.response.channel("midspan_w").unwrap().values.clone()
+    };
+    let from_static = midspan(true);
+    let worst = from_static.iter().map(|w| (w + w_static).abs()).fold(0.0, f64::max) / w_static;
+    println!("standing load: largest departure from P L³/48EI = {w_static:.6e} m over the run: {worst:.2e}");
+    // Hermite elements give the exact nodal deflection: what remains is the creep's own
+    // change; measured 2.4e-9.
+    check_error("standing load from its static deflection", worst, 1e-6, 1e-8);
+    // Without the static start the load is applied at once: the mid-span swings to about
+    // twice the static deflection (the test can tell the two apart).
+    let sudden = midspan(false);
+    let peak = sudden.iter().map(|w| -w).fold(0.0, f64::max) / w_static;
+    assert!(peak > 1.8, "sudden application peaks at {peak:.3} × static");
 }
