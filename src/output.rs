@@ -10,7 +10,8 @@
 //!   "pass"}}, "feasible" (every constraint passes), "envelopes": {NAME: {"unit", "points",
 //!   "max", "x_max", "t_max", "min", "x_min", "t_min"}}, "run": {"dofs", "steps", "dt", "duration",
 //!   "integrator", "solver", "iterations", "column_solves", "active_points", "refactorisations",
-//!   "subdivided_steps", "wall_s"},
+//!   "subdivided_steps", "wall_s"}, "warnings" (sentences, only when the set-up found something
+//!   doubtful, e.g. a contact oscillation the time step does not resolve),
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
 //!   "supports": [[x, γ, δ]], "sections": [[x, α]], "share"}}`.
 //!
@@ -133,7 +134,7 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         );
     }
     let all_pass = constraints.values().all(|c| c["pass"] == Value::Bool(true));
-    json!({
+    let mut doc = json!({
         "title": title,
         "probes": probes,
         "criteria": criteria,
@@ -142,7 +143,11 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         "envelopes": envelopes,
         "layout": serde_json::to_value(&outcome.layout).unwrap_or(Value::Null),
         "run": serde_json::to_value(&outcome.run).unwrap_or(Value::Null),
-    })
+    });
+    if !outcome.warnings.is_empty() {
+        doc["warnings"] = json!(outcome.warnings);
+    }
+    doc
 }
 
 /// Where a run came from, written beside its results (by [`Provenance::write`]) so that a run

@@ -245,6 +245,9 @@ pub struct Outcome {
     pub criteria: Vec<CriterionValue>,
     /// Run description.
     pub run: RunInfo,
+    /// What the set-up found doubtful but not wrong (e.g. a contact oscillation the time step
+    /// does not resolve), as sentences; also in `summary.json` when there are any.
+    pub warnings: Vec<String>,
 }
 
 /// A scenario assembled and ready to integrate: the number of steps is known, so a caller can
@@ -257,6 +260,9 @@ pub struct Prepared<'a> {
     pub steps: usize,
     /// Simulated duration, s.
     pub duration: f64,
+    /// What the set-up found doubtful but not wrong, as sentences (`btcs check` and
+    /// `btcs simulate` print them).
+    pub warnings: Vec<String>,
     started: std::time::Instant,
 }
 
@@ -288,7 +294,8 @@ pub fn prepare(scenario: &Scenario) -> Result<Prepared<'_>, RunError> {
         return Err(RunError::Invalid(issues));
     }
     let steps = bounded_steps(scenario, &model, duration, dt)?;
-    Ok(Prepared { scenario, model, steps, duration, started })
+    let warnings = model.structure.unresolved_contacts(dt).iter().map(|c| c.to_string()).collect();
+    Ok(Prepared { scenario, model, steps, duration, warnings, started })
 }
 
 /// Every probe a criterion reads by name must be recorded (a probe of the scenario, or a
@@ -584,6 +591,7 @@ impl Prepared<'_> {
                 largest_departure: guard.largest_departure(),
                 wall_s: self.started.elapsed().as_secs_f64(),
             },
+            warnings: self.warnings,
         })
     }
 }

@@ -521,3 +521,45 @@ fn a_load_case_reseeds_a_random_profile_as_the_file_would() {
     let fryba = common::parse(include_str!("../examples/verification/fryba.toml"));
     assert!(fryba.contact.irregularity.with_seed(3).is_none());
 }
+
+#[test]
+fn a_contact_the_time_step_does_not_resolve_is_warned_about() {
+    // A 1000 kg wheel on a bilateral 1e11 N/m contact: f = √(k/m)/2π = 1591.5 Hz, ωΔt = 1.0 at
+    // Δt = 1e-4 s (issue #15, item 7: the contact force alternated by ±41 kN step by step
+    // under average acceleration). At Δt = 1e-5 s, ωΔt = 0.1: resolved, no warning.
+    let text = |dt: f64| {
+        format!(
+            "speed = 40.0\ngravity = 9.81\n[[structure.beams]]\nname = \"b\"\nlength = 25.0\nelement_length = 0.5\nelement = {{ type = \"euler-bernoulli\", youngs_modulus = 2.943e10, second_moment = 2.9, mass_per_length = 2303.0 }}\n[[vehicles]]\nvehicle = {{ type = \"moving-mass\", mass = 1000.0 }}\n[contact]\nlaw = {{ type = \"bilateral\", stiffness = 1.0e11 }}\n[analysis]\ntime_step = {dt:e}\nduration = 0.01"
+        )
+    };
+    let s = parse(&text(1e-4));
+    let prepared = btcs::prepare(&s).unwrap();
+    let unresolved = prepared.model.structure.unresolved_contacts(1e-4);
+    assert_eq!(unresolved.len(), 1);
+    let f = (1e11f64 / 1000.0).sqrt() / (2.0 * std::f64::consts::PI);
+    assert!((unresolved[0].frequency - f).abs() < 1e-9 * f, "{unresolved:?}");
+    assert!((unresolved[0].omega_dt - 1.0).abs() < 1e-12, "{unresolved:?}");
+    assert_eq!(prepared.warnings.len(), 1);
+    assert!(
+        prepared.warnings[0].contains("1592 Hz") && prepared.warnings[0].contains("ωΔt = 1.00"),
+        "{}",
+        prepared.warnings[0]
+    );
+    // summary.json carries it.
+    let out = prepared.run(&mut btcs::integrators::NoObserver).unwrap();
+    let summary = btcs::output::summary(&out, "t");
+    assert_eq!(summary["warnings"].as_array().map(Vec::len), Some(1));
+    // Resolved at a tenth of the step; the study's Hertz contacts at 2e-4 s are resolved too.
+    assert!(btcs::prepare(&parse(&text(1e-5))).unwrap().warnings.is_empty());
+    let study = btcs::diagnostics::load(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/examples/paper/bridge-zone-optimise.toml").as_ref(),
+    )
+    .unwrap();
+    let p = btcs::prepare(&study).unwrap();
+    assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    assert!(
+        btcs::output::summary(&p.run(&mut btcs::integrators::NoObserver).unwrap(), "t")
+            .get("warnings")
+            .is_none()
+    );
+}

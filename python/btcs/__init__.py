@@ -19,10 +19,11 @@ import json
 import os
 import pathlib
 import tempfile
+import warnings as _warnings
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 from . import _btcs
-from ._errors import BtcsError, Diagnostic, RunError, ScenarioError
+from ._errors import BtcsError, BtcsWarning, Diagnostic, RunError, ScenarioError
 from ._run import Constraint, Run, load_run
 from ._source import Overrides, Scenario, overrides as _overrides, source as _source
 from ._tables import Tables, read_table
@@ -31,6 +32,7 @@ __version__: str = _btcs.version()
 
 __all__ = [
     "BtcsError",
+    "BtcsWarning",
     "Constraint",
     "Diagnostic",
     "Run",
@@ -54,7 +56,8 @@ PathLike = Union[str, "os.PathLike[str]"]
 def check(scenario: Scenario, set: Overrides = None) -> Dict[str, Any]:
     """Validates a scenario as ``btcs check`` does — reading, overrides, assembly — without
     running it. Returns its key figures (``dofs``, ``beams``, ``loads``, ``probes``, ``steps``,
-    ``time_step``, ``duration``, ``structure``); raises :class:`ScenarioError` otherwise."""
+    ``time_step``, ``duration``, ``structure``, ``warnings``); raises :class:`ScenarioError`
+    otherwise."""
     return _btcs.check(*_source(scenario), _overrides(set))
 
 
@@ -70,7 +73,10 @@ def simulate(
     ``histories.csv``. Ctrl-C stops the run and leaves ``out`` as it was."""
     kind, text, name = _source(scenario)
     raw = _btcs.simulate(kind, text, name, _overrides(set), None if out is None else os.fspath(out), format)
-    return Run._from_engine(raw, None if out is None else pathlib.Path(out))
+    run = Run._from_engine(raw, None if out is None else pathlib.Path(out))
+    for w in run.warnings:
+        _warnings.warn(w, BtcsWarning, stacklevel=2)
+    return run
 
 
 def _speeds(speeds: Union[str, Sequence[float]]) -> List[float]:

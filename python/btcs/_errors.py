@@ -28,6 +28,11 @@ class BtcsError(Exception):
     """Base class of the errors btcs raises."""
 
 
+class BtcsWarning(UserWarning):
+    """What a run's set-up found doubtful but not wrong (e.g. a contact oscillation the time
+    step does not resolve); ``Run.warnings`` lists them too."""
+
+
 class ScenarioError(BtcsError, ValueError):
     """The scenario (or an override of it) is not valid; nothing was run.
 

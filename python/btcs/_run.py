@@ -102,6 +102,11 @@ class Run:
         }
 
     @property
+    def warnings(self) -> List[str]:
+        """What the set-up found doubtful but not wrong (``summary.json``'s ``warnings``)."""
+        return list(self.summary.get("warnings", []))
+
+    @property
     def feasible(self) -> bool:
         """Whether every constraint passes."""
         return bool(self.summary.get("feasible", True))

@@ -142,6 +142,7 @@ fn check<'py>(
     d.set_item("time_step", s.analysis.time_step)?;
     d.set_item("duration", p.duration)?;
     d.set_item("structure", s.share.describe())?;
+    d.set_item("warnings", p.warnings.clone())?;
     Ok(d)
 }
 

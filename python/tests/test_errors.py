@@ -119,3 +119,28 @@ def test_out_never_replaces_what_btcs_did_not_write(tmp_path):
     with pytest.raises(OSError, match="thesis"):
         btcs.simulate(FRYBA, out=precious)
     assert (precious / "chapter1.tex").read_text() == "years of work"
+
+
+def test_an_unresolved_contact_is_a_warning_in_python_too():
+    # A 1000 kg wheel on a bilateral 1e11 N/m contact at Δt = 1e-4 s: ωΔt = 1.0.
+    stiff = """speed = 40.0
+gravity = 9.81
+[[structure.beams]]
+name = "b"
+length = 25.0
+element_length = 0.5
+element = { type = "euler-bernoulli", youngs_modulus = 2.943e10, second_moment = 2.9, mass_per_length = 2303.0 }
+[[vehicles]]
+vehicle = { type = "moving-mass", mass = 1000.0 }
+[contact]
+law = { type = "bilateral", stiffness = 1.0e11 }
+[analysis]
+time_step = 1e-4
+duration = 0.01
+"""
+    info = btcs.check(stiff)
+    assert len(info["warnings"]) == 1 and "ωΔt = 1.00" in info["warnings"][0]
+    with pytest.warns(btcs.BtcsWarning, match="contact frequency"):
+        run = btcs.simulate(stiff)
+    assert run.warnings == info["warnings"]
+    assert btcs.check(stiff, set={"analysis.time_step": 1e-5})["warnings"] == []

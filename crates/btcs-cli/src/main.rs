@@ -267,6 +267,9 @@ fn scenario_reports(e: ScenarioError) -> Vec<Report> {
 fn check(file: &Path, overrides: &[String]) -> CliResult {
     let s = load(file, overrides)?;
     let prepared = prepare(file, &s)?;
+    for w in &prepared.warnings {
+        eprintln!("btcs: warning: {w}");
+    }
     out!(
         "{}: ok — {} beams, {} DOF, {} loads, {} probes, {} steps of {} s; structure: {}",
         file.display(),
@@ -321,6 +324,10 @@ fn simulate(
     };
     phase("assembling the model");
     let prepared = prepare(file, &s)?;
+    // Always, also with -q: like a failed constraint, a doubtful set-up must not look clean.
+    for w in &prepared.warnings {
+        eprintln!("btcs: warning: {w}");
+    }
     phase(&format!(
         "{} DOF; static state, then {} steps of {} s",
         prepared.model.structure.dim(),

@@ -19,7 +19,80 @@ struct WheelPoint {
     len: usize,
 }
 
+/// A wheel whose contact oscillation the time step does not resolve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnresolvedContact {
+    /// Vehicle name.
+    pub vehicle: String,
+    /// Wheel, 1-based.
+    pub wheel: usize,
+    /// The wheel's frequency on its contact spring, √(k/m)/2π, Hz (k the contact's stiffness
+    /// at the nominal wheel load, m the wheel's mass).
+    pub frequency: f64,
+    /// ωΔt at the run's time step.
+    pub omega_dt: f64,
+}
+
+impl std::fmt::Display for UnresolvedContact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "wheel {} of `{}`: its contact frequency {:.0} Hz (wheel mass on the contact stiffness at the \
+             nominal load) has ωΔt = {:.2}, fewer than 10 steps a period: average acceleration keeps such an \
+             oscillation undamped (the contact force can alternate step by step); use a scheme with \
+             numerical damping (HHT-α, generalised-α with ρ∞ < 1) or a time step below {:.2e} s",
+            self.wheel,
+            self.vehicle,
+            self.frequency,
+            self.omega_dt,
+            UNRESOLVED_OMEGA_DT / (2.0 * std::f64::consts::PI * self.frequency)
+        )
+    }
+}
+
+/// ωΔt above which a contact's oscillation counts as unresolved: 2π/10, ten steps a period.
+pub const UNRESOLVED_OMEGA_DT: f64 = 2.0 * std::f64::consts::PI / 10.0;
+
 impl StructuralModel {
+    /// The wheels whose contact oscillation, a wheel of mass m on the contact's stiffness k at
+    /// its nominal load, is not resolved by the time step `dt` (ωΔt above
+    /// [`UNRESOLVED_OMEGA_DT`]). The rail's flexibility in series only lowers the true
+    /// frequency, so a wheel not listed is resolved.
+    pub fn unresolved_contacts(&self, dt: f64) -> Vec<UnresolvedContact> {
+        let Some(contact) = &self.contact else { return Vec::new() };
+        let wheel_dofs: Vec<usize> =
+            self.vehicles.iter().flat_map(|v| v.wheels.iter().map(|w| w.0)).collect();
+        let mut mass = vec![0.0; wheel_dofs.len()];
+        for (r, c, m) in crate::linalg::entries(&self.mass) {
+            if r == c
+                && let Some(k) = wheel_dofs.iter().position(|&d| d == r)
+            {
+                mass[k] += m;
+            }
+        }
+        let mut out = Vec::new();
+        let mut k = 0;
+        for veh in &self.vehicles {
+            for j in 0..veh.wheels.len() {
+                let (m, stiffness) = (mass[k], contact.nominal_stiffness(veh.nominal_load));
+                k += 1;
+                if !(m > 0.0 && stiffness > 0.0) {
+                    continue;
+                }
+                let omega = (stiffness / m).sqrt();
+                if omega * dt > UNRESOLVED_OMEGA_DT {
+                    out.push(UnresolvedContact {
+                        vehicle: veh.name.clone(),
+                        wheel: j + 1,
+                        frequency: omega / (2.0 * std::f64::consts::PI),
+                        omega_dt: omega * dt,
+                    });
+                }
+            }
+        }
+        out
+    }
+
     fn wheel_point(&self, v: usize, j: usize, t: f64, u: &[f64]) -> Option<WheelPoint> {
         self.contact.as_ref()?;
         // The closure's terms: the wheel (−1) first, then the rail under it.
