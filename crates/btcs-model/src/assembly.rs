@@ -437,23 +437,7 @@ impl StructuralModel {
         }
         let n = labels.len();
         let (mut me, mut ke, mut ce) = (Vec::new(), Vec::new(), Vec::new());
-        for (v, &first) in input.vehicles.iter().zip(&vehicle_dofs) {
-            let m = &v.matrices;
-            for i in 0..m.n {
-                for j in 0..m.n {
-                    let (a, b) = (first + i, first + j);
-                    for (e, val) in [
-                        (&mut me, m.mass[i * m.n + j]),
-                        (&mut ke, m.stiffness[i * m.n + j]),
-                        (&mut ce, m.damping[i * m.n + j]),
-                    ] {
-                        if val != 0.0 {
-                            e.push((a, b, val));
-                        }
-                    }
-                }
-            }
-        }
+        vehicle_entries(input, &vehicle_dofs, [&mut me, &mut ke, &mut ce]);
         let mut beams = Vec::new();
         for (bi, (spec, mesh)) in specs.iter().zip(meshes).enumerate() {
             let alpha = element_alpha(spec, &mesh.elements);
@@ -506,13 +490,7 @@ impl StructuralModel {
             }
         }
 
-        // Number the DOFs by x (stable: subsystem order breaks ties) for a narrow band.
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| labels[a].x.total_cmp(&labels[b].x).then(a.cmp(&b)));
-        let mut new_index = vec![0; n];
-        for (new, &old) in order.iter().enumerate() {
-            new_index[old] = new;
-        }
+        let (order, new_index) = numbering_by_x(&labels);
         let renumber =
             |e: &mut Entries| e.iter_mut().for_each(|t| (t.0, t.1) = (new_index[t.0], new_index[t.1]));
         renumber(&mut me);
@@ -526,32 +504,7 @@ impl StructuralModel {
         masses.iter_mut().for_each(|p| p.dof = new_index[p.dof]);
         connections.terms.iter_mut().for_each(|t| t.0 = new_index[t.0]);
         let dofs = order.iter().map(|&old| labels[old].clone()).collect();
-        let vehicles = input
-            .vehicles
-            .iter()
-            .zip(&vehicle_dofs)
-            .map(|(v, &first)| {
-                let g = |j: usize| new_index[first + j];
-                let wheels = v.matrices.wheels.iter().map(|&(j, off)| (g(j), off)).collect::<Vec<_>>();
-                let nominal_load = v.matrices.weight(v.gravity) / wheels.len().max(1) as f64;
-                MountedVehicle {
-                    name: v.name.clone(),
-                    dofs: (0..v.matrices.n).map(g).collect(),
-                    names: v.matrices.names.clone(),
-                    wheels,
-                    start: v.start,
-                    speed: v.speed,
-                    beam: v.beam,
-                    nominal_load,
-                    body_points: v
-                        .matrices
-                        .body_points
-                        .iter()
-                        .map(|(point, t)| (*point, t.iter().map(|&(j, w)| (g(j), w)).collect()))
-                        .collect(),
-                }
-            })
-            .collect();
+        let vehicles = mount_vehicles(input, &vehicle_dofs, &new_index);
 
         Ok(Self {
             beams,
@@ -636,6 +589,75 @@ impl StructuralModel {
         let modes = lowest_modes(&self.stiffness, &self.mass, count)?;
         Ok(modes.omega_squared.iter().map(|w2| w2.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)).collect())
     }
+}
+
+/// The vehicles' own mass, stiffness and damping, dense blocks at their DOFs from
+/// `vehicle_dofs[v]` on, as triplets into `[M, K, C]` (zeros left out).
+fn vehicle_entries(input: &StructureInput, vehicle_dofs: &[usize], [me, ke, ce]: [&mut Entries; 3]) {
+    for (v, &first) in input.vehicles.iter().zip(vehicle_dofs) {
+        let m = &v.matrices;
+        for i in 0..m.n {
+            for j in 0..m.n {
+                let (a, b) = (first + i, first + j);
+                for (e, val) in [
+                    (&mut *me, m.mass[i * m.n + j]),
+                    (&mut *ke, m.stiffness[i * m.n + j]),
+                    (&mut *ce, m.damping[i * m.n + j]),
+                ] {
+                    if val != 0.0 {
+                        e.push((a, b, val));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The DOFs numbered by x (stable: subsystem order breaks ties) for a narrow band: the old
+/// index of each new one, and the new index of each old one.
+fn numbering_by_x(labels: &[DofLabel]) -> (Vec<usize>, Vec<usize>) {
+    let mut order: Vec<usize> = (0..labels.len()).collect();
+    order.sort_by(|&a, &b| labels[a].x.total_cmp(&labels[b].x).then(a.cmp(&b)));
+    let mut new_index = vec![0; labels.len()];
+    for (new, &old) in order.iter().enumerate() {
+        new_index[old] = new;
+    }
+    (order, new_index)
+}
+
+/// The vehicles as mounted: their DOFs, wheels and body points in the final numbering, and
+/// the nominal load per wheel (the vehicle's weight shared by its wheels).
+fn mount_vehicles(
+    input: &StructureInput,
+    vehicle_dofs: &[usize],
+    new_index: &[usize],
+) -> Vec<MountedVehicle> {
+    input
+        .vehicles
+        .iter()
+        .zip(vehicle_dofs)
+        .map(|(v, &first)| {
+            let g = |j: usize| new_index[first + j];
+            let wheels = v.matrices.wheels.iter().map(|&(j, off)| (g(j), off)).collect::<Vec<_>>();
+            let nominal_load = v.matrices.weight(v.gravity) / wheels.len().max(1) as f64;
+            MountedVehicle {
+                name: v.name.clone(),
+                dofs: (0..v.matrices.n).map(g).collect(),
+                names: v.matrices.names.clone(),
+                wheels,
+                start: v.start,
+                speed: v.speed,
+                beam: v.beam,
+                nominal_load,
+                body_points: v
+                    .matrices
+                    .body_points
+                    .iter()
+                    .map(|(point, t)| (*point, t.iter().map(|&(j, w)| (g(j), w)).collect()))
+                    .collect(),
+            }
+        })
+        .collect()
 }
 
 /// Appends the closure terms of an attachment with sign `sign` (+1 lower, −1 upper).
