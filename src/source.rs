@@ -44,6 +44,25 @@ impl Source<'_> {
         }
     }
 
+    /// The file it was read from, if any (an input an output directory must not hold, and
+    /// the copy provenance keeps).
+    pub fn file(&self) -> Option<&Path> {
+        match *self {
+            Source::File(p) => Some(p),
+            Source::Text { .. } => None,
+        }
+    }
+
+    /// Every file a run of this source with `overrides` reads: the scenario file, if any,
+    /// and the CSV files of `NAME=FILE` overrides — what an output directory must not hold.
+    pub fn input_files(&self, overrides: &[String]) -> Vec<std::path::PathBuf> {
+        let csvs = overrides
+            .iter()
+            .filter(|o| overrides::is_control_file(o))
+            .filter_map(|o| o.split_once('=').map(|(_, f)| std::path::PathBuf::from(f)));
+        self.file().map(Path::to_path_buf).into_iter().chain(csvs).collect()
+    }
+
     /// Its syntax.
     pub fn format(&self) -> Format {
         match self {

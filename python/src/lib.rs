@@ -172,6 +172,8 @@ fn simulate<'py>(
         )));
     }
     let src = source(kind, text, name)?;
+    // The output directory is checked and locked before anything is read, as on the command line.
+    let _lock = out.as_deref().map(|dir| lock(&src, &overrides, dir)).transpose()?;
     let s = load(py, &src, &overrides)?;
     let p = prepared(py, &src, &s)?;
     let stopped = AtomicBool::new(false);
@@ -181,17 +183,8 @@ fn simulate<'py>(
             py.detach(|| p.run(&mut stop)).map_err(|e| run_error(py, e))?
         }
         Some(dir) => {
-            let inputs: Vec<&Path> = match src {
-                Source::File(f) => vec![f],
-                Source::Text { .. } => vec![],
-            };
-            let io = |e: btcs::out_dir::OutDirError| pyo3::exceptions::PyOSError::new_err(e.to_string());
-            let _lock = btcs::out_dir::Lock::acquire(dir, &inputs).map_err(io)?;
-            let file = match src {
-                Source::File(f) => Some(f),
-                Source::Text { .. } => None,
-            };
-            let provenance = btcs::output::Provenance { scenario: &s, source: file, overrides: &overrides };
+            let provenance =
+                btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
             let mut stop = Interrupt { stopped: &stopped };
             let result = py.detach(|| {
                 btcs::output::run_into(p, dir, &provenance, &mut stop, |tmp, outcome| {
@@ -239,16 +232,13 @@ fn simulate<'py>(
     Ok(d)
 }
 
-/// The inputs a study writes beside its outputs, and the lock of its directory.
-fn study_dir<'a>(src: &Source<'a>, out: &Path) -> PyResult<(btcs::out_dir::Lock, Option<&'a Path>)> {
-    let file = match *src {
-        Source::File(f) => Some(f),
-        Source::Text { .. } => None,
-    };
-    let inputs: Vec<&Path> = file.into_iter().collect();
-    let lock = btcs::out_dir::Lock::acquire(out, &inputs)
-        .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
-    Ok((lock, file))
+/// The lock of the output directory `out`, which must not hold the run's inputs (the
+/// scenario file, the CSV files of `NAME=FILE` overrides), as on the command line.
+fn lock(src: &Source, overrides: &[String], out: &Path) -> PyResult<btcs::out_dir::Lock> {
+    let files = src.input_files(overrides);
+    let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    btcs::out_dir::Lock::acquire(out, &inputs)
+        .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))
 }
 
 /// A rayon pool of `jobs` threads (0: one per core).
@@ -276,11 +266,11 @@ fn sweep(
     quiet: bool,
 ) -> PyResult<()> {
     let src = source(kind, text, name)?;
-    let (_lock, file) = study_dir(&src, &out)?;
+    let _lock = lock(&src, &overrides, &out)?;
     let s = load(py, &src, &overrides)?;
     let trains =
         btcs_cli::sweep::parse_trains(&trains.join(",")).map_err(pyo3::exceptions::PyValueError::new_err)?;
-    let provenance = btcs::output::Provenance { scenario: &s, source: file, overrides: &overrides };
+    let provenance = btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
     py.detach(|| btcs_cli::sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)).map_err(|e| {
         raise(py, "RunError", (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>))
     })
@@ -304,7 +294,7 @@ fn optimise(
     quiet: bool,
 ) -> PyResult<()> {
     let src = source(kind, text, name)?;
-    let (_lock, file) = study_dir(&src, &out)?;
+    let _lock = lock(&src, &overrides, &out)?;
     btcs_cli::optimise::prepare_study_dir(&out, resume, force)
         .map_err(pyo3::exceptions::PyOSError::new_err)?;
     let s = load(py, &src, &overrides)?;
@@ -318,7 +308,7 @@ fn optimise(
             ),
         ));
     };
-    let provenance = btcs::output::Provenance { scenario: &s, source: file, overrides: &overrides };
+    let provenance = btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
     let how = btcs_cli::optimise::Invocation { resume, stop_after, jobs, quiet, provenance };
     py.detach(|| btcs_cli::optimise::optimise(&s, &spec, &out, &how)).map_err(|e| {
         raise(py, "RunError", (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>))
@@ -449,23 +439,13 @@ impl Study {
     }
 }
 
-/// The train library: `(name, cars, axle positions m, axle loads N (whole axles), description)`.
+/// The train library: `(name, cars, axle positions m, each axle's load N (whole axles), description)`.
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 fn trains() -> Vec<(String, usize, Vec<f64>, Vec<f64>, String)> {
     btcs::model::trains::library()
         .into_iter()
-        .map(|t| {
-            let axles = t.axles();
-            // `axle_loads` gives one load per car (four axles each) or one for a train of forces.
-            let per_car = t.axle_loads();
-            let loads = if per_car.len() == 1 {
-                vec![per_car[0]; axles.len()]
-            } else {
-                per_car.iter().flat_map(|l| [*l; 4]).collect()
-            };
-            (t.name.clone(), t.cars(), axles, loads, t.description.clone())
-        })
+        .map(|t| (t.name.clone(), t.cars(), t.axles(), t.load_per_axle(), t.description.clone()))
         .collect()
 }
 

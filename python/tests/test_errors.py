@@ -144,3 +144,15 @@ duration = 0.01
         run = btcs.simulate(stiff)
     assert run.warnings == info["warnings"]
     assert btcs.check(stiff, set={"analysis.time_step": 1e-5})["warnings"] == []
+
+
+def test_out_never_holds_an_input_of_the_run(tmp_path):
+    # A previous btcs output holding the CSV a `set` reads: replacing it would delete that
+    # input, so it is refused, as `btcs simulate --set gamma=…` refuses it.
+    d = tmp_path / "run"
+    btcs.simulate(FRYBA, out=d)
+    pads = d / "pads.csv"
+    pads.write_text("0,1\n200,1\n")
+    with pytest.raises(OSError, match="pads.csv|input|holds"):
+        btcs.simulate(PAD_STUDY, out=d, set={"gamma": pads})
+    assert pads.read_text() == "0,1\n200,1\n"

@@ -295,13 +295,8 @@ fn plot_dir(dir: &Path, vehicle: Option<&str>) -> CliResult {
 /// Checks `--out` and takes its lock for the whole run, before anything is computed: the
 /// scenario `file` and the CSV files of `--set NAME=FILE` are inputs it must not hold.
 fn lock_out(out: &Path, file: &Path, overrides: &[String]) -> Result<btcs::out_dir::Lock, Vec<Report>> {
-    let csvs: Vec<PathBuf> = overrides
-        .iter()
-        .filter(|o| btcs::overrides::is_control_file(o))
-        .filter_map(|o| o.split_once('=').map(|(_, f)| PathBuf::from(f)))
-        .collect();
-    let mut inputs: Vec<&Path> = vec![file];
-    inputs.extend(csvs.iter().map(PathBuf::as_path));
+    let files = btcs::source::Source::File(file).input_files(overrides);
+    let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
     btcs::out_dir::Lock::acquire(out, &inputs).map_err(|e| vec![Report::msg(e.to_string())])
 }
 

@@ -71,7 +71,16 @@ impl TrainDef {
             TrainModel::Forces { axles, .. } => axles.clone(),
         }
     }
-    /// Axle loads, N (both rails).
+    /// The load of each axle of [`TrainDef::axles`], in the same order, N (both rails).
+    pub fn load_per_axle(&self) -> Vec<f64> {
+        match &self.model {
+            // `axles` lists four per car, the car's load on each.
+            TrainModel::Cars(_) => self.axle_loads().into_iter().flat_map(|l| [l; 4]).collect(),
+            TrainModel::Forces { axle_load, axles } => vec![*axle_load; axles.len()],
+        }
+    }
+
+    /// Axle loads, N (both rails): one per car, or one for a train of forces.
     pub fn axle_loads(&self) -> Vec<f64> {
         match &self.model {
             TrainModel::Cars(cars) => cars
@@ -244,6 +253,13 @@ pub fn find(name: &str) -> Option<TrainDef> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_axle_has_its_load() {
+        for t in library() {
+            assert_eq!(t.load_per_axle().len(), t.axles().len(), "{}", t.name);
+        }
+    }
 
     #[test]
     fn hslm_a1_has_50_axles_over_397_525_m() {
