@@ -19,10 +19,13 @@ pub struct TableWriter<W: Write> {
     cell: String,
 }
 
+/// A writer's error as an I/O error: the underlying one, or the CSV error's message (a row
+/// of the wrong width).
 fn io(e: csv::Error) -> std::io::Error {
+    let message = e.to_string();
     match e.into_kind() {
         csv::ErrorKind::Io(e) => e,
-        other => std::io::Error::other(format!("{other:?}")),
+        _ => std::io::Error::other(message),
     }
 }
 
@@ -165,6 +168,7 @@ mod tests {
             w.cell(1)?;
             w.end_row()
         });
-        assert!(r.is_err());
+        let e = r.unwrap_err().to_string();
+        assert!(e.contains("1 fields"), "{e}");
     }
 }
