@@ -13,7 +13,9 @@
 //!   "subdivided_steps", "wall_s"}, "warnings" (sentences, only when the set-up found something
 //!   doubtful, e.g. a contact oscillation the time step does not resolve),
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
-//!   "supports": [[x, γ, δ]], "sections": [[x, α]], "share"}}`.
+//!   "gamma_layer", "supports": [[x, γ, δ]] (at every support of the layer γ multiplies),
+//!   "sections": [[x, α]], "share"}}`.
+//! * `envelopes.csv`, `snapshots.csv` — with `[[envelopes]]` (and their `snapshots`).
 //!
 //! With them, [`Provenance`] writes what the run came from (`input/`, `provenance.json`).
 //!
@@ -72,6 +74,26 @@ pub fn write_envelopes(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<
                 t.cell(v)?;
             }
             t.end_row()?;
+        }
+    }
+    t.flush()
+}
+
+/// Writes `snapshots.csv`: `envelope,requested,time,x,value`, one row per point of each
+/// snapshot (the envelopes' points at the step nearest to each requested time), in scenario
+/// order, by time as requested, then by x.
+pub fn write_snapshots(w: &mut dyn Write, outcome: &Outcome) -> std::io::Result<()> {
+    let mut t = TableWriter::new(w);
+    t.row(["envelope", "requested", "time", "x", "value"])?;
+    for e in &outcome.envelopes {
+        for snap in &e.snapshots {
+            for (x, value) in e.x.iter().zip(&snap.values) {
+                t.cell(&e.name)?;
+                for v in [snap.requested, snap.time, *x, *value] {
+                    t.cell(v)?;
+                }
+                t.end_row()?;
+            }
         }
     }
     t.flush()
@@ -226,6 +248,11 @@ pub fn finish_run(
         let mut e = BufWriter::new(fs::File::create(staging.path().join("envelopes.csv"))?);
         write_envelopes(&mut e, outcome)?;
         e.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    }
+    if outcome.envelopes.iter().any(|e| !e.snapshots.is_empty()) {
+        let mut f = BufWriter::new(fs::File::create(staging.path().join("snapshots.csv"))?);
+        write_snapshots(&mut f, outcome)?;
+        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
     }
     let mut s = fs::File::create(staging.path().join("summary.json"))?;
     serde_json::to_writer_pretty(&mut s, &summary)?;

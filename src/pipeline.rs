@@ -170,8 +170,10 @@ pub struct Layout {
     /// The passage window (the train inside that zone), s: the default time window of the
     /// criteria.
     pub passage: Option<[f64; 2]>,
-    /// The controlling functions as built, at every support of the top layer: x (m), γ, and
-    /// δ (the support's bay, m).
+    /// The layer γ(x) multiplies (`pad`, `ballast`, `subgrade`, `bed`), with a track.
+    pub gamma_layer: Option<String>,
+    /// The controlling functions as built, at every support of `gamma_layer` (the top layer
+    /// without a track's): x (m), γ, and δ (the support's bay, m).
     pub supports: Vec<[f64; 3]>,
     /// The bridge section scale α at every deck element centre: x (m), α.
     pub sections: Vec<[f64; 2]>,
@@ -197,11 +199,13 @@ impl Layout {
     fn of(model: &Model, scenario: &Scenario) -> Self {
         let st = &model.structure;
         let cs = &st.connections;
-        let top = cs.top_layer();
+        // The supports of the layer γ applies to: γ of another layer is 1 everywhere.
+        let gamma_layer = scenario.track.as_ref().map(|t| t.gamma_layer_name().to_string());
+        let shown = gamma_layer.as_deref().and_then(|l| cs.layer_index(l)).or_else(|| cs.top_layer());
         let mut supports: Vec<[f64; 3]> = cs
             .items
             .iter()
-            .filter(|it| Some(it.layer) == top)
+            .filter(|it| Some(it.layer) == shown)
             .map(|it| [it.x, it.gamma, it.length / it.weight])
             .collect();
         supports.sort_by(|a, b| a[0].total_cmp(&b[0]));
@@ -225,6 +229,7 @@ impl Layout {
             zones: btcs_model::track::zone_extents(&scenario.zones),
             zone_of_interest: scenario.model_spec().default_zone(),
             passage: model.passage,
+            gamma_layer,
             supports,
             sections,
             share: scenario.share,
@@ -328,6 +333,16 @@ fn windows_outside_the_run(scenario: &Scenario, model: &Model, duration: f64, is
             )),
             Span::Passage => on_passage.push(format!("`{}`", c.name())),
             _ => {}
+        }
+    }
+    for (i, e) in scenario.envelopes.iter().enumerate() {
+        for (k, &t) in e.snapshots.iter().enumerate() {
+            if t > duration + 0.5 * scenario.analysis.time_step {
+                issues.push(Issue::new(
+                    KeyPath::root().key("envelopes").index(i).key("snapshots").index(k),
+                    format!("the snapshot at {t} s lies after the end of the run ({duration} s)"),
+                ));
+            }
         }
     }
     if let Some([enter, _]) = model.passage.filter(|p| p[0] >= duration && !on_passage.is_empty()) {
@@ -537,7 +552,7 @@ impl Prepared<'_> {
             DivergenceGuard::new(&self.model, &stepper.state().u, translations, s.analysis.divergence_limit);
         let mut envelopes = Envelopes {
             model: &self.model,
-            recorder: btcs_model::envelope::EnvelopeRecorder::new(self.model.envelopes.clone()),
+            recorder: btcs_model::envelope::EnvelopeRecorder::new(self.model.envelopes.clone(), dt),
         };
         let stats = {
             let mut observers: [&mut dyn Observer; 4] = [&mut guard, &mut recorder, &mut envelopes, observer];

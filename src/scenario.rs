@@ -66,6 +66,10 @@ pub struct Scenario {
     /// Wheel–rail contact law and rail irregularity (used with vehicles).
     #[serde(default)]
     pub contact: btcs_model::vehicle::ContactSpec,
+    /// Rayleigh damping `C += a₀M + a₁K` of the whole system, the track or the vehicles
+    /// (docs/damping.md), added to the dampers the parts have.
+    #[serde(default, skip_serializing_if = "btcs_model::DampingSpec::is_empty")]
+    pub damping: btcs_model::DampingSpec,
     /// Time integration settings.
     pub analysis: AnalysisSpec,
     /// Probes: the columns of `histories.csv`.
@@ -191,6 +195,10 @@ pub struct OutputSpec {
     #[serde(default = "one")]
     #[schemars(extend("minimum" = 1))]
     pub every: usize,
+    /// Also record every wheel's vertical displacement and velocity
+    /// (`<vehicle>.wheel<j>.displacement` m, `.velocity` m/s). Default `false`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub wheels: bool,
 }
 
 fn one() -> usize {
@@ -199,7 +207,7 @@ fn one() -> usize {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { every: 1 }
+        Self { every: 1, wheels: false }
     }
 }
 
@@ -222,6 +230,7 @@ impl Scenario {
             vehicles: Vec::new(),
             train: None,
             contact: btcs_model::vehicle::ContactSpec::default(),
+            damping: btcs_model::DampingSpec::default(),
             analysis,
             probes: Vec::new(),
             envelopes: Vec::new(),
@@ -248,6 +257,8 @@ impl Scenario {
             contact: &self.contact,
             share: self.share,
             envelopes: &self.envelopes,
+            damping: &self.damping,
+            wheel_states: self.output.wheels,
             derived_probes: self
                 .criteria
                 .iter()

@@ -402,3 +402,31 @@ fn a_beam_beside_a_track_is_reported_at_its_own_index_and_once() {
     let at: Vec<&Diagnostic> = d.iter().filter(|d| d.key == "structure.beams[0].length").collect();
     assert_eq!(at.len(), 1, "{d:#?}");
 }
+
+#[test]
+fn every_bundled_scenario_passes_check() {
+    // A newcomer's first command on any of them: parsed, validated and assembled without a
+    // problem (the external plugin's scenario with its plugin linked in).
+    btcs_example_plugin::link();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut files = Vec::new();
+    let mut dirs = vec![root];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() && !p.ends_with("src") {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "toml") && !p.ends_with("Cargo.toml") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() >= 9, "{files:?}");
+    for f in &files {
+        let s = btcs::diagnostics::load(f).unwrap_or_else(|e| panic!("{}:\n{e}", f.display()));
+        if let Err(e) = btcs::prepare(&s) {
+            panic!("{}: {e}", f.display());
+        }
+    }
+}

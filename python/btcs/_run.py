@@ -57,6 +57,7 @@ class Run:
         channels: List[Tuple[str, str, np.ndarray]],
         envelopes: Optional[List[Tuple[str, str, Dict[str, np.ndarray]]]] = None,
         out: Optional[pathlib.Path] = None,
+        snapshots: Optional[List[Tuple[str, float, float, np.ndarray, np.ndarray]]] = None,
     ) -> None:
         self.summary = summary
         self.out = out
@@ -64,12 +65,14 @@ class Run:
         self._channels = {name: values for name, _, values in channels}
         self.units: Dict[str, str] = {"t": "s", **{name: unit for name, unit, _ in channels}}
         self._envelopes = envelopes or []
+        self._snapshots = snapshots or []
 
     @classmethod
     def _from_engine(cls, raw: Dict[str, Any], out: Optional[pathlib.Path]) -> "Run":
         channels = [(n, u, _floats(v)) for n, u, v in raw["channels"]]
         envelopes = [(n, u, {k: _floats(v) for k, v in f.items()}) for n, u, f in raw["envelopes"]]
-        return cls(json.loads(raw["summary"]), _floats(raw["time"]), channels, envelopes, out)
+        snapshots = [(n, r, t, _floats(x), _floats(v)) for n, r, t, x, v in raw["snapshots"]]
+        return cls(json.loads(raw["summary"]), _floats(raw["time"]), channels, envelopes, out, snapshots)
 
     @property
     def channels(self) -> List[str]:
@@ -127,6 +130,20 @@ class Run:
                 cols[k].extend(f[k].tolist())
         return _table({k: (np.asarray(v) if k != "envelope" else v) for k, v in cols.items()})
 
+    @property
+    def snapshots(self):
+        """The profiles along x at the times an envelope's ``snapshots`` asked for, as
+        ``snapshots.csv`` holds them (``envelope, requested, time, x, value``: ``time`` is the
+        step nearest to ``requested``, s); empty when there are none."""
+        cols: Dict[str, list] = {k: [] for k in ("envelope", "requested", "time", "x", "value")}
+        for name, requested, time, x, values in self._snapshots:
+            cols["envelope"].extend([name] * len(x))
+            cols["requested"].extend([requested] * len(x))
+            cols["time"].extend([time] * len(x))
+            cols["x"].extend(x.tolist())
+            cols["value"].extend(values.tolist())
+        return _table({k: (np.asarray(v, dtype=np.float64) if k != "envelope" else v) for k, v in cols.items()})
+
     def __repr__(self) -> str:
         run = self.summary.get("run", {})
         verdict = "feasible" if self.feasible else "a constraint FAILS"
@@ -151,7 +168,7 @@ def _read_csv_columns(path: pathlib.Path) -> Tuple[List[str], np.ndarray]:
 def load_run(dir: "str | os.PathLike[str]", allow_incomplete: bool = False) -> Run:
     """Reads a run directory written by ``btcs simulate --out`` or ``btcs.simulate(out=...)``:
     ``summary.json`` with ``histories.csv`` (or ``histories.parquet``, which needs pandas
-    with pyarrow) and ``envelopes.csv`` when present.
+    with pyarrow) and ``envelopes.csv`` and ``snapshots.csv`` when present.
 
     A directory that a killed run left unfinished (it holds ``INCOMPLETE``) is refused unless
     ``allow_incomplete``: then the histories recorded so far are read, with an empty summary.
@@ -196,4 +213,13 @@ def load_run(dir: "str | os.PathLike[str]", allow_incomplete: bool = False) -> R
             mine = np.array([[float(x) for x in r[1:]] for r in rows if r[0] == name])
             fields = {k: mine[:, i].copy() for i, k in enumerate(("x", "max", "t_max", "min", "t_min"))}
             envelopes.append((name, units.get(name, ""), fields))
-    return Run(summary, time, channels, envelopes, d)
+    snapshots = []
+    if (d / "snapshots.csv").exists():
+        with open(d / "snapshots.csv", encoding="utf-8") as f:
+            f.readline()
+            rows = [line.rstrip("\n").split(",") for line in f if line.strip()]
+        # One snapshot per (envelope, requested time), in file order.
+        for name, requested in dict.fromkeys((r[0], r[1]) for r in rows):
+            mine = np.array([[float(x) for x in r[2:]] for r in rows if (r[0], r[1]) == (name, requested)])
+            snapshots.append((name, float(requested), float(mine[0, 0]), mine[:, 1].copy(), mine[:, 2].copy()))
+    return Run(summary, time, channels, envelopes, d, snapshots)

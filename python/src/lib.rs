@@ -153,8 +153,8 @@ fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
 
 /// Runs a scenario; with `out`, writes its output directory exactly as `btcs simulate --out`
 /// does (with `format = "parquet"`, histories.parquet instead of histories.csv). Returns the
-/// summary (JSON text), the recorded times and channels and the envelopes, values as
-/// little-endian f64 bytes.
+/// summary (JSON text), the recorded times and channels, the envelopes and their snapshots,
+/// values as little-endian f64 bytes.
 #[pyfunction]
 #[pyo3(signature = (kind, text, name, overrides, out=None, format="csv"))]
 fn simulate<'py>(
@@ -229,6 +229,19 @@ fn simulate<'py>(
         envelopes.append((e.name.as_str(), e.unit, fields))?;
     }
     d.set_item("envelopes", envelopes)?;
+    let snapshots = PyList::empty(py);
+    for e in &outcome.envelopes {
+        for snap in &e.snapshots {
+            snapshots.append((
+                e.name.as_str(),
+                snap.requested,
+                snap.time,
+                f64_bytes(py, &e.x),
+                f64_bytes(py, &snap.values),
+            ))?;
+        }
+    }
+    d.set_item("snapshots", snapshots)?;
     Ok(d)
 }
 

@@ -112,3 +112,23 @@ def test_ctrl_c_stops_a_run_and_leaves_out_as_it_was(tmp_path):
         timer.cancel()
     assert not (tmp_path / "run").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".run.")], list(tmp_path.iterdir())
+
+
+def test_snapshots_and_wheel_states(tmp_path):
+    # Frýba's beam with the deflection line at two times, and a run with every wheel's state.
+    text = FRYBA.read_text() + (
+        '\n[[envelopes]]\nname = "deflection"\nbeam = "bridge"\nquantity = "displacement"\nsnapshots = [0.1, 0.2]\n'
+    )
+    run = btcs.simulate(text, out=tmp_path / "run")
+    snaps = run.snapshots
+    assert isinstance(snaps, pd.DataFrame) and list(snaps.columns) == ["envelope", "requested", "time", "x", "value"]
+    assert sorted(set(snaps["requested"])) == [0.1, 0.2] and len(snaps) == 2 * 51
+    assert btcs.load_run(tmp_path / "run").snapshots.equals(snaps)
+    rows = [line.split(",") for line in (tmp_path / "run" / "snapshots.csv").read_text().splitlines()[1:]]
+    assert same_bits(snaps["value"].to_numpy(), [float(r[4]) for r in rows])
+    # The mid-span node of the first snapshot is the probe's value at that step.
+    first = snaps[(snaps["requested"] == 0.1) & (np.isclose(snaps["x"], 12.5))]
+    step = int(np.argmin(np.abs(run.time - first["time"].iloc[0])))
+    assert first["value"].iloc[0] == run.channel("midspan_w")[step]
+    wheels = btcs.simulate(PAD_STUDY, set={"output.wheels": True})
+    assert wheels.units["car2.wheel1.displacement"] == "m" and wheels.units["car2.wheel4.velocity"] == "m/s"

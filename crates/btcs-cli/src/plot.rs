@@ -98,10 +98,16 @@ pub struct RunData {
     pub summary: Value,
     /// Envelopes along x.
     pub envelopes: Vec<EnvelopeData>,
+    /// Snapshots along x.
+    pub snapshots: Vec<SnapshotData>,
 }
 
 /// One envelope along x: its name and `(x, max, min)` per point.
 pub type EnvelopeData = (String, Vec<(f64, f64, f64)>);
+
+/// One snapshot along x: its envelope's name, the time of its step (s) and `(x, value)` per
+/// point.
+pub type SnapshotData = (String, f64, Vec<(f64, f64)>);
 
 impl RunData {
     /// From the in-memory outcome of a run.
@@ -116,6 +122,15 @@ impl RunData {
                 .iter()
                 .map(|e| (e.name.clone(), (0..e.x.len()).map(|k| (e.x[k], e.max[k], e.min[k])).collect()))
                 .collect(),
+            snapshots: outcome
+                .envelopes
+                .iter()
+                .flat_map(|e| {
+                    e.snapshots.iter().map(|s| {
+                        (e.name.clone(), s.time, e.x.iter().copied().zip(s.values.iter().copied()).collect())
+                    })
+                })
+                .collect(),
         }
     }
 
@@ -127,6 +142,7 @@ impl RunData {
         let summary: Value =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
         let envelopes = read_envelopes(&dir.join("envelopes.csv"))?;
+        let snapshots = read_snapshots(&dir.join("snapshots.csv"))?;
         let hist = dir.join("histories.csv");
         #[cfg(feature = "parquet")]
         if let Some(parquet) = Some(dir.join("histories.parquet")).filter(|p| !hist.exists() && p.exists()) {
@@ -134,7 +150,7 @@ impl RunData {
                 btcs::parquet::read_histories(&parquet).map_err(|e| format!("{}: {e}", parquet.display()))?;
             let time = if cols.is_empty() { Vec::new() } else { cols.remove(0) };
             let channels = names.into_iter().skip(1).zip(cols).collect();
-            return Ok(Self::with_kinds(time, channels, summary, envelopes));
+            return Ok(Self::with_kinds(time, channels, summary, envelopes, snapshots));
         }
         // Strictly: a row of the wrong width or a cell that is not a number is an error
         // naming the file and line (a killed run's prefix is whole rows).
@@ -142,7 +158,7 @@ impl RunData {
         let mut cols = table.columns.into_iter();
         let time = cols.next().unwrap_or_default();
         let channels = table.header.into_iter().skip(1).zip(cols).collect();
-        Ok(Self::with_kinds(time, channels, summary, envelopes))
+        Ok(Self::with_kinds(time, channels, summary, envelopes, snapshots))
     }
 
     /// A run read from files, whose channels are known by name only: their kinds from the
@@ -152,13 +168,14 @@ impl RunData {
         channels: Vec<(String, Vec<f64>)>,
         summary: Value,
         envelopes: Vec<EnvelopeData>,
+        snapshots: Vec<SnapshotData>,
     ) -> Self {
         let vehicles: Vec<&str> = summary["layout"]["vehicles"]
             .as_array()
             .map(|v| v.iter().filter_map(|e| e["name"].as_str()).collect())
             .unwrap_or_default();
         let kinds = channels.iter().map(|(n, _)| ChannelKind::of_name(n, &vehicles)).collect();
-        Self { time, channels, kinds, summary, envelopes }
+        Self { time, channels, kinds, summary, envelopes, snapshots }
     }
 
     /// The channel of `kind`: its name and values.
@@ -206,6 +223,32 @@ fn read_envelopes(path: &Path) -> Result<Vec<EnvelopeData>, String> {
         }
     }
     Ok(out)
+}
+
+/// `snapshots.csv` (`envelope,requested,time,x,value`) grouped by envelope and requested
+/// time; none when the run has no snapshots.
+fn read_snapshots(path: &Path) -> Result<Vec<SnapshotData>, String> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(Vec::new()) };
+    let file = path.display().to_string();
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
+    let mut out: Vec<(String, f64, SnapshotData)> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| btcs::table::located(&file, &e))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let num = |k: usize| {
+            record
+                .get(k)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| format!("{file}:{line}: expected envelope,requested,time,x,value"))
+        };
+        let (requested, time, point) = (num(1)?, num(2)?, (num(3)?, num(4)?));
+        let name = record.get(0).unwrap_or_default();
+        match out.last_mut() {
+            Some((n, r, (_, _, points))) if n == name && *r == requested => points.push(point),
+            _ => out.push((name.to_string(), requested, (name.to_string(), time, vec![point]))),
+        }
+    }
+    Ok(out.into_iter().map(|(_, _, s)| s).collect())
 }
 
 /// An axis tick label: plain for ordinary magnitudes, in powers of ten for large or small ones
@@ -670,15 +713,47 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             ),
         ));
     }
+    // Snapshots along x: one panel per envelope, one line per time.
+    if !data.snapshots.is_empty() {
+        let mut names: Vec<&str> = data.snapshots.iter().map(|s| s.0.as_str()).collect();
+        names.dedup();
+        let charts: Vec<ChartSpec> = names
+            .iter()
+            .map(|name| {
+                let unit = data.summary["envelopes"][*name]["unit"].as_str().unwrap_or("").to_string();
+                let series = data
+                    .snapshots
+                    .iter()
+                    .filter(|s| s.0 == *name)
+                    .enumerate()
+                    .map(|(j, (_, t, points))| Series {
+                        label: format!("t = {t:.4} s"),
+                        points: points.clone(),
+                        color: PALETTE[j % PALETTE.len()],
+                        dashed: false,
+                    })
+                    .collect();
+                (format!("Snapshots of {name}"), "x (m)".into(), unit, series, zones.clone())
+            })
+            .collect();
+        made.push((
+            stacked(dir, "snapshots", &charts)?,
+            format!(
+                "Snapshots along x: the value at every node or support at the step nearest to each requested time; grey lines mark the zone edges. Structure and loads: {}.",
+                share_note(data)
+            ),
+        ));
+    }
     // Controlling functions along the track (figs. 10–12).
     let supports: Vec<[f64; 3]> = data.summary["layout"]["supports"]
         .as_array()
         .map(|a| a.iter().filter_map(|p| Some([p[0].as_f64()?, p[1].as_f64()?, p[2].as_f64()?])).collect())
         .unwrap_or_default();
+    let gamma_layer = data.summary["layout"]["gamma_layer"].as_str().unwrap_or("pad").to_string();
     if !supports.is_empty() {
         let mut charts: Vec<ChartSpec> = vec![
             (
-                "Pad stiffness multiplier γ(x)".into(),
+                format!("Stiffness multiplier γ(x) of the {gamma_layer} layer"),
                 "x (m)".into(),
                 "γ (–)".into(),
                 vec![Series {
@@ -717,7 +792,9 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
         }
         made.push((
             stacked(dir, "controls", &charts)?,
-            "The controlling functions as built: γ and δ at every support of the top layer, α at every deck element.".into(),
+            format!(
+                "The controlling functions as built: γ and δ at every support of the {gamma_layer} layer (the one γ multiplies), α at every deck element."
+            ),
         ));
     }
     Ok(made)

@@ -121,6 +121,9 @@ pub struct StructureInput {
     /// than from `structure.beams`: a problem of beam `i ≥` this is reported at
     /// `structure.beams[i − generated_beams]`, one of a generated beam at `track`.
     pub(crate) generated_beams: usize,
+    /// Rayleigh damping of the track's masses and layers (`track`; the rail's is its beam
+    /// damping) and of the whole system (`system`); vehicles come with theirs applied.
+    pub(crate) rayleigh: crate::rayleigh::Scopes,
 }
 
 impl StructureInput {
@@ -467,11 +470,19 @@ impl StructuralModel {
                 alpha,
             });
         }
+        let track = input.rayleigh.track;
         for p in &masses {
             me.push((p.dof, p.dof, p.mass));
+            if track.mass != 0.0 {
+                ce.push((p.dof, p.dof, track.mass * p.mass));
+            }
         }
-        let mut connections =
-            ConnectionSet { laws: input.laws.clone(), layers: input.layers.clone(), ..Default::default() };
+        let mut connections = ConnectionSet {
+            laws: input.laws.clone(),
+            layers: input.layers.clone(),
+            rayleigh_stiffness: track.stiffness,
+            ..Default::default()
+        };
         let mut terms = Vec::new();
         for c in &input.connections {
             terms.clear();
@@ -486,7 +497,19 @@ impl StructuralModel {
             for &(i, wi) in &terms {
                 for &(j, wj) in &terms {
                     me.push((i, j, m * wi * wj));
+                    if track.mass != 0.0 {
+                        ce.push((i, j, track.mass * m * wi * wj));
+                    }
                 }
+            }
+        }
+        // Rayleigh damping of the whole system, last: over every mass and stiffness entry
+        // assembled above (beams, springs, masses, layers at their reference, vehicles).
+        let system = input.rayleigh.system;
+        for (coefficient, entries) in [(system.mass, &me), (system.stiffness, &ke)] {
+            if coefficient != 0.0 {
+                let scaled: Vec<_> = entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)).collect();
+                ce.extend(scaled);
             }
         }
 

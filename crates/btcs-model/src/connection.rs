@@ -58,6 +58,9 @@ pub struct ConnectionSet {
     pub(crate) ptr: Vec<usize>,
     /// Closure terms.
     pub(crate) terms: Vec<(usize, f64)>,
+    /// Stiffness coefficient a₁ of the track's Rayleigh damping: a linear dashpot `a₁k₀`
+    /// beside every connection, assembled into C and part of each reported reaction.
+    pub(crate) rayleigh_stiffness: f64,
 }
 
 impl ConnectionSet {
@@ -93,12 +96,29 @@ impl ConnectionSet {
         self.terms_of(c).iter().fold((0.0, 0.0), |(d, r), &(i, w)| (d + w * u[i], r + w * v[i]))
     }
 
-    /// Reaction of connection `c` per support (without its weight), positive in compression.
+    /// Reaction of connection `c` per support (without its weight), positive in compression:
+    /// its law's, and the Rayleigh dashpot beside it.
     #[inline]
     pub fn reaction(&self, c: usize, u: &[f64], v: &[f64]) -> Reaction {
         let it = &self.items[c];
-        let (d, r) = self.closure(c, u, v);
-        self.laws[it.law].reaction(d, r, it.gamma)
+        let (d, rate) = self.closure(c, u, v);
+        let mut r = self.laws[it.law].reaction(d, rate, it.gamma);
+        if self.rayleigh_stiffness != 0.0 {
+            let c = self.rayleigh_stiffness * self.laws[it.law].reference(it.gamma).0;
+            r.force += c * rate;
+            r.damping += c;
+        }
+        r
+    }
+
+    /// Power dissipated by connection `c` (weight included), W: its law's and its Rayleigh
+    /// dashpot's.
+    pub fn dissipation(&self, c: usize, u: &[f64], v: &[f64]) -> f64 {
+        let it = &self.items[c];
+        let law = &self.laws[it.law];
+        let (d, rate) = self.closure(c, u, v);
+        let dashpot = self.rayleigh_stiffness * law.reference(it.gamma).0 * rate * rate;
+        it.weight * (law.dissipation(d, rate, it.gamma) + dashpot)
     }
 
     /// `true` when some law is nonlinear.
@@ -106,10 +126,12 @@ impl ConnectionSet {
         self.items.iter().any(|it| !self.laws[it.law].is_linear())
     }
 
-    /// Reference (linear) stiffness and damping triplets `weight · (k₀, c₀) · w wᵀ`.
+    /// Reference (linear) stiffness and damping triplets `weight · (k₀, c₀ + a₁k₀) · w wᵀ`,
+    /// with `a₁` the stiffness coefficient of the layers' Rayleigh damping (0: none).
     pub fn reference_entries(&self, k: &mut Vec<(usize, usize, f64)>, c: &mut Vec<(usize, usize, f64)>) {
         for (ci, it) in self.items.iter().enumerate() {
             let (k0, c0) = self.laws[it.law].reference(it.gamma);
+            let c0 = c0 + self.rayleigh_stiffness * k0;
             for &(i, wi) in self.terms_of(ci) {
                 for &(j, wj) in self.terms_of(ci) {
                     if k0 != 0.0 {

@@ -8,6 +8,9 @@
 //! per node and record; an envelope keeps two numbers (and their times) per point, updated at
 //! every step (not only the recorded ones, so `output.every` does not thin it), and writes one
 //! row per point when the run ends.
+//!
+//! The same points also give *snapshots*: the whole profile (the rail's deflection line, the
+//! pad forces along the zone) at chosen times, taken at the step nearest to each.
 
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +20,9 @@ use crate::probe::{CompiledProbe, ProbeKind, ProbeSpec, Quantity};
 
 /// Most points one envelope may hold (every node of a 300 km rail at 0.3 m).
 pub const MAX_ENVELOPE_POINTS: usize = 1_000_000;
+
+/// Most values the snapshots of one envelope may hold (points × times): 80 MB.
+pub const MAX_SNAPSHOT_VALUES: usize = 10_000_000;
 
 /// An envelope as written in the scenario (`[[envelopes]]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -40,6 +46,10 @@ pub struct EnvelopeSpec {
     /// Time window `[t_from, t_to]`, s; default the whole run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<[f64; 2]>,
+    /// Times, s, at which the whole profile is also kept (taken at the step nearest to each,
+    /// whatever the window): `snapshots.csv`. Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub snapshots: Vec<f64>,
 }
 
 /// An envelope compiled against an assembled structure: one probe per point.
@@ -53,6 +63,8 @@ pub struct CompiledEnvelope {
     pub(crate) points: Vec<(f64, CompiledProbe)>,
     /// Time window, s.
     pub(crate) window: [f64; 2],
+    /// Snapshot times, s, in the order written.
+    pub(crate) snapshots: Vec<f64>,
 }
 
 impl EnvelopeSpec {
@@ -73,6 +85,20 @@ impl EnvelopeSpec {
                 path.key("quantity"),
                 "an envelope reads displacement, velocity, acceleration, rotation, bending-moment or bed-force",
             ));
+        }
+        for (k, &t) in self.snapshots.iter().enumerate() {
+            if !(t.is_finite() && t >= 0.0) {
+                v.push(Issue::new(
+                    path.key("snapshots").index(k),
+                    format!("a snapshot time must be ≥ 0 s, found {t}"),
+                ));
+            }
+            if self.snapshots[..k].contains(&t) {
+                v.push(Issue::new(
+                    path.key("snapshots").index(k),
+                    format!("snapshot time {t} s given twice"),
+                ));
+            }
         }
         for (key, r) in [("range", self.range), ("window", self.window)] {
             if let Some([a, b]) = r
@@ -154,12 +180,34 @@ impl CompiledEnvelope {
                 ),
             ));
         }
+        if points.len().saturating_mul(spec.snapshots.len()) > MAX_SNAPSHOT_VALUES {
+            return Err(Issue::new(
+                path.key("snapshots"),
+                format!(
+                    "{} snapshots of {} points would hold more than {MAX_SNAPSHOT_VALUES} values: narrow `range` \
+                     or take fewer",
+                    spec.snapshots.len(),
+                    points.len()
+                ),
+            ));
+        }
         Ok(Self {
             name: spec.name.clone(),
             quantity: spec.quantity,
             points,
             window: spec.window.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
+            snapshots: spec.snapshots.clone(),
         })
+    }
+
+    /// The envelope's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its snapshot times, s.
+    pub fn snapshot_times(&self) -> &[f64] {
+        &self.snapshots
     }
 }
 
@@ -190,6 +238,19 @@ pub struct Envelope {
     pub min: Vec<f64>,
     /// Time of `min`, s.
     pub t_min: Vec<f64>,
+    /// The profiles taken at the requested times, in the order requested.
+    pub snapshots: Vec<Snapshot>,
+}
+
+/// The value at every point of an envelope at one time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Snapshot {
+    /// The time asked for, s.
+    pub requested: f64,
+    /// The time of the step taken (the nearest to `requested`), s.
+    pub time: f64,
+    /// The value at each point (`Envelope::x`).
+    pub values: Vec<f64>,
 }
 
 /// Updates envelopes at every step, without allocating.
@@ -197,11 +258,13 @@ pub struct Envelope {
 pub struct EnvelopeRecorder {
     compiled: Vec<CompiledEnvelope>,
     out: Vec<Envelope>,
+    /// Half the time step: a snapshot is taken at the first step within it of its time.
+    half_step: f64,
 }
 
 impl EnvelopeRecorder {
-    /// A recorder for `compiled`.
-    pub fn new(compiled: Vec<CompiledEnvelope>) -> Self {
+    /// A recorder for `compiled` on a run of time step `dt` (s).
+    pub fn new(compiled: Vec<CompiledEnvelope>, dt: f64) -> Self {
         let out = compiled
             .iter()
             .map(|e| {
@@ -214,10 +277,16 @@ impl EnvelopeRecorder {
                     t_max: vec![f64::NAN; n],
                     min: vec![f64::INFINITY; n],
                     t_min: vec![f64::NAN; n],
+                    // Filled at their steps; allocated now so the step loop does not.
+                    snapshots: e
+                        .snapshots
+                        .iter()
+                        .map(|&t| Snapshot { requested: t, time: f64::NAN, values: Vec::with_capacity(n) })
+                        .collect(),
                 }
             })
             .collect();
-        Self { compiled, out }
+        Self { compiled, out, half_step: 0.5 * dt }
     }
 
     /// `true` without envelopes (nothing to do per step).
@@ -228,6 +297,13 @@ impl EnvelopeRecorder {
     /// Takes the state at time `t` into every envelope whose window holds `t`.
     pub fn record(&mut self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
         for (e, out) in self.compiled.iter().zip(&mut self.out) {
+            for snap in &mut out.snapshots {
+                // The first step within half a step of the time is the nearest one.
+                if snap.values.is_empty() && t >= snap.requested - self.half_step {
+                    snap.time = t;
+                    snap.values.extend(e.points.iter().map(|(_, p)| p.evaluate(structure, t, u, v, a)));
+                }
+            }
             if t < e.window[0] || t > e.window[1] {
                 continue;
             }

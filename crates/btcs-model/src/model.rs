@@ -52,6 +52,11 @@ pub struct ModelSpec<'a> {
     pub share: crate::Share,
     /// Envelopes along x to record.
     pub envelopes: &'a [crate::envelope::EnvelopeSpec],
+    /// Rayleigh damping of the track, the vehicles or the whole system.
+    pub damping: &'a crate::rayleigh::DampingSpec,
+    /// Record every wheel's displacement and velocity (`<vehicle>.wheel<j>.displacement`,
+    /// `.velocity`) besides its contact force.
+    pub wheel_states: bool,
     /// Probes that later stages need (a criterion's space–time integral), each with the key
     /// path of what asked for it, for error reports. Recorded after `probes`.
     pub derived_probes: Vec<(KeyPath, ProbeSpec)>,
@@ -196,6 +201,12 @@ impl ModelSpec<'_> {
                  so it needs `share = \"one-rail\"`; describe a whole deck with `structure.beams`",
             ));
         }
+        let has_cars = !self.vehicles.is_empty()
+            || self
+                .train
+                .and_then(|t| crate::trains::find(&t.name))
+                .is_some_and(|d| matches!(d.model, crate::trains::TrainModel::Cars(_)));
+        v.extend(self.damping.validate(&root.key("damping"), self.track.is_some(), has_cars));
         if !self.vehicles.is_empty() || self.train.is_some() {
             v.extend(self.contact.law.validate(&root.key("contact").key("law")));
             v.extend(self.contact.irregularity.validate(&root.key("contact").key("irregularity")));
@@ -281,7 +292,7 @@ impl ModelSpec<'_> {
             .collect();
         loads.extend(train_loads);
         let mut probes = self.scenario_probes(&structure, &loads, &mut issues);
-        probes.extend(vehicle_probes(&structure));
+        probes.extend(vehicle_probes(&structure, self.wheel_states));
         let envelopes = self.compiled_envelopes(&structure, &mut issues);
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
@@ -327,6 +338,16 @@ impl ModelSpec<'_> {
         if let Some(t) = self.track {
             t.generate(self.zones, self.controls, &mut input);
         }
+        let rayleigh = self.damping.resolved();
+        if let (Some(_), Some(rail)) = (self.track, input.beams.first_mut()) {
+            // The rail's part of the track's damping: its own elements' a₀M + a₁K.
+            rail.damping = crate::beam::Damping {
+                mass_coefficient: Some(rayleigh.track.mass),
+                stiffness_coefficient: Some(rayleigh.track.stiffness),
+                ..Default::default()
+            };
+        }
+        input.rayleigh = rayleigh;
         input.generated_beams = input.beams.len();
         input.beams.extend(self.structure.beams.iter().cloned());
         let beam_of = |b: &Option<String>| {
@@ -338,6 +359,7 @@ impl ModelSpec<'_> {
             if veh.vehicle.halves_for_one_rail() {
                 matrices.scale(whole);
             }
+            matrices.add_rayleigh(rayleigh.vehicles);
             input.vehicles.push(crate::assembly::VehicleInput {
                 name: veh.name.clone().unwrap_or_else(|| format!("vehicle{}", i + 1)),
                 matrices,
@@ -357,6 +379,7 @@ impl ModelSpec<'_> {
                     for (k, (car, off)) in cars.into_iter().take(t.cars.unwrap_or(usize::MAX)).enumerate() {
                         let mut matrices = crate::vehicle::Vehicle::matrices(&car);
                         matrices.scale(whole);
+                        matrices.add_rayleigh(rayleigh.vehicles);
                         input.vehicles.push(crate::assembly::VehicleInput {
                             name: format!("car{}", k + 1),
                             matrices,
@@ -586,7 +609,7 @@ fn static_influence(
 
 /// The channels every vehicle records: each wheel's contact force and the rail-bed load under
 /// it (the top layer's support nearest to the wheel), and each body point's acceleration.
-fn vehicle_probes(structure: &StructuralModel) -> Vec<CompiledProbe> {
+fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<CompiledProbe> {
     let mut probes = Vec::new();
     let cs = &structure.connections;
     let top = cs.top_layer();
@@ -597,7 +620,7 @@ fn vehicle_probes(structure: &StructuralModel) -> Vec<CompiledProbe> {
         s
     });
     for (vi, veh) in structure.vehicles.iter().enumerate() {
-        for (j, &(_, offset)) in veh.wheels.iter().enumerate() {
+        for (j, &(dof, offset)) in veh.wheels.iter().enumerate() {
             use crate::response::ChannelKind;
             let contact = ChannelKind::WheelContact { vehicle: veh.name.clone(), wheel: j + 1 };
             probes.push(CompiledProbe {
@@ -618,6 +641,28 @@ fn vehicle_probes(structure: &StructuralModel) -> Vec<CompiledProbe> {
                         supports: supports.clone(),
                     },
                 });
+            }
+            if wheel_states {
+                let (vehicle, wheel) = (veh.name.clone(), j + 1);
+                for (channel, quantity, field) in [
+                    (
+                        ChannelKind::WheelDisplacement { vehicle: vehicle.clone(), wheel },
+                        crate::probe::Quantity::Displacement,
+                        crate::probe::StateField::Displacement,
+                    ),
+                    (
+                        ChannelKind::WheelVelocity { vehicle, wheel },
+                        crate::probe::Quantity::Velocity,
+                        crate::probe::StateField::Velocity,
+                    ),
+                ] {
+                    probes.push(CompiledProbe {
+                        name: channel.name().unwrap_or_default(),
+                        channel,
+                        quantity,
+                        kind: crate::probe::ProbeKind::Linear { field, terms: vec![(dof, 1.0)] },
+                    });
+                }
             }
         }
         for (point, terms) in &veh.body_points {

@@ -325,11 +325,7 @@ impl CompiledProbe {
                 .sum(),
             ProbeKind::BedEnergy { layer } => (0..connections.len())
                 .filter(|&c| connections.items[c].layer == *layer)
-                .map(|c| {
-                    let it = &connections.items[c];
-                    let (d, r) = connections.closure(c, u, v);
-                    it.weight * connections.laws[it.law].dissipation(d, r, it.gamma)
-                })
+                .map(|c| connections.dissipation(c, u, v))
                 .sum(),
         }
     }

@@ -58,6 +58,21 @@ pub enum ChannelKind {
         /// Wheel, 1-based.
         wheel: usize,
     },
+    /// The vertical displacement of wheel `wheel` (1-based) of vehicle `vehicle`, m (from
+    /// its unloaded position, positive up), recorded with `[output] wheels = true`.
+    WheelDisplacement {
+        /// Vehicle name.
+        vehicle: String,
+        /// Wheel, 1-based.
+        wheel: usize,
+    },
+    /// That wheel's vertical velocity, m/s.
+    WheelVelocity {
+        /// Vehicle name.
+        vehicle: String,
+        /// Wheel, 1-based.
+        wheel: usize,
+    },
     /// A car body's vertical acceleration at `point`, m/s².
     BodyAcceleration {
         /// Vehicle name.
@@ -76,6 +91,10 @@ impl ChannelKind {
             ChannelKind::Probe => None,
             ChannelKind::WheelContact { vehicle, wheel } => Some(format!("{vehicle}.wheel{wheel}.contact")),
             ChannelKind::WheelBedLoad { vehicle, wheel } => Some(format!("{vehicle}.wheel{wheel}.bed-load")),
+            ChannelKind::WheelDisplacement { vehicle, wheel } => {
+                Some(format!("{vehicle}.wheel{wheel}.displacement"))
+            }
+            ChannelKind::WheelVelocity { vehicle, wheel } => Some(format!("{vehicle}.wheel{wheel}.velocity")),
             ChannelKind::BodyAcceleration { vehicle, point } => Some(format!("{vehicle}.{}", point.suffix())),
         }
     }
@@ -105,6 +124,12 @@ impl ChannelKind {
         if let Some(w) = wheel(rest, "bed-load") {
             return ChannelKind::WheelBedLoad { vehicle, wheel: w };
         }
+        if let Some(w) = wheel(rest, "displacement") {
+            return ChannelKind::WheelDisplacement { vehicle, wheel: w };
+        }
+        if let Some(w) = wheel(rest, "velocity") {
+            return ChannelKind::WheelVelocity { vehicle, wheel: w };
+        }
         let (head, at) = match (rest.strip_suffix(".front"), rest.strip_suffix(".rear")) {
             (Some(h), _) => (h, BodyPosition::Front),
             (_, Some(h)) => (h, BodyPosition::Rear),
@@ -129,6 +154,8 @@ impl ChannelKind {
             ChannelKind::Probe => None,
             ChannelKind::WheelContact { vehicle, .. }
             | ChannelKind::WheelBedLoad { vehicle, .. }
+            | ChannelKind::WheelDisplacement { vehicle, .. }
+            | ChannelKind::WheelVelocity { vehicle, .. }
             | ChannelKind::BodyAcceleration { vehicle, .. } => Some(vehicle),
         }
     }

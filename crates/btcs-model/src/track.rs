@@ -318,6 +318,15 @@ impl TrackSpec {
         v
     }
 
+    /// The layer whose stiffness γ(x) multiplies: `gamma_layer`, or the top layer by default
+    /// (`pad` on a discrete bed, `bed` on a continuous one).
+    pub fn gamma_layer_name(&self) -> &str {
+        self.gamma_layer.as_deref().unwrap_or(match self.formulation {
+            BedFormulation::Discrete => layer::PAD,
+            BedFormulation::Continuous => layer::BED,
+        })
+    }
+
     /// Sleeper positions over `[0, length]` for the spacing δ(x).
     pub fn sleeper_positions(&self, length: f64, delta: &Control) -> Vec<f64> {
         let mut xs = Vec::new();
@@ -338,10 +347,7 @@ impl TrackSpec {
         let length = extents.last().map_or(0.0, |e| e.2);
         let delta = controls.delta.clone().unwrap_or_else(|| Control::constant(self.sleeper_spacing));
         let gamma = controls.gamma.clone().unwrap_or_else(|| Control::constant(1.0));
-        let gamma_layer = self.gamma_layer.clone().unwrap_or_else(|| match self.formulation {
-            BedFormulation::Discrete => layer::PAD.into(),
-            BedFormulation::Continuous => layer::BED.into(),
-        });
+        let gamma_layer = self.gamma_layer_name().to_string();
         let sleepers = match self.formulation {
             BedFormulation::Discrete => self.sleeper_positions(length, &delta),
             BedFormulation::Continuous => Vec::new(),

@@ -78,6 +78,14 @@ impl VehicleMatrices {
         }
     }
 
+    /// Adds Rayleigh damping `a₀ M + a₁ K` of the vehicle's bodies and suspensions to its
+    /// damping matrix.
+    pub fn add_rayleigh(&mut self, c: crate::rayleigh::Coefficients) {
+        for ((d, m), k) in self.damping.iter_mut().zip(&self.mass).zip(&self.stiffness) {
+            *d += c.mass * m + c.stiffness * k;
+        }
+    }
+
     fn new(n: usize) -> Self {
         Self {
             n,
