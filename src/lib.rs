@@ -33,6 +33,7 @@ pub mod pipeline;
 pub mod scenario;
 mod schema_check;
 pub mod source;
+pub mod statics;
 pub mod study;
 pub mod table;
 

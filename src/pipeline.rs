@@ -196,7 +196,7 @@ pub struct VehicleLayout {
 }
 
 impl Layout {
-    fn of(model: &Model, scenario: &Scenario) -> Self {
+    pub(crate) fn of(model: &Model, scenario: &Scenario) -> Self {
         let st = &model.structure;
         let cs = &st.connections;
         // The supports of the layer γ applies to: γ of another layer is 1 everywhere.
@@ -495,6 +495,16 @@ fn bounded_steps(scenario: &Scenario, model: &Model, duration: f64, dt: f64) -> 
 }
 
 impl Prepared<'_> {
+    /// The scenario this run was prepared from.
+    pub fn scenario(&self) -> &Scenario {
+        self.scenario
+    }
+
+    /// Seconds since the preparation began (assembly included).
+    pub fn elapsed(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
     /// Integrates, records the probes, evaluates the criteria. `observer` sees every step
     /// (progress display, cancellation); pass [`btcs_integrators::NoObserver`] for none.
     pub fn run(self, observer: &mut dyn Observer) -> Result<Outcome, RunError> {

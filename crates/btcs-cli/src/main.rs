@@ -72,6 +72,23 @@ enum Command {
         #[arg(long)]
         strict: bool,
     },
+    /// Solve the static equilibrium under everything standing at t = 0 (self-weight, loads,
+    /// vehicles) and write DIR/beams.csv (deflection, rotation, moment at every node),
+    /// DIR/layers.csv (every support's closure and force), DIR/wheels.csv and
+    /// DIR/summary.json.
+    Static {
+        /// Scenario file (TOML, or JSON by extension).
+        file: PathBuf,
+        /// Output directory (replaced atomically when the solve succeeds).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Override a key or a controlling function (as for `simulate`).
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
+        set: Vec<String>,
+        /// No messages but warnings and errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Draw the figures of a finished run and write DIR/report.md.
     Plot {
         /// Run directory (with histories.csv and summary.json).
@@ -161,6 +178,7 @@ fn main() -> ExitCode {
                 Err(e) => Err(e),
             }
         }
+        Command::Static { file, out, set, quiet } => static_state(&file, &out, &set, quiet),
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
         Command::Optimise { file, out, resume, force, stop_after, set, jobs, quiet } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
@@ -281,6 +299,37 @@ fn check(file: &Path, overrides: &[String]) -> CliResult {
         s.analysis.time_step,
         s.share.describe()
     );
+    Ok(())
+}
+
+/// `btcs static`: the static equilibrium into `out`.
+fn static_state(file: &Path, out: &Path, overrides: &[String], quiet: bool) -> CliResult {
+    let _lock = lock_out(out, file, overrides)?;
+    let s = load(file, overrides)?;
+    let prepared = prepare(file, &s)?;
+    for w in &prepared.warnings {
+        eprintln!("btcs: warning: {w}");
+    }
+    let provenance = btcs::output::Provenance { scenario: &s, source: Some(file), overrides };
+    let outcome = btcs::statics::static_into(prepared, out, &provenance).map_err(|e| match e {
+        btcs::output::RunDirError::Run(e) => vec![Report::msg(format!("{}: {e}", file.display()))],
+        e => vec![Report::msg(e.to_string())],
+    })?;
+    if !quiet {
+        let p = &outcome.profile;
+        for b in &p.beams {
+            let (k, w) = b
+                .displacement
+                .iter()
+                .enumerate()
+                .fold((0, f64::INFINITY), |m, (k, &w)| if w < m.1 { (k, w) } else { m });
+            eprintln!("  {}: lowest w = {:.4} mm at x = {:.3} m", b.beam, 1e3 * w, b.x[k]);
+        }
+        for (layer, total) in p.layer_totals() {
+            eprintln!("  {layer}: carries {:.3} kN in all", 1e-3 * total);
+        }
+        eprintln!("static state, {} DOF, {:.2} s → {}", outcome.dofs, outcome.wall_s, out.display());
+    }
     Ok(())
 }
 

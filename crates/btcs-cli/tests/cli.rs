@@ -1104,3 +1104,45 @@ fn constraints_are_stated_and_strict_fails_on_them() {
     }
     let _ = std::fs::remove_dir_all(base);
 }
+
+#[test]
+fn static_writes_the_state_along_the_structure_and_guards_its_directory() {
+    let dir = scratch("static");
+    let out = dir.join("st");
+    let o = btcs(&["static", "examples/track/soft-to-stiff.toml", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for f in [
+        "beams.csv",
+        "layers.csv",
+        "wheels.csv",
+        "summary.json",
+        "provenance.json",
+        "input/soft-to-stiff.toml",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let err = text(&o.stderr);
+    assert!(err.contains("subgrade: carries") && err.contains("rail: lowest w"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["analysis"], "static");
+    assert_eq!(summary["layout"]["gamma_layer"], "subgrade");
+    // The same scenario gives the same files, byte for byte (no clock time in the tables).
+    let again = dir.join("again");
+    assert!(
+        btcs(&["static", "examples/track/soft-to-stiff.toml", "--out", again.to_str().unwrap(), "-q"])
+            .status
+            .success()
+    );
+    for f in ["beams.csv", "layers.csv", "wheels.csv"] {
+        assert_eq!(std::fs::read(out.join(f)).unwrap(), std::fs::read(again.join(f)).unwrap(), "{f}");
+    }
+    // A directory btcs did not write is not replaced.
+    let mine = dir.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("thesis.tex"), "chapter 1").unwrap();
+    let o = btcs(&["static", "examples/track/soft-to-stiff.toml", "--out", mine.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read_to_string(mine.join("thesis.tex")).unwrap(), "chapter 1");
+    let _ = std::fs::remove_dir_all(&dir);
+}

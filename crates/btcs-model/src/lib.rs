@@ -53,6 +53,7 @@ pub mod rayleigh;
 pub mod registry;
 pub mod response;
 pub mod share;
+pub mod static_profile;
 pub mod timoshenko;
 pub mod track;
 pub mod trains;
