@@ -113,6 +113,9 @@ pub struct StructureInput {
     /// Extra inertia `m` at an attachment (`M += m t tᵀ`): distributed track mass integrated
     /// at Gauss points of the rail.
     pub(crate) inertias: Vec<(Attach, f64)>,
+    /// Mass coupling `m` between two attachments (`M += m (t_a t_bᵀ + t_b t_aᵀ)`): the
+    /// off-diagonal of a pad's consistent mass.
+    pub(crate) mass_links: Vec<(Attach, Attach, f64)>,
     /// Vehicles on the structure.
     pub(crate) vehicles: Vec<VehicleInput>,
     /// Wheel–rail contact (required with vehicles).
@@ -499,6 +502,23 @@ impl StructuralModel {
                     me.push((i, j, m * wi * wj));
                     if track.mass != 0.0 {
                         ce.push((i, j, track.mass * m * wi * wj));
+                    }
+                }
+            }
+        }
+        let mut other = Vec::new();
+        for &(a, b, m) in &input.mass_links {
+            terms.clear();
+            other.clear();
+            attach_terms(&beams, &masses, a, 1.0, &mut terms);
+            attach_terms(&beams, &masses, b, 1.0, &mut other);
+            for &(i, wi) in &terms {
+                for &(j, wj) in &other {
+                    for (r, c) in [(i, j), (j, i)] {
+                        me.push((r, c, m * wi * wj));
+                        if track.mass != 0.0 {
+                            ce.push((r, c, track.mass * m * wi * wj));
+                        }
                     }
                 }
             }

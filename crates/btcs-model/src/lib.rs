@@ -44,6 +44,7 @@ pub mod envelope;
 pub mod error;
 pub mod foundation;
 pub mod irregularity;
+pub mod layer_stack;
 pub mod linalg;
 pub mod load;
 pub mod model;

@@ -24,7 +24,7 @@ use crate::beam::{BeamSpec, Damping, EndCondition};
 use crate::connection::{ConnectionItem, layer};
 use crate::controls::{Control, ControlsSpec};
 use crate::element::{BeamElement, GAUSS_4};
-use crate::error::{Issue, KeyPath, require_mesh_size, require_non_negative, require_positive};
+use crate::error::{Issue, KeyPath, require_mesh_size, require_positive};
 use crate::foundation::{FoundationLaw, KelvinVoigt};
 
 /// Rail-bed formulation.
@@ -75,6 +75,15 @@ pub struct TrackSpec {
     /// Rail pad and fastening, per rail seat (discrete formulation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pad: Option<Box<dyn FoundationLaw>>,
+    /// Mass of one rail pad, kg (default 0: massless pads), distributed by
+    /// `pad_mass_matrix` over the rail and the sleeper.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    #[schemars(extend("minimum" = 0))]
+    pub pad_mass: f64,
+    /// How a pad's mass is distributed: `consistent` (default; the two-node bar's
+    /// `m/6 [[2, 1], [1, 2]]`) or `lumped` (half at each end).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub pad_mass_matrix: crate::layer_stack::PadMassMatrix,
     /// Ballast layer under the sleeper, per rail seat (discrete).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ballast: Option<Box<dyn FoundationLaw>>,
@@ -108,6 +117,12 @@ fn default_spacing() -> f64 {
 }
 fn free() -> EndCondition {
     EndCondition::Free
+}
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
 }
 
 /// Deck material, for the damping of EN 1991-2 Table 6.6.
@@ -169,6 +184,11 @@ pub struct ZoneSpec {
     /// The deck, for a bridge zone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bridge: Option<BridgeSpec>,
+    /// This zone's own layers under the rail (every key of the `[track]` stack: `pad`,
+    /// `pad_mass`, `sleeper_mass`, `ballast`, `ballast_mass`, `ballast_shear`, `subgrade`,
+    /// `bed`, and on a bridge `deck_mass`), in place of the track's; default the track's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layers: Option<crate::layer_stack::LayerStack>,
 }
 
 impl ZoneSpec {
@@ -215,59 +235,7 @@ impl TrackSpec {
             "rail mesh",
         );
         require_mesh_size(&mut v, t.key("sleeper_spacing"), length, self.sleeper_spacing, "sleepers");
-        require_non_negative(&mut v, t.key("sleeper_mass"), self.sleeper_mass, "sleeper mass (kg)");
-        require_non_negative(&mut v, t.key("ballast_mass"), self.ballast_mass, "ballast mass (kg)");
-        for (k, law) in [
-            (layer::PAD, &self.pad),
-            (layer::BALLAST, &self.ballast),
-            (layer::SUBGRADE, &self.subgrade),
-            (layer::BED, &self.bed),
-        ] {
-            if let Some(l) = law {
-                v.extend(l.validate(&t.key(k)));
-            }
-        }
-        match self.formulation {
-            BedFormulation::Discrete => {
-                if self.pad.is_none() {
-                    v.push(Issue::new(t.clone(), "a discrete bed needs `pad` (the rail seat law)"));
-                }
-                let below_sleeper = self.ballast.is_some() || self.subgrade.is_some();
-                if below_sleeper && self.sleeper_mass <= 0.0 {
-                    v.push(Issue::new(
-                        t.key("sleeper_mass"),
-                        "a sleeper over ballast or subgrade needs a mass > 0 kg",
-                    ));
-                }
-                if !below_sleeper && self.sleeper_mass > 0.0 {
-                    v.push(Issue::new(
-                        t.key("sleeper_mass"),
-                        "with a pad alone the rail rests on discrete springs to the base, and there is no \
-                         sleeper to carry this mass: add `ballast` or `subgrade` under it, or drop the mass",
-                    ));
-                }
-                if self.ballast.is_some() && self.ballast_mass <= 0.0 && self.subgrade.is_some() {
-                    v.push(Issue::new(
-                        t.key("ballast_mass"),
-                        "a ballast layer over a subgrade needs a ballast mass > 0 kg",
-                    ));
-                }
-                if self.bed.is_some() {
-                    v.push(Issue::new(
-                        t.key("bed"),
-                        "`bed` belongs to the continuous formulation; use pad/ballast/subgrade",
-                    ));
-                }
-            }
-            BedFormulation::Continuous => {
-                if self.bed.is_none() {
-                    v.push(Issue::new(
-                        t.clone(),
-                        "a continuous bed needs `bed` (the law of one support, smeared over δ(x))",
-                    ));
-                }
-            }
-        }
+        v.extend(self.stack().validate(&t, self.formulation, false));
         if let Some(l) = &self.gamma_layer
             && !layer::ALL.contains(&l.as_str())
         {
@@ -309,6 +277,9 @@ impl TrackSpec {
                     }
                 }
             }
+            if let Some(l) = &z.layers {
+                v.extend(l.validate(&p.key("layers"), self.formulation, z.bridge.is_some()));
+            }
             if zones[..i].iter().any(|o| o.name == z.name) {
                 v.push(Issue::new(p.key("name"), format!("duplicate zone name `{}`", z.name)));
             }
@@ -316,6 +287,21 @@ impl TrackSpec {
         v.extend(controls.validate(&root.key("controls")));
         v.extend(controls.validate_zones(&root.key("controls"), &zone_extents(zones)));
         v
+    }
+
+    /// The track's own stack of layers (what every zone without `layers` has).
+    pub fn stack(&self) -> crate::layer_stack::LayerStack {
+        crate::layer_stack::LayerStack {
+            pad: self.pad.clone(),
+            pad_mass: self.pad_mass,
+            sleeper_mass: self.sleeper_mass,
+            ballast: self.ballast.clone(),
+            ballast_mass: self.ballast_mass,
+            ballast_shear: self.ballast_shear.clone(),
+            subgrade: self.subgrade.clone(),
+            bed: self.bed.clone(),
+            deck_mass: 0.0,
+        }
     }
 
     /// The layer whose stiffness γ(x) multiplies: `gamma_layer`, or the top layer by default
@@ -355,13 +341,11 @@ impl TrackSpec {
         let rail = input.beams.len();
         input.beams.push(self.rail_beam(length, &sleepers));
         let decks = self.deck_beams(zones, &extents, controls, input);
+        let stacks = Stacks::new(self, zones, &extents);
+        let bed = Bed { rail, gamma: &gamma, gamma_layer: &gamma_layer, decks: &decks, stacks: &stacks };
         match self.formulation {
-            BedFormulation::Discrete => {
-                self.discrete_bed(rail, &sleepers, &gamma, &gamma_layer, &decks, input)
-            }
-            BedFormulation::Continuous => {
-                self.continuous_bed(rail, length, &delta, &gamma, &gamma_layer, &decks, input)
-            }
+            BedFormulation::Discrete => self.discrete_bed(&bed, &sleepers, input),
+            BedFormulation::Continuous => self.continuous_bed(&bed, length, &delta, input),
         }
     }
 
@@ -420,33 +404,37 @@ impl TrackSpec {
     }
 
     /// The discrete bed: under each sleeper the chain pad → sleeper → ballast → ballast block →
-    /// subgrade → base (the layers the track has), with ballast shear between neighbouring
-    /// blocks; γ(x) scales the stiffness of `gamma_layer`.
-    fn discrete_bed(
-        &self,
-        rail: usize,
-        sleepers: &[f64],
-        gamma: &Control,
-        gamma_layer: &str,
-        decks: &[(usize, f64, f64)],
-        input: &mut StructureInput,
-    ) {
-        let chain: Vec<(&str, &Box<dyn FoundationLaw>, f64)> = [
-            (layer::PAD, self.pad.as_ref(), self.sleeper_mass),
-            (layer::BALLAST, self.ballast.as_ref(), self.ballast_mass),
-            (layer::SUBGRADE, self.subgrade.as_ref(), 0.0),
-        ]
-        .into_iter()
-        .filter_map(|(n, l, m)| l.map(|l| (n, l, m)))
-        .collect();
-        let ids: Vec<(usize, usize)> =
-            chain.iter().map(|(n, l, _)| (layer_id(n, input), add_law(l.as_ref(), input))).collect();
-        let mut previous_blocks: Option<usize> = None;
-        let shear_ids = self.ballast_shear.as_ref().map(|sh| {
-            let kv: Box<dyn FoundationLaw> =
-                Box::new(KelvinVoigt { stiffness: sh.stiffness.max(f64::MIN_POSITIVE), damping: sh.damping });
-            (layer_id("ballast-shear", input), add_law(kv.as_ref(), input))
-        });
+    /// subgrade → base of its zone's stack (the layers it has), with ballast shear between
+    /// neighbouring blocks and the pads' and decks' extra masses; γ(x) scales the stiffness
+    /// of `gamma_layer`.
+    fn discrete_bed(&self, bed: &Bed, sleepers: &[f64], input: &mut StructureInput) {
+        let Bed { rail, gamma, gamma_layer, decks, stacks } = *bed;
+        // Laws and layer names per stack, the track's own first (in the order they were
+        // always added: a track without zone stacks assembles exactly as before them).
+        let chains: Vec<Vec<(&str, usize, usize, f64)>> = stacks
+            .stacks
+            .iter()
+            .map(|st| {
+                st.chain()
+                    .into_iter()
+                    .map(|(n, law, m)| (n, layer_id(n, input), add_law(law, input), m))
+                    .collect()
+            })
+            .collect();
+        let shear_ids: Vec<Option<(usize, usize)>> = stacks
+            .stacks
+            .iter()
+            .map(|st| {
+                st.ballast_shear.as_ref().map(|sh| {
+                    let kv: Box<dyn FoundationLaw> = Box::new(KelvinVoigt {
+                        stiffness: sh.stiffness.max(f64::MIN_POSITIVE),
+                        damping: sh.damping,
+                    });
+                    (layer_id("ballast-shear", input), add_law(kv.as_ref(), input))
+                })
+            })
+            .collect();
+        let mut previous_block: Option<usize> = None;
         // Each sleeper stands for half the distance to each neighbour (its bay).
         let bay = |i: usize| {
             let left = if i > 0 {
@@ -459,55 +447,80 @@ impl TrackSpec {
         };
         for (si, &x) in sleepers.iter().enumerate() {
             let length = bay(si);
+            let which = stacks.at(x);
+            let (stack, chain) = (&stacks.stacks[which], &chains[which]);
             let mut upper = Attach::Beam { beam: rail, x };
-            for (k, ((name, _, _), &(layer_id, law_id))) in chain.iter().zip(&ids).enumerate() {
+            let mut block = None;
+            for (k, &(name, layer_id, law_id, _)) in chain.iter().enumerate() {
                 let last = k + 1 == chain.len();
                 // The mass below this layer: the sleeper under the pad, the ballast block
                 // under the ballast layer; the base under the last layer.
                 let lower = if last {
                     base_at(decks, x)
                 } else {
-                    let (group, m) =
-                        if k == 0 { ("sleeper", self.sleeper_mass) } else { ("ballast", self.ballast_mass) };
+                    let (group, m) = if k == 0 {
+                        ("sleeper", stack.sleeper_mass)
+                    } else {
+                        ("ballast", stack.ballast_mass)
+                    };
                     input.masses.push((group.to_string(), x, m));
                     Attach::Mass(input.masses.len() - 1)
                 };
-                let g = if *name == gamma_layer { gamma.at(x) } else { 1.0 };
+                let g = if name == gamma_layer { gamma.at(x) } else { 1.0 };
                 let item = ConnectionItem { law: law_id, gamma: g, weight: 1.0, layer: layer_id, x, length };
                 input.connections.push(ConnectionSpec { upper, lower, item });
-                if let (Some((sl, sh)), Attach::Mass(mi)) = (shear_ids, lower)
-                    && k == 1
-                {
-                    if let Some(prev) = previous_blocks {
+                if name == layer::PAD && stack.pad_mass > 0.0 {
+                    self.pad_inertia(upper, lower, stack.pad_mass, input);
+                }
+                if let (1, Attach::Mass(mi)) = (k, lower) {
+                    block = Some(mi);
+                    // Ballast shear to the previous block, when both sleepers have one.
+                    if let (Some((sl, sh)), Some(prev)) = (shear_ids[which], previous_block) {
                         input.connections.push(ConnectionSpec {
                             upper: Attach::Mass(prev),
                             lower: Attach::Mass(mi),
                             item: ConnectionItem { law: sh, gamma: 1.0, weight: 1.0, layer: sl, x, length },
                         });
                     }
-                    previous_blocks = Some(mi);
                 }
                 upper = lower;
+            }
+            previous_block = block;
+            if stack.deck_mass > 0.0 {
+                input.inertias.push((base_at(decks, x), stack.deck_mass));
+            }
+        }
+    }
+
+    /// A pad's mass between the rail point `upper` and the body `lower` under it (the
+    /// sleeper; the base when the pad is the only layer: fixed ground keeps none of it).
+    fn pad_inertia(&self, upper: Attach, lower: Attach, m: f64, input: &mut StructureInput) {
+        use crate::layer_stack::PadMassMatrix;
+        match self.pad_mass_matrix {
+            PadMassMatrix::Lumped => {
+                input.inertias.push((upper, 0.5 * m));
+                input.inertias.push((lower, 0.5 * m));
+            }
+            PadMassMatrix::Consistent => {
+                // m/6 [[2, 1], [1, 2]] = m/3 on each end and m/6 coupling them.
+                input.inertias.push((upper, m / 3.0));
+                input.inertias.push((lower, m / 3.0));
+                input.mass_links.push((upper, lower, m / 6.0));
             }
         }
     }
 
     /// The continuous bed: Winkler springs along the rail at 4 Gauss points per rail
     /// element, each standing for its share of the sleeper spacing δ(x), with the sleepers'
-    /// mass smeared onto the rail.
-    #[allow(clippy::too_many_arguments)]
-    fn continuous_bed(
-        &self,
-        rail: usize,
-        length: f64,
-        delta: &Control,
-        gamma: &Control,
-        gamma_layer: &str,
-        decks: &[(usize, f64, f64)],
-        input: &mut StructureInput,
-    ) {
-        let Some(bed) = &self.bed else { return };
-        let (layer_id, law_id) = (layer_id(layer::BED, input), add_law(bed.as_ref(), input));
+    /// mass smeared onto the rail; each point takes the `bed` and `sleeper_mass` of its
+    /// zone's stack.
+    fn continuous_bed(&self, bed: &Bed, length: f64, delta: &Control, input: &mut StructureInput) {
+        let Bed { rail, gamma, gamma_layer, decks, stacks } = *bed;
+        let laws: Vec<Option<(usize, usize)>> = stacks
+            .stacks
+            .iter()
+            .map(|st| st.bed.as_ref().map(|bed| (layer_id(layer::BED, input), add_law(bed.as_ref(), input))))
+            .collect();
         // 4-point Gauss–Legendre on each rail element: exact for the cubic × cubic
         // products of a linear bed on Hermite elements.
         let rail_nodes = mesh_positions(length, self.rail_element_length);
@@ -515,6 +528,8 @@ impl TrackSpec {
             let le = w[1] - w[0];
             for &(xi, wg) in &GAUSS_4 {
                 let x = w[0] + xi * le;
+                let which = stacks.at(x);
+                let Some((layer_id, law_id)) = laws[which] else { continue };
                 let d = delta.at(x);
                 let g = if gamma_layer == layer::BED { gamma.at(x) } else { 1.0 };
                 let item = ConnectionItem {
@@ -530,11 +545,60 @@ impl TrackSpec {
                     lower: base_at(decks, x),
                     item,
                 });
-                if self.sleeper_mass > 0.0 {
-                    input.inertias.push((Attach::Beam { beam: rail, x }, wg * le * self.sleeper_mass / d));
+                let sleeper_mass = stacks.stacks[which].sleeper_mass;
+                if sleeper_mass > 0.0 {
+                    input.inertias.push((Attach::Beam { beam: rail, x }, wg * le * sleeper_mass / d));
+                }
+                let deck_mass = stacks.stacks[which].deck_mass;
+                if deck_mass > 0.0 {
+                    input.inertias.push((base_at(decks, x), wg * le * deck_mass / d));
                 }
             }
         }
+    }
+}
+
+/// What both bed generators share: the rail, γ(x) and the layer it multiplies, the decks
+/// `(beam, from, to)` and the layer stacks.
+#[derive(Clone, Copy)]
+struct Bed<'a> {
+    rail: usize,
+    gamma: &'a Control,
+    gamma_layer: &'a str,
+    decks: &'a [(usize, f64, f64)],
+    stacks: &'a Stacks,
+}
+
+/// The layer stacks of a track — its own first, then each zone's that has `layers` — and
+/// which one holds at each x.
+struct Stacks {
+    stacks: Vec<crate::layer_stack::LayerStack>,
+    /// `(from, to, stack)` of the zones with their own layers, left to right.
+    zones: Vec<(f64, f64, usize)>,
+    /// The end of the track, m (a support there belongs to the last zone).
+    end: f64,
+}
+
+impl Stacks {
+    fn new(track: &TrackSpec, zones: &[ZoneSpec], extents: &[(String, f64, f64)]) -> Self {
+        let mut stacks = vec![track.stack()];
+        let mut own = Vec::new();
+        for (z, (_, a, b)) in zones.iter().zip(extents) {
+            if let Some(l) = &z.layers {
+                own.push((*a, *b, stacks.len()));
+                stacks.push(l.clone());
+            }
+        }
+        Self { stacks, zones: own, end: extents.last().map_or(0.0, |e| e.2) }
+    }
+
+    /// The stack at x: that of the zone holding it (a support on a boundary belongs to the
+    /// zone on its right, the track's end to the last zone).
+    fn at(&self, x: f64) -> usize {
+        self.zones
+            .iter()
+            .find(|&&(a, b, _)| x >= a && (x < b || (b >= self.end && x <= b)))
+            .map_or(0, |z| z.2)
     }
 }
 
