@@ -563,3 +563,87 @@ fn a_contact_the_time_step_does_not_resolve_is_warned_about() {
             .is_none()
     );
 }
+
+#[test]
+fn a_rigid_rail_carries_a_vehicle_over_the_irregularity_alone() {
+    // `element = { type = "rigid" }`: a rail with no degrees of freedom. The wheel over the
+    // dip meets exactly what it met off every beam before (the far-beam set-up of dip_run):
+    // the same histories, bit for bit, and nothing of the rail in the model.
+    let (v, depth) = (30.0, 1.0e-3);
+    let (t_far, p_far) = dip_run(v, depth);
+    let text = format!(
+        r#"speed = {v}
+        gravity = {G}
+        [[structure.beams]]
+        name = "rail"
+        length = 10.0
+        element_length = 1.0
+        element = {{ type = "rigid" }}
+        [[vehicles]]
+        vehicle = {{ type = "moving-mass", mass = 1800.0 }}
+        start = 0.0
+        [contact]
+        law = {{ type = "hertz", wheel_radius = 0.43 }}
+        irregularity = {{ type = "dip", depth = {depth:e}, length = 1.0, start = 2.0 }}
+        [analysis]
+        time_step = 2e-6
+        duration = {}"#,
+        5.0 / v
+    );
+    let s = parse(&text);
+    let model = btcs::prepare(&s).unwrap().model;
+    assert_eq!(model.structure.dim(), 1, "the wheel alone");
+    assert!(model.structure.beams[0].supports.is_empty());
+    let out = btcs::simulate(&s).unwrap();
+    assert_eq!(out.response.time, t_far);
+    let e =
+        common::relative_rms_error(&out.response.channel("vehicle1.wheel1.contact").unwrap().values, &p_far);
+    println!("rigid rail vs off every beam: {e:.2e}");
+    // The same wheel equation; the far beam's own (decoupled, self-weighted) DOFs enter only
+    // the iteration's convergence norms, within its 1e-6 tolerance.
+    common::check_error("rigid rail = no rail", e, 1e-6, 2e-12);
+}
+
+#[test]
+fn a_constant_force_on_a_vehicle_adds_to_its_weight() {
+    // A quarter car whose `force` is minus its weight runs exactly as under twice the
+    // gravity (the structure's weight off in both): the force is distributed like the
+    // weight. And at rest its wheel carries weight − force.
+    let (body, wheel) = (5750.0, 600.0);
+    let w = G * (body + wheel);
+    let text = |g: f64, force: f64| {
+        format!(
+            r#"speed = 20.0
+            gravity = {g}
+            structure_weight = false
+            [[structure.beams]]
+            name = "beam"
+            length = 20.0
+            element_length = 0.5
+            element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = 2303.0 }}
+            [[vehicles]]
+            vehicle = {{ type = "sprung-mass", body_mass = {body}, wheel_mass = {wheel}, stiffness = 1.595e6, damping = 1.0e4 }}
+            start = 1.0
+            force = {force:e}
+            [contact]
+            law = {{ type = "hertz" }}
+            irregularity = {{ type = "harmonic", amplitude = 3e-4, wavelength = 3.0 }}
+            [analysis]
+            time_step = 2e-4
+            duration = 0.8"#
+        )
+    };
+    let pushed = btcs::simulate(&parse(&text(G, -w))).unwrap().response;
+    let heavy = btcs::simulate(&parse(&text(2.0 * G, 0.0))).unwrap().response;
+    for name in ["vehicle1.wheel1.contact", "vehicle1.body.acceleration"] {
+        let (a, b) = (&pushed.channel(name).unwrap().values, &heavy.channel(name).unwrap().values);
+        let e = common::relative_rms_error(a, b);
+        println!("{name}: force = −W vs 2g: {e:.2e}");
+        // The same equations with the load summed in another order, and the nonlinear
+        // iteration's 1e-6 tolerance.
+        common::check_error(&format!("{name}, constant force"), e, 1e-6, 1e-8);
+    }
+    let at_rest = btcs::statics::static_analysis(&parse(&text(G, 2.0e4))).unwrap();
+    let p = at_rest.profile.wheels[0].force;
+    assert!((p - (w - 2.0e4)).abs() < 1e-6 * w, "{p} vs {}", w - 2.0e4);
+}

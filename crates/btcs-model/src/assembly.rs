@@ -154,6 +154,8 @@ pub struct VehicleInput {
     pub(crate) beam: usize,
     /// Gravitational acceleration (for the nominal wheel load of the static start), m/s².
     pub(crate) gravity: f64,
+    /// Constant vertical force on the vehicle besides its weight, N (positive up).
+    pub(crate) force: f64,
 }
 
 /// The wheel–rail contact law and the rail irregularity.
@@ -200,8 +202,10 @@ pub struct MountedVehicle {
     pub speed: f64,
     /// Beam its wheels run on.
     pub beam: usize,
-    /// Nominal static load per wheel, N (weight / wheels).
+    /// Nominal static load per wheel, N ((weight − constant force) / wheels).
     pub nominal_load: f64,
+    /// Constant vertical force on the vehicle besides its weight, N (positive up).
+    pub force: f64,
     /// Recorded body points: `(point, [(global DOF, weight)])`.
     pub body_points: Vec<(crate::response::BodyPoint, Vec<(usize, f64)>)>,
 }
@@ -322,6 +326,7 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     nodes.push(*breaks.last().unwrap_or(&x0));
 
     let is_joint = |x: f64| joints.iter().position(|&j| (j - x).abs() <= tol);
+    let rigid = spec.element.is_rigid();
     let n_joints = joints.len();
     let mut elements = Vec::with_capacity(nodes.len().saturating_sub(1));
     let mut supports = Vec::new();
@@ -336,6 +341,8 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
     for (ni, &x) in nodes.iter().enumerate() {
         let joint = is_joint(x);
         let (fix_w, fix_theta, hinge) = match joint {
+            // A rigid beam: every node held (not listed as a support: it has no bearings).
+            _ if rigid => (true, true, false),
             Some(0) => (spec.left_end != EndCondition::Free, spec.left_end == EndCondition::Clamped, false),
             Some(j) if j + 1 == n_joints => {
                 (spec.right_end != EndCondition::Free, spec.right_end == EndCondition::Clamped, false)
@@ -343,7 +350,7 @@ fn mesh_beam(spec: &BeamSpec, beam_index: usize, labels: &mut Vec<DofLabel>) -> 
             Some(_) => (true, false, !spec.continuous),
             None => (false, false, false),
         };
-        if fix_w {
+        if fix_w && !rigid {
             supports.push(x);
         }
         let w = (!fix_w).then(|| new_dof(x, Component::Displacement, labels));
@@ -682,7 +689,7 @@ fn mount_vehicles(
         .map(|(v, &first)| {
             let g = |j: usize| new_index[first + j];
             let wheels = v.matrices.wheels.iter().map(|&(j, off)| (g(j), off)).collect::<Vec<_>>();
-            let nominal_load = v.matrices.weight(v.gravity) / wheels.len().max(1) as f64;
+            let nominal_load = (v.matrices.weight(v.gravity) - v.force) / wheels.len().max(1) as f64;
             MountedVehicle {
                 name: v.name.clone(),
                 dofs: (0..v.matrices.n).map(g).collect(),
@@ -692,6 +699,7 @@ fn mount_vehicles(
                 speed: v.speed,
                 beam: v.beam,
                 nominal_load,
+                force: v.force,
                 body_points: v
                     .matrices
                     .body_points

@@ -45,6 +45,12 @@ pub trait BeamElement: Debug + DynClone + Send + Sync {
     }
     /// Semantic checks of the parameters; `path` points at the element's table.
     fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+    /// `true` for a beam that does not move at all: the assembly holds every node of a beam
+    /// of this element (no degrees of freedom), so a wheel on it follows the irregularity
+    /// alone. Default `false`.
+    fn is_rigid(&self) -> bool {
+        false
+    }
 }
 
 dyn_clone::clone_trait_object!(BeamElement);
@@ -146,6 +152,44 @@ register_plugin! {
     ty: EulerBernoulli,
     summary: "Euler–Bernoulli beam, Hermite cubic element with consistent mass",
     example: r#"{ type = "euler-bernoulli", youngs_modulus = 2.1e11, second_moment = 3.055e-5, mass_per_length = 60.21 }"#,
+}
+
+/// A rail (or any beam) that does not deflect: every node held, no degrees of freedom, no
+/// mass. A vehicle on it meets the rail-top irregularity alone — the vehicle-only case of a
+/// wheel over a rigid track.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Rigid {}
+
+#[typetag::serde(name = "rigid")]
+impl BeamElement for Rigid {
+    fn stiffness(&self, _le: f64) -> ElementMatrix {
+        [[0.0; 4]; 4]
+    }
+    fn mass(&self, _le: f64) -> ElementMatrix {
+        [[0.0; 4]; 4]
+    }
+    fn mass_per_length(&self) -> f64 {
+        0.0
+    }
+    fn bending_stiffness(&self) -> f64 {
+        // Infinite in truth; nothing reads it, since a rigid beam has no DOF to bend.
+        0.0
+    }
+    fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
+        Vec::new()
+    }
+    fn is_rigid(&self) -> bool {
+        true
+    }
+}
+
+register_plugin! {
+    kind: kind::BEAM_ELEMENT,
+    name: "rigid",
+    ty: Rigid,
+    summary: "A beam that does not deflect (every node held): a rigid rail for vehicle-only cases",
+    example: r#"{ type = "rigid" }"#,
 }
 
 #[cfg(test)]

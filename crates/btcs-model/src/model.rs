@@ -86,6 +86,8 @@ pub struct Model {
     pub envelopes: Vec<crate::envelope::CompiledEnvelope>,
     /// Self-weight load vector (N), when gravity is on.
     pub self_weight: Option<Vec<f64>>,
+    /// The vehicles' constant forces besides their weight, `(dof, N)` (`[[vehicles]] force`).
+    pub vehicle_forces: Vec<(usize, f64)>,
     /// `true` when some connection law is nonlinear.
     pub nonlinear: bool,
     /// From the first axle entering the zone of interest (the bridge zone with its
@@ -148,6 +150,9 @@ impl ModelSpec<'_> {
             v.extend(veh.vehicle.validate(&p.key("vehicle")));
             if !veh.start.is_finite() {
                 v.push(Issue::new(p.key("start"), "start must be finite (m)"));
+            }
+            if !veh.force.is_finite() {
+                v.push(Issue::new(p.key("force"), "the force must be finite (N)"));
             }
             if let Some(b) = &veh.beam
                 && !names.contains(&b.as_str())
@@ -308,6 +313,7 @@ impl ModelSpec<'_> {
             }
             w
         });
+        let vehicle_forces = vehicle_forces(&structure);
         let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
         let moving = !loads.is_empty() || !structure.vehicles.is_empty();
         let passage = self
@@ -323,6 +329,7 @@ impl ModelSpec<'_> {
             probes,
             envelopes,
             self_weight,
+            vehicle_forces,
             nonlinear,
             passage,
             bridge_frequencies: std::sync::OnceLock::new(),
@@ -367,6 +374,7 @@ impl ModelSpec<'_> {
                 speed: self.speed,
                 beam: beam_of(&veh.beam),
                 gravity: self.gravity,
+                force: veh.force,
             });
         }
         let mut train_loads: Vec<BoundLoad> = Vec::new();
@@ -387,6 +395,7 @@ impl ModelSpec<'_> {
                             speed: self.speed,
                             beam,
                             gravity: self.gravity,
+                            force: 0.0,
                         });
                     }
                 }
@@ -682,6 +691,28 @@ fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<Compil
     probes
 }
 
+/// Each vehicle's constant force distributed over its DOFs as its weight is (`M e`, e = 1 on
+/// the vertical DOFs), `(dof, N)`.
+fn vehicle_forces(structure: &StructuralModel) -> Vec<(usize, f64)> {
+    let mut out = Vec::new();
+    if structure.vehicles.iter().all(|v| v.force == 0.0) {
+        return out;
+    }
+    // −M e: the weight per unit gravity.
+    let unit_weight = structure.gravity_load(1.0);
+    for v in structure.vehicles.iter().filter(|v| v.force != 0.0) {
+        let share: Vec<(usize, f64)> = v.dofs.iter().map(|&d| (d, -unit_weight[d])).collect();
+        let mass: f64 = v
+            .dofs
+            .iter()
+            .filter(|&&d| structure.dofs[d].component == crate::assembly::Component::Displacement)
+            .map(|&d| -unit_weight[d])
+            .sum();
+        out.extend(share.into_iter().filter(|s| s.1 != 0.0).map(|(d, m)| (d, v.force * m / mass)));
+    }
+    out
+}
+
 /// From the first axle reaching `zone[0]` to the last one leaving `zone[1]`, s (clamped at 0;
 /// the whole run when nothing moves).
 fn passage_window(structure: &StructuralModel, loads: &[BoundLoad], speed: f64, zone: [f64; 2]) -> [f64; 2] {
@@ -716,6 +747,9 @@ impl Model {
         match &self.self_weight {
             Some(w) => f.copy_from_slice(w),
             None => f.iter_mut().for_each(|x| *x = 0.0),
+        }
+        for &(d, fz) in &self.vehicle_forces {
+            f[d] += fz;
         }
         let advance = self.speed * t;
         for bl in &self.loads {

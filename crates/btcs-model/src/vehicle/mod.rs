@@ -148,6 +148,15 @@ pub struct VehicleSpec {
     /// Beam the wheels run on; default the first beam (`rail` with a track).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beam: Option<String>,
+    /// A constant vertical force on the vehicle besides its weight, N (positive up:
+    /// `-2.0e4` adds 20 kN to its load), distributed over its bodies like the weight (in
+    /// proportion to each vertical DOF's mass). Applied as written, whatever the `share`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub force: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Wheel–rail contact settings.
