@@ -46,6 +46,8 @@ __all__ = [
     "read_table",
     "schema",
     "simulate",
+    "static",
+    "StaticState",
     "sweep",
     "trains",
 ]
@@ -77,6 +79,44 @@ def simulate(
     for w in run.warnings:
         _warnings.warn(w, BtcsWarning, stacklevel=2)
     return run
+
+
+class StaticState:
+    """The static equilibrium under everything standing at t = 0, along the structure.
+
+    ``beams`` (``beam, x, displacement, rotation, moment`` at every node, m, rad, N m),
+    ``layers`` (``layer, x, closure, force, load_per_metre, weight`` at every support, N per
+    support positive in compression), ``wheels`` (``vehicle, wheel, x, force``), as
+    DataFrames (dicts of numpy arrays without pandas); ``summary`` is ``summary.json``;
+    ``layer_totals`` the load each layer carries (N).
+    """
+
+    def __init__(self, raw: Dict[str, Any], out: Optional[pathlib.Path]) -> None:
+        from ._run import _floats, _table
+
+        self.summary: Dict[str, Any] = json.loads(raw["summary"])
+        self.out = out
+        cols = lambda d, text: {k: (list(v) if k in text else _floats(v)) for k, v in d.items()}
+        self.beams = _table(cols(raw["beams"], ("beam",)))
+        self.layers = _table(cols(raw["layers"], ("layer",)))
+        self.wheels = _table(cols(raw["wheels"], ("vehicle", "wheel")))
+
+    @property
+    def layer_totals(self) -> Dict[str, float]:
+        return {name: v["total"] for name, v in self.summary.get("layers", {}).items()}
+
+    def __repr__(self) -> str:
+        beams = ", ".join(f"{n}: {1e3 * b['min']:.3f} mm" for n, b in self.summary.get("beams", {}).items())
+        return f"<btcs.StaticState {self.summary.get('title', '')!r}: lowest w {beams}>"
+
+
+def static(scenario: Scenario, out: Optional[PathLike] = None, set: Overrides = None) -> StaticState:
+    """The static equilibrium, as ``btcs static`` solves it (the GIL released); with ``out``,
+    also written there as the command line writes it (``beams.csv``, ``layers.csv``,
+    ``wheels.csv``, ``summary.json``, atomically)."""
+    kind, text, name = _source(scenario)
+    raw = _btcs.static_state(kind, text, name, _overrides(set), None if out is None else os.fspath(out))
+    return StaticState(raw, None if out is None else pathlib.Path(out))
 
 
 def _speeds(speeds: Union[str, Sequence[float]]) -> List[float]:

@@ -8,6 +8,9 @@ def check(kind: str, text: str, name: str, overrides: List[str]) -> Dict[str, An
 def simulate(
     kind: str, text: str, name: str, overrides: List[str], out: Optional[str] = None, format: str = "csv"
 ) -> Dict[str, Any]: ...
+def static_state(
+    kind: str, text: str, name: str, overrides: List[str], out: Optional[str] = None
+) -> Dict[str, Any]: ...
 def sweep(
     kind: str,
     text: str,

@@ -245,6 +245,73 @@ fn simulate<'py>(
     Ok(d)
 }
 
+/// `btcs static`: the static equilibrium under everything standing at t = 0; with `out`,
+/// written there as the command line writes it. Returns the summary (JSON text) and the
+/// three tables as columns (numbers as little-endian f64 bytes).
+#[pyfunction]
+#[pyo3(signature = (kind, text, name, overrides, out=None))]
+fn static_state<'py>(
+    py: Python<'py>,
+    kind: &str,
+    text: &str,
+    name: &str,
+    overrides: Vec<String>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let src = source(kind, text, name)?;
+    let _lock = out.as_deref().map(|dir| lock(&src, &overrides, dir)).transpose()?;
+    let s = load(py, &src, &overrides)?;
+    let p = prepared(py, &src, &s)?;
+    let outcome = match &out {
+        None => py.detach(|| p.solve_static()).map_err(|e| run_error(py, e))?,
+        Some(dir) => {
+            let provenance =
+                btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
+            match py.detach(|| btcs::statics::static_into(p, dir, &provenance)) {
+                Ok(o) => o,
+                Err(btcs::output::RunDirError::Run(e)) => return Err(run_error(py, e)),
+                Err(e) => return Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
+            }
+        }
+    };
+    let d = PyDict::new(py);
+    d.set_item("summary", btcs::statics::summary(&outcome, &s.title).to_string())?;
+    let pr = &outcome.profile;
+    let beams = PyDict::new(py);
+    let names: Vec<&str> =
+        pr.beams.iter().flat_map(|b| std::iter::repeat_n(b.beam.as_str(), b.x.len())).collect();
+    beams.set_item("beam", names)?;
+    for (k, pick) in [
+        ("x", (|b: &btcs::model::static_profile::BeamLine| &b.x) as fn(&_) -> &Vec<f64>),
+        ("displacement", |b| &b.displacement),
+        ("rotation", |b| &b.rotation),
+        ("moment", |b| &b.moment),
+    ] {
+        let all: Vec<f64> = pr.beams.iter().flat_map(|b| pick(b).iter().copied()).collect();
+        beams.set_item(k, f64_bytes(py, &all))?;
+    }
+    d.set_item("beams", beams)?;
+    let layers = PyDict::new(py);
+    layers.set_item("layer", pr.layers.iter().map(|l| l.layer.as_str()).collect::<Vec<_>>())?;
+    for (k, pick) in [
+        ("x", (|l: &btcs::model::static_profile::LayerSupport| l.x) as fn(&_) -> f64),
+        ("closure", |l| l.closure),
+        ("force", |l| l.force),
+        ("load_per_metre", |l| l.load_per_metre),
+        ("weight", |l| l.weight),
+    ] {
+        layers.set_item(k, f64_bytes(py, &pr.layers.iter().map(pick).collect::<Vec<_>>()))?;
+    }
+    d.set_item("layers", layers)?;
+    let wheels = PyDict::new(py);
+    wheels.set_item("vehicle", pr.wheels.iter().map(|w| w.vehicle.as_str()).collect::<Vec<_>>())?;
+    wheels.set_item("wheel", pr.wheels.iter().map(|w| w.wheel).collect::<Vec<_>>())?;
+    wheels.set_item("x", f64_bytes(py, &pr.wheels.iter().map(|w| w.x).collect::<Vec<_>>()))?;
+    wheels.set_item("force", f64_bytes(py, &pr.wheels.iter().map(|w| w.force).collect::<Vec<_>>()))?;
+    d.set_item("wheels", wheels)?;
+    Ok(d)
+}
+
 /// The lock of the output directory `out`, which must not hold the run's inputs (the
 /// scenario file, the CSV files of `NAME=FILE` overrides), as on the command line.
 fn lock(src: &Source, overrides: &[String], out: &Path) -> PyResult<btcs::out_dir::Lock> {
@@ -498,6 +565,7 @@ fn _btcs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     btcs_cli::plugins::link_all();
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(static_state, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(optimise, m)?)?;
     m.add_function(wrap_pyfunction!(trains, m)?)?;

@@ -132,3 +132,21 @@ def test_snapshots_and_wheel_states(tmp_path):
     assert first["value"].iloc[0] == run.channel("midspan_w")[step]
     wheels = btcs.simulate(PAD_STUDY, set={"output.wheels": True})
     assert wheels.units["car2.wheel1.displacement"] == "m" and wheels.units["car2.wheel4.velocity"] == "m/s"
+
+
+def test_static_state_is_the_command_lines(tmp_path):
+    # btcs.static equals `btcs static`: the same tables, bit for bit, and the same summary.
+    example = FRYBA.parent.parent / "track" / "ballasted-deck.toml"
+    st = btcs.static(example, out=tmp_path / "py")
+    cli("static", str(example), "--out", str(tmp_path / "cli"), "-q")
+    for f in ("beams.csv", "layers.csv", "wheels.csv"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    rows = [line.split(",") for line in (tmp_path / "cli" / "beams.csv").read_text().splitlines()[1:]]
+    assert list(st.beams.columns) == ["beam", "x", "displacement", "rotation", "moment"]
+    assert list(st.beams["beam"]) == [r[0] for r in rows]
+    assert same_bits(st.beams["displacement"].to_numpy(), [float(r[2]) for r in rows])
+    assert st.summary["analysis"] == "static" and set(st.layer_totals) == {"pad", "ballast", "subgrade"}
+    assert len(st.wheels) == 4 and (st.wheels["force"] > 0).all()
+    # Without a directory, the same numbers.
+    again = btcs.static(example)
+    assert same_bits(again.layers["force"].to_numpy(), st.layers["force"].to_numpy())
