@@ -5,6 +5,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod montecarlo;
 pub mod optimise;
 pub mod plot;
 pub mod plugins;

@@ -151,6 +151,32 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Run the scenario over N realisations of its random rail profile in parallel:
+    /// DIR/realisations.csv, statistics.csv (mean, σ, percentiles of every criterion),
+    /// constraints.csv (probability of violation with its 95 % Wilson interval),
+    /// convergence.csv and figure, summary.json, report.md.
+    Montecarlo {
+        /// Scenario file with a `random` irregularity and criteria.
+        file: PathBuf,
+        /// Number of realisations.
+        #[arg(long, short = 'n')]
+        realisations: usize,
+        /// Seed of realisation 1 (realisation k uses seed + k − 1); default the scenario's.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory (replaced atomically).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (default: one per core). Results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Override a key or a controlling function (as for `simulate`).
+        #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
+        set: Vec<String>,
+    },
     /// Validate a scenario file without running it.
     Check {
         /// Scenario file (TOML, or JSON by extension).
@@ -202,6 +228,17 @@ fn main() -> ExitCode {
             };
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
             sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)
+                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+        })(),
+        Command::Montecarlo { file, realisations, seed, out, jobs, quiet, set } => (|| {
+            let _lock = lock_out(&out, &file, &set)?;
+            let s = load(&file, &set)?;
+            // Checked and assembled once before the realisations: a mistake in the file is
+            // reported with its line, not N times.
+            prepare(&file, &s)?;
+            let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
+            btcs_cli::montecarlo::montecarlo(&s, realisations, seed, jobs, quiet, &out, &provenance)
+                .map(|_| ())
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Check { file, set } => check(&file, &set),

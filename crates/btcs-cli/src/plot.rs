@@ -400,6 +400,39 @@ fn stacked(dir: &Path, name: &str, charts: &[ChartSpec]) -> Result<String, Strin
     Ok(format!("{name}.png"))
 }
 
+/// One chart of [`line_charts`]: title, axis labels, and its lines `(label, points, dashed)`.
+pub(crate) type LineChart = (String, String, String, Vec<(String, Vec<(f64, f64)>, bool)>);
+
+/// Stacked line charts `name`.png/.svg in `dir`, each line in the palette's next colour (a
+/// dashed line keeps the colour of the line before it: a band around an estimate); returns
+/// the PNG's file name. For the study runners' figures (Monte Carlo convergence).
+pub(crate) fn line_charts(dir: &Path, name: &str, charts: &[LineChart]) -> Result<String, String> {
+    register_font();
+    let specs: Vec<ChartSpec> = charts
+        .iter()
+        .map(|(title, xl, yl, lines)| {
+            let mut colour = 0usize;
+            let series = lines
+                .iter()
+                .enumerate()
+                .map(|(j, (label, points, dashed))| {
+                    if j > 0 && !dashed {
+                        colour += 1;
+                    }
+                    Series {
+                        label: label.clone(),
+                        points: points.clone(),
+                        color: PALETTE[colour % PALETTE.len()],
+                        dashed: *dashed,
+                    }
+                })
+                .collect();
+            (title.clone(), xl.clone(), yl.clone(), series, Vec::new())
+        })
+        .collect();
+    stacked(dir, name, &specs)
+}
+
 fn horizontal(label: &str, y: f64, x: (f64, f64), color: RGBColor) -> Series {
     Series { label: label.into(), points: vec![(x.0, y), (x.1, y)], color, dashed: true }
 }

@@ -208,6 +208,7 @@ impl Limits {
     }
 }
 
+pub mod ensemble;
 pub mod passage;
 pub mod signal;
 
@@ -278,6 +279,10 @@ pub struct ProbeStatistic {
     /// Reported name; default `<probe>.<statistic>`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// Time window `[t_from, t_to]`, s, of the samples read; default the whole run (e.g. to
+    /// leave out the start's transient from an RMS).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
     /// Constraint: the value must stay at or above this.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lower: Option<f64>,
@@ -289,7 +294,7 @@ pub struct ProbeStatistic {
 impl ProbeStatistic {
     /// `statistic` of the probe `probe`, reported under its default name, without limits.
     pub fn new(probe: impl Into<String>, statistic: Statistic) -> Self {
-        Self { probe: probe.into(), statistic, name: None, lower: None, upper: None }
+        Self { probe: probe.into(), statistic, name: None, window: None, lower: None, upper: None }
     }
 }
 
@@ -313,7 +318,20 @@ impl Criterion for ProbeStatistic {
             probe: self.probe.clone(),
             known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
         })?;
-        let s = statistics(&response.time, &c.values).ok_or_else(|| CriterionError::Empty(self.name()))?;
+        let s = match self.window {
+            None => statistics(&response.time, &c.values),
+            Some([a, b]) => {
+                let (time, values): (Vec<f64>, Vec<f64>) = response
+                    .time
+                    .iter()
+                    .zip(&c.values)
+                    .filter(|(t, _)| **t >= a && **t <= b)
+                    .map(|(t, v)| (*t, *v))
+                    .unzip();
+                statistics(&time, &values)
+            }
+        }
+        .ok_or_else(|| CriterionError::Empty(self.name()))?;
         Ok(match self.statistic {
             Statistic::Max => s.max,
             Statistic::Min => s.min,
@@ -329,12 +347,23 @@ impl Criterion for ProbeStatistic {
     fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
         vec![(path.key("probe"), self.probe.clone())]
     }
+    fn span(&self) -> Span {
+        self.window.map_or(Span::Run, Span::Window)
+    }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
         if self.probe.is_empty() {
-            vec![Issue::new(path.key("probe"), "name the probe to read")]
-        } else {
-            vec![]
+            v.push(Issue::new(path.key("probe"), "name the probe to read"));
         }
+        if let Some([a, b]) = self.window
+            && !(a.is_finite() && b.is_finite() && a < b)
+        {
+            v.push(Issue::new(
+                path.key("window"),
+                format!("must be an increasing [t_from, t_to] (s), found [{a}, {b}]"),
+            ));
+        }
+        v
     }
 }
 
@@ -371,18 +400,18 @@ mod tests {
             probe: "w".into(),
             statistic: Statistic::AbsMax,
             name: None,
+            window: None,
             lower: None,
             upper: None,
         };
         assert_eq!(c.evaluate(&r).unwrap(), 4.0);
         assert_eq!(c.name(), "w.abs-max");
-        let missing = ProbeStatistic {
-            probe: "x".into(),
-            statistic: Statistic::Max,
-            name: None,
-            lower: None,
-            upper: None,
-        };
+        let missing = ProbeStatistic::new("x", Statistic::Max);
         assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
+        // Over a window: the samples at t = 1 and 2 s only.
+        let windowed =
+            ProbeStatistic { window: Some([0.5, 2.5]), ..ProbeStatistic::new("w", Statistic::Rms) };
+        assert!((windowed.evaluate(&r).unwrap() - (25.0f64 / 2.0).sqrt()).abs() < 1e-15);
+        assert_eq!(windowed.span(), Span::Window([0.5, 2.5]));
     }
 }

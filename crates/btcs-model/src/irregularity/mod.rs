@@ -28,6 +28,10 @@ pub trait Irregularity: Debug + DynClone + Send + Sync {
     fn with_seed(&self, _seed: u64) -> Option<Box<dyn Irregularity>> {
         None
     }
+    /// The random seed it is drawn with; `None` for a deterministic irregularity.
+    fn seed(&self) -> Option<u64> {
+        None
+    }
     /// Semantic checks.
     fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
         Vec::new()

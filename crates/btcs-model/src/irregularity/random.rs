@@ -238,6 +238,9 @@ impl PartialEq for RandomProfile {
 
 #[typetag::serde(name = "random")]
 impl Irregularity for RandomProfile {
+    fn seed(&self) -> Option<u64> {
+        Some(self.seed)
+    }
     fn with_seed(&self, seed: u64) -> Option<Box<dyn Irregularity>> {
         // A fresh table: the clone would carry the one drawn with the old seed.
         Some(Box::new(RandomProfile { seed, table: std::sync::OnceLock::new(), ..self.clone() }))
