@@ -41,6 +41,7 @@ __all__ = [
     "Tables",
     "check",
     "load_run",
+    "montecarlo",
     "optimise",
     "plugins",
     "read_table",
@@ -149,6 +150,30 @@ def sweep(
     path, tmp = _study_dir(out)
     try:
         _btcs.sweep(kind, text, name, _overrides(set), _speeds(speeds), list(trains or []), os.fspath(path), jobs, not progress)
+        return Tables(path, keep=tmp is None)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+
+
+def montecarlo(
+    scenario: Scenario,
+    realisations: int,
+    out: Optional[PathLike] = None,
+    seed: Optional[int] = None,
+    set: Overrides = None,
+    jobs: int = 0,
+    progress: bool = False,
+) -> Tables:
+    """``btcs montecarlo``: the scenario over ``realisations`` of its random rail profile
+    (realisation k draws seed ``seed + k - 1``; default the scenario's seed), in parallel on
+    ``jobs`` threads (the results do not depend on it). Returns the tables
+    (``"realisations"``, ``"statistics"``, ``"constraints"``, ``"convergence"``); with
+    ``out`` the whole directory (figure, report, summary) stays there."""
+    kind, text, name = _source(scenario)
+    path, tmp = _study_dir(out)
+    try:
+        _btcs.montecarlo(kind, text, name, _overrides(set), realisations, os.fspath(path), seed, jobs, not progress)
         return Tables(path, keep=tmp is None)
     finally:
         if tmp is not None:

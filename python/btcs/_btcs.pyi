@@ -11,6 +11,17 @@ def simulate(
 def static_state(
     kind: str, text: str, name: str, overrides: List[str], out: Optional[str] = None
 ) -> Dict[str, Any]: ...
+def montecarlo(
+    kind: str,
+    text: str,
+    name: str,
+    overrides: List[str],
+    realisations: int,
+    out: str,
+    seed: Optional[int] = None,
+    jobs: int = 0,
+    quiet: bool = True,
+) -> None: ...
 def sweep(
     kind: str,
     text: str,

@@ -356,6 +356,39 @@ fn sweep(
     })
 }
 
+/// `btcs montecarlo`: the scenario over `realisations` of its random profile, into `out`.
+#[pyfunction]
+#[pyo3(signature = (kind, text, name, overrides, realisations, out, seed=None, jobs=0, quiet=true))]
+#[allow(clippy::too_many_arguments)]
+fn montecarlo(
+    py: Python<'_>,
+    kind: &str,
+    text: &str,
+    name: &str,
+    overrides: Vec<String>,
+    realisations: usize,
+    out: PathBuf,
+    seed: Option<u64>,
+    jobs: usize,
+    quiet: bool,
+) -> PyResult<()> {
+    let src = source(kind, text, name)?;
+    let _lock = lock(&src, &overrides, &out)?;
+    let s = load(py, &src, &overrides)?;
+    // Checked and assembled once, with located errors, before the realisations.
+    prepared(py, &src, &s)?;
+    let provenance = btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
+    py.detach(|| btcs_cli::montecarlo::montecarlo(&s, realisations, seed, jobs, quiet, &out, &provenance))
+        .map(|_| ())
+        .map_err(|e| {
+            raise(
+                py,
+                "RunError",
+                (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>),
+            )
+        })
+}
+
 /// `btcs optimise`: the scenario's `[optimise]` study, into `out` (resumable there).
 #[pyfunction]
 #[pyo3(signature = (kind, text, name, overrides, out, resume=false, force=false, stop_after=None, jobs=0, quiet=true))]
@@ -567,6 +600,7 @@ fn _btcs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(static_state, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(optimise, m)?)?;
     m.add_function(wrap_pyfunction!(trains, m)?)?;
     m.add_function(wrap_pyfunction!(plugins, m)?)?;
