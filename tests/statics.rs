@@ -7,30 +7,12 @@ use std::f64::consts::PI;
 
 use common::parse;
 
-const EB_RAIL: &str = r#"{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }"#;
-const EI_RAIL: f64 = 2.059e11 * 3.217e-5;
+use common::{EB_RAIL, EI_RAIL, track};
 
-/// A rail of `length` m at `le` m elements on a continuous bed `bed`, a force `p` N standing at
-/// `x0` m, no gravity.
+/// A rail of `length` m at `le` m elements on a continuous bed `bed` (a law table), a force
+/// `p` N standing at `x0` m, no gravity.
 fn rail_on_bed(length: f64, le: f64, bed: &str, p: f64, x0: f64) -> String {
-    format!(
-        r#"speed = 1.0
-        [track]
-        formulation = "continuous"
-        rail_element_length = {le}
-        rail = {EB_RAIL}
-        bed = {bed}
-        [[zones]]
-        name = "embankment"
-        length = {length}
-        [[loads]]
-        type = "moving-force"
-        load = {p:e}
-        start = {x0}
-        [analysis]
-        time_step = 1e-4
-        duration = 1e-4"#
-    )
+    track(length, le, EB_RAIL, &format!("formulation = \"continuous\"\nbed = {bed}"), p, x0, "")
 }
 
 #[test]

@@ -14,35 +14,8 @@ use btcs::model::Model;
 use btcs::model::foundation::{Bilinear, DirectionDependent, FoundationLaw, KelvinVoigt, Tensionless};
 use btcs::model::linalg::SolverChoice;
 use common::parse;
+use common::{EB_RAIL, EI_RAIL, track};
 use proptest::prelude::*;
-
-/// A straight track of `length` m with the given bed, rail element `le`, and a standing (or
-/// moving) point load `p` N starting at `x0`.
-fn track(length: f64, le: f64, rail: &str, bed: &str, p: f64, x0: f64, extra: &str) -> String {
-    format!(
-        r#"
-        speed = 1.0
-        {extra}
-        [track]
-        rail_element_length = {le}
-        rail = {rail}
-        {bed}
-        [[zones]]
-        name = "embankment"
-        length = {length}
-        [[loads]]
-        type = "moving-force"
-        load = {p:e}
-        start = {x0}
-        [analysis]
-        time_step = 1e-4
-        duration = 1e-4
-        "#
-    )
-}
-
-const EB_RAIL: &str = r#"{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }"#;
-const EI_RAIL: f64 = 2.059e11 * 3.217e-5;
 
 fn static_model(text: &str) -> (Model, Vec<f64>) {
     let s = parse(text);

@@ -307,3 +307,35 @@ pub fn car_over_track(
         duration = {duration}"#
     )
 }
+
+/// CHN60 rail as a beam-element table.
+pub const EB_RAIL: &str = r#"{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }"#;
+
+/// CHN60's bending stiffness EI, N m².
+pub const EI_RAIL: f64 = 2.059e11 * 3.217e-5;
+
+/// A straight track of `length` m with the given bed (the `[track]` keys after the rail),
+/// rail element `le`, and a standing (or moving) point load `p` N starting at `x0`; `extra`
+/// is spliced in at the top (e.g. `gravity = 9.81`).
+pub fn track(length: f64, le: f64, rail: &str, bed: &str, p: f64, x0: f64, extra: &str) -> String {
+    format!(
+        r#"
+        speed = 1.0
+        {extra}
+        [track]
+        rail_element_length = {le}
+        rail = {rail}
+        {bed}
+        [[zones]]
+        name = "embankment"
+        length = {length}
+        [[loads]]
+        type = "moving-force"
+        load = {p:e}
+        start = {x0}
+        [analysis]
+        time_step = 1e-4
+        duration = 1e-4
+        "#
+    )
+}
