@@ -114,9 +114,16 @@ impl ScenarioProblem {
         if self.spec.cases.is_empty() {
             return Vec::new();
         }
-        let replaces =
-            self.spec.cases.iter().map(|c| c.train.is_some() || c.speed.is_some() || c.seed.is_some());
-        self.cases_for(design).into_iter().zip(replaces).filter_map(|(case, r)| r.then_some(case)).collect()
+        let s = self.scenario_for(design);
+        self.spec
+            .cases
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| {
+                c.train.is_some() || c.speed.is_some() || c.seed.is_some() || c.realisations.is_some()
+            })
+            .flat_map(|(i, c)| expand_case(&s, i, c, "case"))
+            .collect()
     }
 
     /// The check cases' scenarios for `design` (see [`OptimiseSpec::checks`]).
@@ -164,36 +171,117 @@ impl Problem for ScenarioProblem {
                 if o.name == TOTAL_VARIATION {
                     return self.total_variation(design);
                 }
-                let vals = per_case.iter().map(|c| value(c, &o.name));
-                match (self.spec.aggregate, o.sense) {
-                    (Aggregate::Mean, _) => vals.sum::<f64>() / per_case.len() as f64,
-                    (Aggregate::Worst, Sense::Minimise) => vals.fold(f64::NEG_INFINITY, f64::max),
-                    (Aggregate::Worst, Sense::Maximise) => vals.fold(f64::INFINITY, f64::min),
-                }
+                let vals: Vec<f64> = per_case.iter().map(|c| value(c, &o.name)).collect();
+                aggregate_objective(&vals, self.spec.aggregate, o.sense)
             })
             .collect();
-        // Constraints hold in every case: the worst value over the cases.
         let constraints = self
             .constraints
             .iter()
             .map(|c| {
-                let vals = per_case.iter().map(|k| value(k, &c.name));
-                if c.lower_bound {
-                    vals.fold(f64::INFINITY, f64::min)
-                } else {
-                    vals.fold(f64::NEG_INFINITY, f64::max)
-                }
+                let vals: Vec<f64> = per_case.iter().map(|k| value(k, &c.name)).collect();
+                aggregate_constraint(&vals, c.lower_bound, self.spec.chance)
             })
             .collect();
         Ok(Evaluation { objectives, constraints })
     }
 }
 
-/// `scenario` under each load case of `cases`, named by the case or `<prefix><i>`.
+/// `scenario` under each load case of `cases`, named by the case or `<prefix><i>`; a case
+/// that stands for k realisations gives k cases `<name>.r1` … `<name>.rk`, with seeds
+/// `seed` … `seed + k − 1` (the case's seed, else the scenario's profile's).
 fn apply_cases(scenario: &Scenario, cases: &[LoadCase], prefix: &str) -> Vec<(String, Scenario)> {
-    cases
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.name.clone().unwrap_or_else(|| format!("{prefix}{}", i + 1)), scenario.with_case(c)))
-        .collect()
+    cases.iter().enumerate().flat_map(|(i, c)| expand_case(scenario, i, c, prefix)).collect()
+}
+
+/// Load case `i` of a list (see [`apply_cases`]).
+fn expand_case(scenario: &Scenario, i: usize, c: &LoadCase, prefix: &str) -> Vec<(String, Scenario)> {
+    let name = c.name.clone().unwrap_or_else(|| format!("{prefix}{}", i + 1));
+    match c.realisations {
+        None => vec![(name, scenario.with_case(c))],
+        Some(k) => {
+            let first = c.seed.or_else(|| scenario.contact.irregularity.seed()).unwrap_or(0);
+            (0..k)
+                .map(|j| {
+                    let one = LoadCase {
+                        seed: Some(first.wrapping_add(j as u64)),
+                        realisations: None,
+                        ..c.clone()
+                    };
+                    (format!("{name}.r{}", j + 1), scenario.with_case(&one))
+                })
+                .collect()
+        }
+    }
+}
+
+/// An objective's values over the load cases combined as `aggregate` says: the worst, the
+/// mean, or a percentile on the bad side (p % of a minimised objective, (100 − p) % of a
+/// maximised one). A NaN case makes the result NaN (a failed criterion is never hidden).
+pub fn aggregate_objective(values: &[f64], aggregate: Aggregate, sense: Sense) -> f64 {
+    if values.iter().any(|v| v.is_nan()) {
+        return f64::NAN;
+    }
+    match (aggregate, sense) {
+        (Aggregate::Mean, _) => values.iter().sum::<f64>() / values.len() as f64,
+        (Aggregate::Worst, Sense::Minimise) => values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        (Aggregate::Worst, Sense::Maximise) => values.iter().copied().fold(f64::INFINITY, f64::min),
+        (Aggregate::Percentile(p), sense) => {
+            let mut sorted = values.to_vec();
+            sorted.sort_by(f64::total_cmp);
+            let q = if sense == Sense::Minimise { p } else { 100.0 - p };
+            btcs_criteria::ensemble::percentile(&sorted, q / 100.0)
+        }
+    }
+}
+
+/// A constraint's values over the load cases as one value against its limit: the worst
+/// (it must hold in every case), or with a `chance` p the order statistic that stays on the
+/// right side of the limit exactly when at most ⌊p·n⌋ of the n cases violate it — the
+/// (⌊p·n⌋ + 1)-th smallest value of a lower-bound constraint, largest of an upper one. A NaN
+/// case makes the result NaN.
+pub fn aggregate_constraint(values: &[f64], lower_bound: bool, chance: Option<f64>) -> f64 {
+    if values.iter().any(|v| v.is_nan()) {
+        return f64::NAN;
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    if !lower_bound {
+        sorted.reverse();
+    }
+    let allowed = chance.map_or(0, |p| (p * values.len() as f64).floor() as usize);
+    sorted.get(allowed.min(sorted.len().saturating_sub(1))).copied().unwrap_or(f64::NAN)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn objectives_combine_as_asked() {
+        let v = [3.0, 1.0, 4.0, 1.5, 9.0];
+        assert_eq!(aggregate_objective(&v, Aggregate::Worst, Sense::Minimise), 9.0);
+        assert_eq!(aggregate_objective(&v, Aggregate::Worst, Sense::Maximise), 1.0);
+        assert!((aggregate_objective(&v, Aggregate::Mean, Sense::Minimise) - 3.7).abs() < 1e-15);
+        // numpy.percentile([1, 1.5, 3, 4, 9], 75) = 4.0; the 25 % of a maximised one = 1.5.
+        assert_eq!(aggregate_objective(&v, Aggregate::Percentile(75.0), Sense::Minimise), 4.0);
+        assert_eq!(aggregate_objective(&v, Aggregate::Percentile(75.0), Sense::Maximise), 1.5);
+        assert!(aggregate_objective(&[1.0, f64::NAN], Aggregate::Mean, Sense::Minimise).is_nan());
+    }
+
+    #[test]
+    fn a_chance_constraint_allows_its_share_of_violations() {
+        // R_min ≥ 20 over ten cases, two of them below.
+        let r = [25.0, 19.0, 30.0, 22.0, 28.0, 15.0, 26.0, 24.0, 27.0, 29.0];
+        assert_eq!(aggregate_constraint(&r, true, None), 15.0, "every case: the worst");
+        // 10 %: one violation allowed — the second smallest, 19, still violates.
+        assert_eq!(aggregate_constraint(&r, true, Some(0.1)), 19.0);
+        // 20 %: two allowed — the third smallest, 22, satisfies.
+        assert_eq!(aggregate_constraint(&r, true, Some(0.2)), 22.0);
+        // An upper bound mirrors it: W_max ≤ 0.35 with the largest values counted.
+        let w = [0.2, 0.4, 0.3, 0.36];
+        assert_eq!(aggregate_constraint(&w, false, None), 0.4);
+        assert_eq!(aggregate_constraint(&w, false, Some(0.25)), 0.36);
+        assert_eq!(aggregate_constraint(&w, false, Some(0.5)), 0.3);
+    }
 }

@@ -302,6 +302,7 @@ impl Scenario {
                 controls: &self.controls,
                 criteria: self.criteria.iter().map(|c| c.name()).collect(),
                 has_train: self.train.is_some(),
+                has_random_profile: self.contact.irregularity.seed().is_some(),
             };
             v.extend(o.validate(&context, &root.key("optimise")));
         }

@@ -15,6 +15,9 @@ pub struct StudyContext<'a> {
     pub criteria: Vec<String>,
     /// Whether the scenario has a `[train]` for load cases to replace.
     pub has_train: bool,
+    /// Whether its irregularity is random (drawn with a seed), for load cases that stand
+    /// for several realisations.
+    pub has_random_profile: bool,
 }
 
 /// The pseudo-criterion of smoothness.
@@ -31,9 +34,17 @@ pub struct OptimiseSpec {
     pub variables: Vec<String>,
     /// Objectives: names of the scenario's criteria (or `total-variation`).
     pub objectives: Vec<ObjectiveSpec>,
-    /// How objectives combine over the load cases: `worst` (default) or `mean`.
+    /// How objectives combine over the load cases (each realisation a case): `worst`
+    /// (default), `mean`, or `{ percentile = p }` (the p % percentile of a minimised
+    /// objective, the (100 − p) % of a maximised one: the bad side).
     #[serde(default)]
     pub aggregate: Aggregate,
+    /// Constraints as chance constraints: each may fail in at most this fraction of the load
+    /// cases (realisations included), e.g. 0.05; default none — every constraint in every
+    /// case.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("minimum" = 0, "exclusiveMaximum" = 1))]
+    pub chance: Option<f64>,
     /// Load cases; default one, the scenario as written.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cases: Vec<LoadCase>,
@@ -120,7 +131,7 @@ pub enum SenseSpec {
 }
 
 /// How objectives combine over load cases.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Aggregate {
     /// The worst case (largest for a minimised objective).
@@ -128,10 +139,13 @@ pub enum Aggregate {
     Worst,
     /// The mean over the cases.
     Mean,
+    /// A percentile over the cases, in %: `{ percentile = 95 }` is the value a minimised
+    /// objective stays below in 95 % of them (a maximised one above).
+    Percentile(f64),
 }
 
 /// A load case: the scenario with its train, speed or irregularity seed replaced.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LoadCase {
     /// Name in reports; default `case<i>`.
@@ -147,7 +161,16 @@ pub struct LoadCase {
     /// Seed of a `random` irregularity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// The case stands for this many realisations of the random irregularity, drawn with
+    /// seeds `seed` … `seed + k − 1` (`seed` the case's, else the scenario's); each is a case
+    /// of its own (`<name>.r<j>`) for the objectives and constraints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("minimum" = 1))]
+    pub realisations: Option<usize>,
 }
+
+/// Most realisations one load case may stand for.
+pub const MAX_CASE_REALISATIONS: usize = 10_000;
 
 /// `gamma`, `gamma[1..5]` or `gamma[1,3]` → the function's name and its knots (`None`: all).
 pub(crate) fn parse_variable(entry: &str) -> Result<(String, Option<Vec<usize>>), String> {
@@ -236,6 +259,36 @@ impl OptimiseSpec {
         }
         if self.population < 4 || self.population % 2 == 1 {
             v.push(Issue::new(path.key("population"), "the population must be even and at least 4"));
+        }
+        if let Some(p) = self.chance
+            && !(p.is_finite() && (0.0..1.0).contains(&p))
+        {
+            v.push(Issue::new(path.key("chance"), format!("a chance must be in [0, 1), found {p}")));
+        }
+        if let Aggregate::Percentile(p) = self.aggregate
+            && !(p.is_finite() && (0.0..=100.0).contains(&p))
+        {
+            v.push(Issue::new(
+                path.key("aggregate").key("percentile"),
+                format!("a percentile must be in [0, 100] %, found {p}"),
+            ));
+        }
+        for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
+            for (i, c) in cases.iter().enumerate() {
+                let Some(k) = c.realisations else { continue };
+                let at = path.key(list).index(i).key("realisations");
+                if k == 0 || k > MAX_CASE_REALISATIONS {
+                    v.push(Issue::new(
+                        at,
+                        format!("expected 1 … {MAX_CASE_REALISATIONS} realisations, found {k}"),
+                    ));
+                } else if !scenario.has_random_profile {
+                    v.push(Issue::new(
+                        at,
+                        "realisations need a random rail profile: [contact] irregularity = { type = \"random\", … }",
+                    ));
+                }
+            }
         }
         for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
             let mut seen = Vec::new();

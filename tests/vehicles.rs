@@ -505,7 +505,7 @@ fn a_load_case_reseeds_a_random_profile_as_the_file_would() {
     let text = include_str!("../examples/optimise/pad-transition.toml");
     let s = common::parse(text);
     let original: Vec<f64> = (0..50).map(|i| s.contact.irregularity.elevation(i as f64 * 2.1)).collect();
-    let case = btcs::optimise::LoadCase { name: None, train: None, speed: None, seed: Some(2) };
+    let case = btcs::optimise::LoadCase { seed: Some(2), ..Default::default() };
     let reseeded = s.with_case(&case);
     let from_file = common::parse(&text.edit("seed = 1, wavelength_min", "seed = 2, wavelength_min"));
     let mut differs = false;

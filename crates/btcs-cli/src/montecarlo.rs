@@ -79,6 +79,7 @@ pub fn realisation_scenario(scenario: &btcs::Scenario, base: u64, k: usize) -> b
         train: None,
         speed: None,
         seed: Some(base.wrapping_add(k as u64 - 1)),
+        realisations: None,
     };
     scenario.with_case(&case)
 }

@@ -96,6 +96,7 @@ pub fn sweep(
             train: (!trains.is_empty()).then(|| train.clone()),
             speed: Some(kmh / 3.6),
             seed: None,
+            realisations: None,
         };
         let s = scenario.with_case(&case);
         let outcome = btcs::simulate(&s).map_err(|e| format!("{train} at {kmh} km/h: {e}"))?;
