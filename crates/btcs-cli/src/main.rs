@@ -164,6 +164,10 @@ enum Command {
         /// Seed of realisation 1 (realisation k uses seed + k − 1); default the scenario's.
         #[arg(long)]
         seed: Option<u64>,
+        /// A scenario key drawn anew in every realisation: `KEY=normal(MEAN, SD)` or
+        /// `KEY=uniform(LOW, HIGH)`, e.g. `--scatter speed=normal(83.3,1.5)`. Repeatable.
+        #[arg(long = "scatter", value_name = "KEY=DIST")]
+        scatter: Vec<String>,
         /// Output directory (replaced atomically).
         #[arg(long, short)]
         out: PathBuf,
@@ -230,16 +234,30 @@ fn main() -> ExitCode {
             sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
-        Command::Montecarlo { file, realisations, seed, out, jobs, quiet, set } => (|| {
+        Command::Montecarlo { file, realisations, seed, scatter, out, jobs, quiet, set } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
             let s = load(&file, &set)?;
             // Checked and assembled once before the realisations: a mistake in the file is
             // reported with its line, not N times.
             prepare(&file, &s)?;
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
-            btcs_cli::montecarlo::montecarlo(&s, realisations, seed, jobs, quiet, &out, &provenance)
-                .map(|_| ())
-                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+            let scatters = scatter
+                .iter()
+                .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| vec![Report::msg(e)])?;
+            btcs_cli::montecarlo::montecarlo(
+                &s,
+                realisations,
+                seed,
+                &scatters,
+                jobs,
+                quiet,
+                &out,
+                &provenance,
+            )
+            .map(|_| ())
+            .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {

@@ -9,7 +9,14 @@
 //! seed (`btcs simulate FILE --set contact.irregularity.seed=…`), and the results do not
 //! depend on the number of threads (realisations are collected in their order).
 //!
-//! Files: `realisations.csv` (`realisation,seed,<criteria…>,feasible`), `statistics.csv`
+//! **Scattered parameters** (`--scatter KEY=normal(mean, sd)` or `KEY=uniform(low, high)`,
+//! any scenario key as `--set` names it: `speed`, `track.pad.stiffness`,
+//! `vehicles[0].vehicle.body_mass`): each realisation also draws every such key, from
+//! SplitMix64 seeded by the realisation's seed and the scatter's position (Box–Muller for
+//! the normal), so a realisation is reproducible on its own; the drawn values are columns of
+//! `realisations.csv`.
+//!
+//! Files: `realisations.csv` (`realisation,seed,<scattered keys…>,<criteria…>,feasible`), `statistics.csv`
 //! (`criterion,unit,n,mean,std,standard_error,min,p5,p50,p95,p99,max`), `constraints.csv`
 //! (`constraint,criterion,kind,limit,violations,realisations,probability,wilson_low,
 //! wilson_high`), `convergence.csv` (the running estimates after each realisation),
@@ -35,8 +42,86 @@ pub struct Realisation {
     pub index: usize,
     /// The profile's seed.
     pub seed: u64,
+    /// The values drawn for the scattered parameters, in their order.
+    pub drawn: Vec<f64>,
     /// Its criteria, in scenario order.
     pub criteria: Vec<CriterionValue>,
+}
+
+/// A distribution of a scattered parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Distribution {
+    /// Normal with mean and standard deviation.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation (≥ 0).
+        sd: f64,
+    },
+    /// Uniform on [low, high].
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end.
+        high: f64,
+    },
+}
+
+/// A scenario key drawn anew in every realisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scatter {
+    /// The key, as `--set` names it.
+    pub key: String,
+    /// Its distribution.
+    pub distribution: Distribution,
+}
+
+impl Scatter {
+    /// Parses `KEY=normal(mean, sd)` or `KEY=uniform(low, high)`.
+    pub fn parse(arg: &str) -> Result<Self, String> {
+        let bad = || format!("--scatter {arg}: expected KEY=normal(MEAN, SD) or KEY=uniform(LOW, HIGH)");
+        let (key, dist) = arg.split_once('=').ok_or_else(bad)?;
+        let (name, rest) = dist.trim().split_once('(').ok_or_else(bad)?;
+        let args: Vec<f64> = rest
+            .strip_suffix(')')
+            .ok_or_else(bad)?
+            .split(',')
+            .map(|a| a.trim().parse::<f64>().map_err(|_| bad()))
+            .collect::<Result<_, _>>()?;
+        let [a, b] = args[..] else { return Err(bad()) };
+        if !(a.is_finite() && b.is_finite()) {
+            return Err(bad());
+        }
+        let distribution = match name.trim() {
+            "normal" if b >= 0.0 => Distribution::Normal { mean: a, sd: b },
+            "uniform" if b >= a => Distribution::Uniform { low: a, high: b },
+            "normal" => return Err(format!("--scatter {arg}: the standard deviation must be ≥ 0")),
+            "uniform" => return Err(format!("--scatter {arg}: need LOW ≤ HIGH")),
+            _ => return Err(bad()),
+        };
+        btcs::overrides::KeyOverride::parse(&format!("{}=0", key.trim()))?;
+        Ok(Self { key: key.trim().to_string(), distribution })
+    }
+
+    /// The value of realisation seed `seed` for the `j`-th scatter.
+    pub fn draw(&self, seed: u64, j: usize) -> f64 {
+        let mut state = seed ^ 0xD1B5_4A32_D192_ED03u64.wrapping_mul(j as u64 + 1);
+        let mut next = || {
+            // SplitMix64 (Steele, Lea & Flood 2014), to (0, 1).
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 + 0.5 / (1u64 << 53) as f64
+        };
+        match self.distribution {
+            Distribution::Uniform { low, high } => low + (high - low) * next(),
+            Distribution::Normal { mean, sd } => {
+                let (u1, u2) = (next(), next());
+                mean + sd * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+            }
+        }
+    }
 }
 
 impl Realisation {
@@ -84,6 +169,38 @@ pub fn realisation_scenario(scenario: &btcs::Scenario, base: u64, k: usize) -> b
     scenario.with_case(&case)
 }
 
+/// Realisation `k` with its scattered parameters drawn and applied (through the scenario's
+/// JSON form, so that every check of a file applies to the result): the scenario and the
+/// drawn values.
+pub fn scattered_scenario(
+    scenario: &btcs::Scenario,
+    base: u64,
+    k: usize,
+    scatters: &[Scatter],
+) -> Result<(btcs::Scenario, Vec<f64>), String> {
+    let s = realisation_scenario(scenario, base, k);
+    if scatters.is_empty() {
+        return Ok((s, Vec::new()));
+    }
+    let seed = base.wrapping_add(k as u64 - 1);
+    let drawn: Vec<f64> = scatters.iter().enumerate().map(|(j, sc)| sc.draw(seed, j)).collect();
+    let overrides = scatters
+        .iter()
+        .zip(&drawn)
+        .map(|(sc, v)| btcs::overrides::KeyOverride::parse(&format!("{}={v:e}", sc.key)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let json = serde_json::to_string(&s).map_err(|e| e.to_string())?;
+    let text = btcs::overrides::apply(&json, btcs::diagnostics::Format::Json, &overrides)?;
+    let name = format!("realisation {k}");
+    let s = btcs::diagnostics::parse(&text, &name, btcs::diagnostics::Format::Json).map_err(|e| {
+        format!(
+            "{name} with {}: {e}",
+            overrides.iter().map(|o| o.text.as_str()).collect::<Vec<_>>().join(", ")
+        )
+    })?;
+    Ok((s, drawn))
+}
+
 /// The base seed: `seed`, or the scenario's random profile's own; an error when the
 /// scenario has no random profile.
 pub fn base_seed(scenario: &btcs::Scenario, seed: Option<u64>) -> Result<u64, String> {
@@ -100,6 +217,7 @@ pub fn run(
     scenario: &btcs::Scenario,
     n: usize,
     base: u64,
+    scatters: &[Scatter],
     jobs: usize,
     quiet: bool,
 ) -> Result<Vec<Realisation>, String> {
@@ -120,11 +238,11 @@ pub fn run(
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let one = |k: usize| -> Result<Realisation, String> {
-        let s = realisation_scenario(scenario, base, k);
+        let (s, drawn) = scattered_scenario(scenario, base, k, scatters)?;
         let seed = s.contact.irregularity.seed().unwrap_or(base);
         let outcome = btcs::simulate(&s).map_err(|e| format!("realisation {k} (seed {seed}): {e}"))?;
         bar.inc(1);
-        Ok(Realisation { index: k, seed, criteria: outcome.criteria })
+        Ok(Realisation { index: k, seed, drawn, criteria: outcome.criteria })
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
     let out = pool.install(|| (1..=n).into_par_iter().map(one).collect::<Result<Vec<_>, _>>());
@@ -215,20 +333,23 @@ pub fn montecarlo(
     scenario: &btcs::Scenario,
     n: usize,
     seed: Option<u64>,
+    scatters: &[Scatter],
     jobs: usize,
     quiet: bool,
     out: &Path,
     provenance: &btcs::output::Provenance,
 ) -> Result<Vec<Realisation>, String> {
     let base = base_seed(scenario, seed)?;
-    let realisations = run(scenario, n, base, jobs, quiet)?;
+    let realisations = run(scenario, n, base, scatters, jobs, quiet)?;
     let stats = statistics(&realisations);
     let estimates = constraints(&realisations);
-    let tables = Tables::of(&realisations, &stats, &estimates).map_err(|e| e.to_string())?;
+    let keys: Vec<&str> = scatters.iter().map(|s| s.key.as_str()).collect();
+    let tables = Tables::of(&realisations, &keys, &stats, &estimates).map_err(|e| e.to_string())?;
     let summary = json!({
         "title": scenario.title,
         "realisations": n,
         "base_seed": base,
+        "scattered": scatters.iter().map(|s| s.key.clone()).collect::<Vec<_>>(),
         "statistics": stats.iter().map(|(name, unit, s)| (name.clone(), json!({"unit": unit, "summary": s}))).collect::<serde_json::Map<_, _>>(),
         "constraints": estimates.iter().map(|c| (c.name.clone(), json!({
             "criterion": c.criterion, "kind": c.kind, "limit": c.limit, "violations": c.violations,
@@ -267,15 +388,25 @@ struct Tables {
 impl Tables {
     fn of(
         realisations: &[Realisation],
+        scattered: &[&str],
         stats: &[(String, String, Option<EnsembleSummary>)],
         estimates: &[ConstraintEstimate],
     ) -> std::io::Result<Self> {
         let names: Vec<&str> = stats.iter().map(|s| s.0.as_str()).collect();
         let realisations_csv = btcs::table::to_string(|t| {
-            t.row(["realisation", "seed"].into_iter().chain(names.iter().copied()).chain(["feasible"]))?;
+            t.row(
+                ["realisation", "seed"]
+                    .into_iter()
+                    .chain(scattered.iter().copied())
+                    .chain(names.iter().copied())
+                    .chain(["feasible"]),
+            )?;
             for r in realisations {
                 t.cell(r.index)?;
                 t.cell(r.seed)?;
+                for v in &r.drawn {
+                    t.cell(v)?;
+                }
                 for c in &r.criteria {
                     t.cell(c.value)?;
                 }

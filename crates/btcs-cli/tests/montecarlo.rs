@@ -79,7 +79,7 @@ fn the_ensemble_mean_square_response_is_the_transfer_functions() {
     let n = 120;
     let base = montecarlo::base_seed(&s, None).unwrap();
     assert_eq!(base, 11);
-    let rs = montecarlo::run(&s, n, base, 0, true).unwrap();
+    let rs = montecarlo::run(&s, n, base, &[], 0, true).unwrap();
     let squares: Vec<f64> = rs.iter().map(|r| r.criteria[0].value.powi(2)).collect();
     let stats = btcs::criteria::ensemble::summarise(&squares).unwrap();
     // The scenario's profile: the same spectrum, band, harmonics and seed.
@@ -128,6 +128,8 @@ fn the_files_are_the_same_for_any_thread_count_and_name_the_probabilities() {
             "5",
             "--jobs",
             jobs,
+            "--scatter",
+            "speed=normal(83.3, 1.0)",
             "-q",
             "--out",
             dir.join(out).to_str().unwrap(),
@@ -165,6 +167,13 @@ fn the_files_are_the_same_for_any_thread_count_and_name_the_probabilities() {
         .map(|l| l.split(',').nth(1).unwrap().to_string())
         .collect();
     assert_eq!(seeds, ["5", "6", "7", "8"]);
+    let header = std::fs::read_to_string(dir.join("one/realisations.csv"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    assert!(header.starts_with("realisation,seed,speed,"), "{header}");
     assert!(dir.join("one/convergence.png").exists() && dir.join("one/provenance.json").exists());
     // Without a random profile there is nothing to draw.
     let fryba = btcs(&[
@@ -178,4 +187,51 @@ fn the_files_are_the_same_for_any_thread_count_and_name_the_probabilities() {
     assert!(!fryba.status.success());
     assert!(String::from_utf8_lossy(&fryba.stderr).contains("needs a random rail profile"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn scattered_parameters_are_drawn_per_realisation_from_their_distribution() {
+    use montecarlo::{Distribution, Scatter};
+    let s = parse(&quarter_car());
+    let speed = Scatter::parse("speed=normal(30, 1.5)").unwrap();
+    assert_eq!(speed.distribution, Distribution::Normal { mean: 30.0, sd: 1.5 });
+    let mass = Scatter::parse("vehicles[0].vehicle.body_mass = uniform(3800, 4200)").unwrap();
+    let n = 400;
+    let (mut v, mut m) = (Vec::new(), Vec::new());
+    for k in 1..=n {
+        let (scenario, drawn) =
+            montecarlo::scattered_scenario(&s, 11, k, &[speed.clone(), mass.clone()]).unwrap();
+        // The drawn value is the scenario's: the key was set, and the file's checks ran.
+        assert_eq!(scenario.speed, drawn[0]);
+        assert_eq!(scenario.contact.irregularity.seed(), Some(11 + k as u64 - 1));
+        v.push(drawn[0]);
+        m.push(drawn[1]);
+    }
+    let sv = btcs::criteria::ensemble::summarise(&v).unwrap();
+    let sm = btcs::criteria::ensemble::summarise(&m).unwrap();
+    println!(
+        "speed: mean {:.4} σ {:.4}; body mass: mean {:.1} σ {:.2}, range [{:.1}, {:.1}]",
+        sv.mean, sv.std, sm.mean, sm.std, sm.min, sm.max
+    );
+    // Sampling bounds at 4 standard errors: the mean's SE is σ/√n, the σ's about σ/√(2n).
+    assert!((sv.mean - 30.0).abs() < 4.0 * 1.5 / (n as f64).sqrt(), "{}", sv.mean);
+    assert!((sv.std - 1.5).abs() < 4.0 * 1.5 / (2.0 * n as f64).sqrt(), "{}", sv.std);
+    let uniform_sd = 400.0 / 12f64.sqrt();
+    assert!((sm.mean - 4000.0).abs() < 4.0 * uniform_sd / (n as f64).sqrt(), "{}", sm.mean);
+    assert!(sm.min >= 3800.0 && sm.max <= 4200.0);
+    // The same realisation draws the same values; another scatter position other values.
+    let (_, again) = montecarlo::scattered_scenario(&s, 11, 7, &[speed.clone(), mass.clone()]).unwrap();
+    let (_, swapped) = montecarlo::scattered_scenario(&s, 11, 7, &[mass.clone(), speed.clone()]).unwrap();
+    assert_eq!(again[0], v[6]);
+    assert_ne!(swapped[1], again[0]);
+    // Bad input is named.
+    for bad in
+        ["speed=normal(30)", "speed=gauss(30, 1)", "speed=uniform(5, 1)", "speed=normal(30, -1)", "speed"]
+    {
+        assert!(Scatter::parse(bad).is_err(), "{bad}");
+    }
+    // A drawn value the scenario refuses stops with the realisation named.
+    let negative = Scatter::parse("speed=uniform(-2, -1)").unwrap();
+    let e = montecarlo::scattered_scenario(&s, 11, 2, &[negative]).unwrap_err();
+    assert!(e.contains("realisation 2") && e.contains("speed"), "{e}");
 }
