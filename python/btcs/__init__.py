@@ -162,18 +162,22 @@ def montecarlo(
     out: Optional[PathLike] = None,
     seed: Optional[int] = None,
     set: Overrides = None,
+    scatter: Optional[Dict[str, str]] = None,
     jobs: int = 0,
     progress: bool = False,
 ) -> Tables:
     """``btcs montecarlo``: the scenario over ``realisations`` of its random rail profile
     (realisation k draws seed ``seed + k - 1``; default the scenario's seed), in parallel on
-    ``jobs`` threads (the results do not depend on it). Returns the tables
+    ``jobs`` threads (the results do not depend on it). ``scatter`` draws scenario keys anew
+    per realisation: ``{"speed": "normal(83.3, 1.5)", "track.pad.stiffness":
+    "uniform(5e7, 8e7)"}``. Returns the tables
     (``"realisations"``, ``"statistics"``, ``"constraints"``, ``"convergence"``); with
     ``out`` the whole directory (figure, report, summary) stays there."""
     kind, text, name = _source(scenario)
     path, tmp = _study_dir(out)
     try:
-        _btcs.montecarlo(kind, text, name, _overrides(set), realisations, os.fspath(path), seed, jobs, not progress)
+        scatters = [f"{k}={v}" for k, v in (scatter or {}).items()]
+        _btcs.montecarlo(kind, text, name, _overrides(set), realisations, os.fspath(path), seed, scatters, jobs, not progress)
         return Tables(path, keep=tmp is None)
     finally:
         if tmp is not None:

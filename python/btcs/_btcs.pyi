@@ -19,6 +19,7 @@ def montecarlo(
     realisations: int,
     out: str,
     seed: Optional[int] = None,
+    scatter: List[str] = ...,
     jobs: int = 0,
     quiet: bool = True,
 ) -> None: ...

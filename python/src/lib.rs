@@ -358,7 +358,7 @@ fn sweep(
 
 /// `btcs montecarlo`: the scenario over `realisations` of its random profile, into `out`.
 #[pyfunction]
-#[pyo3(signature = (kind, text, name, overrides, realisations, out, seed=None, jobs=0, quiet=true))]
+#[pyo3(signature = (kind, text, name, overrides, realisations, out, seed=None, scatter=Vec::new(), jobs=0, quiet=true))]
 #[allow(clippy::too_many_arguments)]
 fn montecarlo(
     py: Python<'_>,
@@ -369,6 +369,7 @@ fn montecarlo(
     realisations: usize,
     out: PathBuf,
     seed: Option<u64>,
+    scatter: Vec<String>,
     jobs: usize,
     quiet: bool,
 ) -> PyResult<()> {
@@ -377,16 +378,19 @@ fn montecarlo(
     let s = load(py, &src, &overrides)?;
     // Checked and assembled once, with located errors, before the realisations.
     prepared(py, &src, &s)?;
+    let scatters = scatter
+        .iter()
+        .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(pyo3::exceptions::PyValueError::new_err)?;
     let provenance = btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
-    py.detach(|| btcs_cli::montecarlo::montecarlo(&s, realisations, seed, jobs, quiet, &out, &provenance))
-        .map(|_| ())
-        .map_err(|e| {
-            raise(
-                py,
-                "RunError",
-                (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>),
-            )
-        })
+    py.detach(|| {
+        btcs_cli::montecarlo::montecarlo(&s, realisations, seed, &scatters, jobs, quiet, &out, &provenance)
+    })
+    .map(|_| ())
+    .map_err(|e| {
+        raise(py, "RunError", (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>))
+    })
 }
 
 /// `btcs optimise`: the scenario's `[optimise]` study, into `out` (resumable there).

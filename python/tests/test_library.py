@@ -48,12 +48,13 @@ def test_sweep_returns_the_command_lines_table(tmp_path):
 def test_montecarlo_returns_the_command_lines_tables(tmp_path):
     # Three realisations of the pad-transition passage (shortened), from seed 4.
     short = {"analysis.duration": 0.25}
-    tables = btcs.montecarlo(PAD_STUDY, 3, out=tmp_path / "py", seed=4, set=short)
+    tables = btcs.montecarlo(PAD_STUDY, 3, out=tmp_path / "py", seed=4, set=short, scatter={"speed": "normal(83.3, 1.0)"})
     cli("montecarlo", str(PAD_STUDY), "-n", "3", "--seed", "4", "--set", "analysis.duration=0.25",
-        "--out", str(tmp_path / "cli"), "-q")
+        "--scatter", "speed=normal(83.3, 1.0)", "--out", str(tmp_path / "cli"), "-q")
     for f in ("realisations.csv", "statistics.csv", "constraints.csv", "convergence.csv"):
         assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
     assert list(tables["realisations"]["seed"]) == [4, 5, 6]
+    assert abs(tables["realisations"]["speed"].mean() - 83.3) < 3.0
     assert set(tables["constraints"]["constraint"]) == {"R_min", "W_max"}
     assert set(tables) == {"realisations", "statistics", "constraints", "convergence"}
 
