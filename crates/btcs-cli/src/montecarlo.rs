@@ -182,7 +182,8 @@ pub fn scattered_scenario(
     if scatters.is_empty() {
         return Ok((s, Vec::new()));
     }
-    let seed = base.wrapping_add(k as u64 - 1);
+    // The realisation's own seed (the one its profile is drawn with).
+    let seed = s.contact.irregularity.seed().unwrap_or(base);
     let drawn: Vec<f64> = scatters.iter().enumerate().map(|(j, sc)| sc.draw(seed, j)).collect();
     let overrides = scatters
         .iter()

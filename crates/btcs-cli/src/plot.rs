@@ -202,24 +202,12 @@ impl RunData {
 /// `envelopes.csv` (`envelope,x,max,t_max,min,t_min`) grouped by envelope; none when the
 /// run has no envelopes.
 fn read_envelopes(path: &Path) -> Result<Vec<EnvelopeData>, String> {
-    let Ok(text) = std::fs::read_to_string(path) else { return Ok(Vec::new()) };
-    let file = path.display().to_string();
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
     let mut out: Vec<EnvelopeData> = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| btcs::table::located(&file, &e))?;
-        let line = record.position().map_or(0, |p| p.line());
-        let num = |k: usize| {
-            record
-                .get(k)
-                .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| format!("{file}:{line}: expected envelope,x,max,t_max,min,t_min"))
-        };
-        let point = (num(1)?, num(2)?, num(4)?);
-        let name = record.get(0).unwrap_or_default();
+    for (name, v) in read_named_rows(path, "envelope,x,max,t_max,min,t_min", 5)? {
+        let point = (v[0], v[1], v[3]);
         match out.last_mut() {
-            Some((n, points)) if n == name => points.push(point),
-            _ => out.push((name.to_string(), vec![point])),
+            Some((n, points)) if *n == name => points.push(point),
+            _ => out.push((name, vec![point])),
         }
     }
     Ok(out)
@@ -228,27 +216,35 @@ fn read_envelopes(path: &Path) -> Result<Vec<EnvelopeData>, String> {
 /// `snapshots.csv` (`envelope,requested,time,x,value`) grouped by envelope and requested
 /// time; none when the run has no snapshots.
 fn read_snapshots(path: &Path) -> Result<Vec<SnapshotData>, String> {
+    let mut out: Vec<(f64, SnapshotData)> = Vec::new();
+    for (name, v) in read_named_rows(path, "envelope,requested,time,x,value", 4)? {
+        let (requested, time, point) = (v[0], v[1], (v[2], v[3]));
+        match out.last_mut() {
+            Some((r, (n, _, points))) if *n == name && *r == requested => points.push(point),
+            _ => out.push((requested, (name, time, vec![point]))),
+        }
+    }
+    Ok(out.into_iter().map(|(_, s)| s).collect())
+}
+
+/// The rows of a CSV table whose first column is a name and the next `numbers` columns are
+/// numbers (`header` names them in the error); none when the file does not exist. A row that
+/// is not so is an error with the file and line.
+fn read_named_rows(path: &Path, header: &str, numbers: usize) -> Result<Vec<(String, Vec<f64>)>, String> {
     let Ok(text) = std::fs::read_to_string(path) else { return Ok(Vec::new()) };
     let file = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
-    let mut out: Vec<(String, f64, SnapshotData)> = Vec::new();
+    let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| btcs::table::located(&file, &e))?;
         let line = record.position().map_or(0, |p| p.line());
-        let num = |k: usize| {
-            record
-                .get(k)
-                .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| format!("{file}:{line}: expected envelope,requested,time,x,value"))
-        };
-        let (requested, time, point) = (num(1)?, num(2)?, (num(3)?, num(4)?));
-        let name = record.get(0).unwrap_or_default();
-        match out.last_mut() {
-            Some((n, r, (_, _, points))) if n == name && *r == requested => points.push(point),
-            _ => out.push((name.to_string(), requested, (name.to_string(), time, vec![point]))),
-        }
+        let values = (1..=numbers)
+            .map(|k| record.get(k).and_then(|v| v.parse::<f64>().ok()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| format!("{file}:{line}: expected {header}"))?;
+        rows.push((record.get(0).unwrap_or_default().to_string(), values));
     }
-    Ok(out.into_iter().map(|(_, _, s)| s).collect())
+    Ok(rows)
 }
 
 /// An axis tick label: plain for ordinary magnitudes, in powers of ten for large or small ones

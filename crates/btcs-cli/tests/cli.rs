@@ -1146,3 +1146,31 @@ fn static_writes_the_state_along_the_structure_and_guards_its_directory() {
     assert_eq!(std::fs::read_to_string(mine.join("thesis.tex")).unwrap(), "chapter 1");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn plot_redraws_snapshots_and_envelopes_from_the_directory() {
+    // The figures read back from snapshots.csv and envelopes.csv are those drawn from the run.
+    let dir = scratch("replot");
+    let run = dir.join("run");
+    let o = btcs(&[
+        "simulate",
+        "examples/track/soft-to-stiff.toml",
+        "--out",
+        run.to_str().unwrap(),
+        "-q",
+        "--plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let drawn: Vec<(String, Vec<u8>)> = ["snapshots.svg", "envelopes.svg"]
+        .iter()
+        .map(|f| (f.to_string(), std::fs::read(run.join(f)).unwrap()))
+        .collect();
+    for (f, _) in &drawn {
+        std::fs::remove_file(run.join(f)).unwrap();
+    }
+    assert!(btcs(&["plot", run.to_str().unwrap()]).status.success());
+    for (f, bytes) in &drawn {
+        assert_eq!(&std::fs::read(run.join(f)).unwrap(), bytes, "{f}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
