@@ -15,7 +15,7 @@ use btcs_opt::{Constraint, DesignVariable, Domain, Evaluation, EvaluationError, 
 use crate::scenario::Scenario;
 use crate::study::parse_variable;
 pub use crate::study::{
-    Aggregate, Algorithm, LoadCase, ObjectiveSpec, OptimiseSpec, SenseSpec, StudyContext, TOTAL_VARIATION,
+    Aggregate, LoadCase, ObjectiveSpec, OptimiseSpec, SenseSpec, StudyContext, TOTAL_VARIATION,
 };
 
 /// A scenario bound to its study.
@@ -183,7 +183,7 @@ impl Problem for ScenarioProblem {
                 aggregate_constraint(&vals, c.lower_bound, self.spec.chance)
             })
             .collect();
-        Ok(Evaluation { objectives, constraints })
+        Ok(Evaluation::new(objectives, constraints))
     }
 }
 

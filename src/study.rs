@@ -64,10 +64,11 @@ pub struct OptimiseSpec {
     /// Random seed of the search (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
-    /// `nsga2` (default: the compromise set) or `pattern-search` (a constrained local
-    /// refinement of the design as written, `generations` = its iteration budget).
-    #[serde(default)]
-    pub algorithm: Algorithm,
+    /// The search algorithm, by its registered name (`btcs plugins`): `nsga2` (default: the
+    /// compromise set) or `pattern-search` (a constrained local refinement of the design as
+    /// written, `generations` = its iteration budget), or one a linked crate registers.
+    #[serde(default = "default_algorithm")]
+    pub algorithm: String,
     /// Pattern search only: weights of a weighted sum of the objectives (in minimisation
     /// form); default the first objective alone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -84,15 +85,8 @@ fn default_simplest_within() -> f64 {
     0.02
 }
 
-/// The search algorithm of a study.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algorithm {
-    /// NSGA-II: the set of compromise designs.
-    #[default]
-    Nsga2,
-    /// Compass search with feasibility rules: one design refined.
-    PatternSearch,
+fn default_algorithm() -> String {
+    "nsga2".into()
 }
 
 fn default_population() -> usize {
@@ -255,6 +249,13 @@ impl OptimiseSpec {
             v.push(Issue::new(
                 path.key("weights"),
                 format!("give one weight per objective ({})", self.objectives.len()),
+            ));
+        }
+        if !btcs_opt::search::algorithms().iter().any(|a| a.name == self.algorithm) {
+            let known: Vec<&str> = btcs_opt::search::algorithms().iter().map(|a| a.name).collect();
+            v.push(Issue::new(
+                path.key("algorithm"),
+                format!("no algorithm `{}`; registered: {}", self.algorithm, known.join(", ")),
             ));
         }
         if self.population < 4 || self.population % 2 == 1 {

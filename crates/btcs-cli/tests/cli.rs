@@ -784,7 +784,8 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
     // A resume against a changed study is refused.
     std::fs::write(&file, TINY_STUDY.edit("seed = 3", "seed = 4")).unwrap();
     let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "--resume", "-q"]);
-    assert!(!o.status.success() && text(&o.stderr).contains("another scenario"), "{}", text(&o.stderr));
+    let said = unwrapped(&o.stderr);
+    assert!(!o.status.success() && said.contains("belongs to another scenario"), "{said}");
     // The pareto table lists variables, objectives, constraints and feasibility.
     let pareto = std::fs::read_to_string(a.join("pareto.csv")).unwrap();
     assert!(

@@ -1,17 +1,18 @@
 //! The loop that drives any [`Optimizer`], kept outside the algorithms as in argmin: ask a
 //! batch, evaluate it (in parallel), tell the evaluations, report to an observer — which may
-//! log, draw progress, checkpoint the optimiser's state or stop the run.
+//! log, draw progress, checkpoint the optimiser's state or stop the run. The resumable study
+//! loop with its observers and checkpoints, on any [`crate::evaluator::Evaluator`], is
+//! [`crate::study`].
 
 use std::ops::ControlFlow;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
-
+use crate::evaluator::{Evaluator, Threads, scored};
 use crate::{Evaluation, Optimizer, Problem};
 
 /// Evaluates `designs` in parallel on rayon's pool; results in the designs' order, so they do
 /// not depend on the thread count. A design whose evaluation fails is scored as infeasible
-/// beyond any other (NaN objectives and constraints: infinite violation).
+/// beyond any other (NaN objectives and constraints: infinite violation), its reason kept in
+/// [`Evaluation::failure`].
 pub fn evaluate_all(problem: &dyn Problem, designs: &[Vec<f64>]) -> Vec<Evaluation> {
     evaluate_all_reporting(problem, designs, &|_, _| {})
 }
@@ -24,37 +25,26 @@ pub fn evaluate_all_reporting(
     designs: &[Vec<f64>],
     done: &(dyn Fn(usize, usize) + Sync),
 ) -> Vec<Evaluation> {
-    let (n_obj, n_con) = (problem.objectives().len(), problem.constraints().len());
-    let finished = AtomicUsize::new(0);
-    designs
-        .par_iter()
-        .map(|d| {
-            let e = problem.evaluate(d).unwrap_or_else(|_| Evaluation {
-                objectives: vec![f64::NAN; n_obj],
-                constraints: vec![f64::NAN; n_con.max(1)],
-            });
-            done(finished.fetch_add(1, Ordering::Relaxed) + 1, designs.len());
-            e
-        })
-        .collect()
+    scored(problem, Threads.evaluate(problem, designs, done))
 }
 
 /// One ask–evaluate–tell round; returns the number of designs evaluated (0: converged).
 pub fn step<O: Optimizer + ?Sized>(optimizer: &mut O, problem: &dyn Problem) -> usize {
-    step_reporting(optimizer, problem, &|_, _| {})
+    step_with(optimizer, problem, &Threads, &|_, _| {})
 }
 
-/// As [`step`], reporting each completed evaluation as [`evaluate_all_reporting`] does.
-pub fn step_reporting<O: Optimizer + ?Sized>(
+/// As [`step`], with the batch evaluated by `evaluator`, reporting each completed evaluation.
+pub fn step_with<O: Optimizer + ?Sized>(
     optimizer: &mut O,
     problem: &dyn Problem,
+    evaluator: &dyn Evaluator,
     done: &(dyn Fn(usize, usize) + Sync),
 ) -> usize {
     let designs = optimizer.ask(problem);
     if designs.is_empty() {
         return 0;
     }
-    let evaluations = evaluate_all_reporting(problem, &designs, done);
+    let evaluations = scored(problem, evaluator.evaluate(problem, &designs, done));
     let n = designs.len();
     optimizer.tell(problem, designs, evaluations);
     n

@@ -7,22 +7,33 @@
 //! (logging, progress, checkpoints), stay outside the optimiser.
 //!
 //! This crate holds the stage's vocabulary and extension points, the ask/tell loop
-//! ([`executor`]), NSGA-II with constrained domination ([`nsga2`], on [`pareto`]'s sorting,
-//! crowding and hypervolume), a serialisable generator ([`rng`]) and standard test problems
-//! ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
+//! ([`executor`]) and the resumable study loop around it ([`study`]: observers, checkpoints,
+//! history) with its [`evaluator`]s (threads here; MPI ranks in `btcs-cli`), the algorithms
+//! as plugins ([`search`]: NSGA-II with constrained domination, [`nsga2`], on [`pareto`]'s
+//! sorting, crowding and hypervolume; compass search, [`pattern`]), the choice of designs
+//! from a final population ([`select`]), a serialisable generator ([`rng`]) and standard test
+//! problems ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
 //! in the layer that binds a scenario to a [`Problem`].
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod evaluator;
 pub mod executor;
 pub mod nsga2;
 pub mod pareto;
 pub mod pattern;
 pub mod rng;
+pub mod search;
+pub mod select;
+pub mod study;
 pub mod test_problems;
 
 use serde::{Deserialize, Serialize};
+
+// For `register_algorithm!` in other crates.
+#[doc(hidden)]
+pub use inventory;
 
 /// The admissible values of one design variable.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -123,6 +134,28 @@ pub struct Evaluation {
     /// Constraint criterion values, in the problem's order.
     #[serde(with = "lossless::vec")]
     pub constraints: Vec<f64>,
+    /// Why the design could not be evaluated, when it could not (its values are then NaN:
+    /// infeasible beyond any other design). Kept in checkpoints and reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+impl Evaluation {
+    /// A design's objective and constraint values.
+    pub fn new(objectives: Vec<f64>, constraints: Vec<f64>) -> Self {
+        Self { objectives, constraints, failure: None }
+    }
+
+    /// The evaluation of a design of `problem` that failed with `error`: NaN objectives and
+    /// constraints (at least one, so that even an unconstrained problem ranks it last) and
+    /// the reason.
+    pub fn failed(problem: &dyn Problem, error: &EvaluationError) -> Self {
+        Self {
+            objectives: vec![f64::NAN; problem.objectives().len()],
+            constraints: vec![f64::NAN; problem.constraints().len().max(1)],
+            failure: Some(error.0.clone()),
+        }
+    }
 }
 
 /// Serde for numbers that may be infinite or NaN (a failed evaluation, an extreme's crowding
@@ -245,12 +278,14 @@ mod tests {
         let e = Evaluation {
             objectives: vec![f64::NAN, 1.0 / 3.0],
             constraints: vec![f64::INFINITY, f64::NEG_INFINITY],
+            failure: Some("the wheel left the beam".into()),
         };
         let text = serde_json::to_string(&e).unwrap();
         let back: Evaluation = serde_json::from_str(&text).unwrap();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert!(back.objectives[0].is_nan() && back.objectives[1].to_bits() == (1.0f64 / 3.0).to_bits());
         assert_eq!(bits(&back.constraints), bits(&e.constraints));
+        assert_eq!(back.failure, e.failure);
         // A hand-edited value is an error, not a panic.
         assert!(serde_json::from_str::<Evaluation>(r#"{"objectives":["lots"],"constraints":[]}"#).is_err());
     }

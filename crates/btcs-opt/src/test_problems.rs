@@ -120,7 +120,7 @@ impl Problem for TestProblem {
                 (vec![f1, f2], g)
             }
         };
-        Ok(Evaluation { objectives, constraints })
+        Ok(Evaluation::new(objectives, constraints))
     }
 }
 

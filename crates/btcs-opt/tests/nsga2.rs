@@ -146,10 +146,7 @@ impl btcs_opt::Problem for Bowl {
         &self.2
     }
     fn evaluate(&self, x: &[f64]) -> Result<btcs_opt::Evaluation, btcs_opt::EvaluationError> {
-        Ok(btcs_opt::Evaluation {
-            objectives: vec![(x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2)],
-            constraints: vec![x[0]],
-        })
+        Ok(btcs_opt::Evaluation::new(vec![(x[0] - 2.0).powi(2) + (x[1] - 1.0).powi(2)], vec![x[0]]))
     }
 }
 

@@ -13,7 +13,7 @@ use super::*;
 pub(super) fn figures(
     out: &Path,
     problem: &ScenarioProblem,
-    opt: &Search,
+    opt: &dyn Search,
     chosen: &Member,
     history: &[HistoryRow],
     units: &[(String, String)],

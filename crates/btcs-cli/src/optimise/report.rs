@@ -9,8 +9,8 @@ use btcs::opt::nsga2::Member;
 use btcs::optimise::{OptimiseSpec, ScenarioProblem};
 
 use super::figures::figures;
-use super::select::{compromise, simplest};
 use btcs::model::controls::ControlFunction;
+use btcs::opt::select::{compromise, simplest};
 
 use super::*;
 
@@ -20,7 +20,7 @@ pub(super) fn finish(
     scenario: &btcs::Scenario,
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
-    state: &Checkpoint,
+    state: &StudyState,
     out: &Path,
     quiet: bool,
 ) -> Result<(), String> {
@@ -67,7 +67,7 @@ pub(super) fn remove_stale_stages(out: &Path) {
 /// first, so that a set caught half-moved (a kill between two renames) is not described as
 /// complete; the new manifest, written last, lists the files and the generation and
 /// evaluations they describe.
-pub(super) fn publish(stage: &Path, out: &Path, state: &Checkpoint) -> Result<(), String> {
+pub(super) fn publish(stage: &Path, out: &Path, state: &StudyState) -> Result<(), String> {
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     let manifest = out.join(MANIFEST);
     match std::fs::remove_file(&manifest) {
@@ -103,10 +103,10 @@ pub(super) fn write_results(
     scenario: &btcs::Scenario,
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
-    state: &Checkpoint,
+    state: &StudyState,
     stage: &Path,
 ) -> Result<(), String> {
-    let opt = &state.optimizer;
+    let opt: &dyn Search = state.optimizer.as_ref();
     // pareto.csv: the first front, feasible or not.
     let header: Vec<String> = problem
         .variables()
@@ -136,7 +136,8 @@ pub(super) fn write_results(
     })
     .map_err(|e| format!("pareto.csv: {e}"))?;
     write_atomically(&stage.join("pareto.csv"), &csv)?;
-    let chosen = compromise(opt);
+    let members = opt.members();
+    let chosen = compromise(&members).ok_or("the study has no designs")?;
     // The compromise's controlling functions: x, value per knot.
     let best = problem.scenario_for(&chosen.design);
     write_atomically(&stage.join("compromise.csv"), &functions_csv(&best, None))?;
@@ -205,7 +206,7 @@ pub(super) fn write_results(
         "Controlling functions of the compromise (`compromise.csv`): {}.\n",
         design_list(problem, &chosen.design)
     );
-    let simple = simplest(opt, problem, chosen, spec.simplest_within);
+    let simple = simplest(&members, chosen, spec.simplest_within, &|d| problem.total_variation(d));
     let _ = writeln!(
         r,
         "Simplest design within {:.0} % of the compromise in every objective (least total variation of the knot values: {:.4} against the compromise's {:.4}; `simplest.csv`): {}.\n",
@@ -235,6 +236,24 @@ pub(super) fn write_results(
             "\nConstraints on the compromise: {}.\n",
             constraint_verdicts(after).unwrap_or_else(|| "none defined".into())
         );
+    }
+    if !state.failures.is_empty() {
+        // Failed designs count as infeasible in the search; their reasons belong in the report.
+        let _ = writeln!(
+            r,
+            "## Designs that could not be evaluated\n\n{} design(s) failed and were ranked below every other:\n\n| generation | design | reason |\n|---:|---|---|",
+            state.failures.len()
+        );
+        for f in &state.failures {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} |",
+                f.round,
+                design_list(problem, &f.design),
+                f.reason.replace('|', "\\|")
+            );
+        }
+        let _ = writeln!(r);
     }
     let _ = writeln!(r, "## Figures\n");
     for (file, caption) in figs {
