@@ -576,6 +576,12 @@ fn plugins() -> Vec<(String, String, String, String, String)> {
             let schema = (d.schema)(&mut generator).to_value().to_string();
             (d.kind.to_string(), d.name.to_string(), d.summary.to_string(), schema, d.example.to_string())
         })
+        // The optimisation stage's search algorithms, as `btcs plugins` lists them after the
+        // model's plugins (their settings are `[optimise]`'s own keys: no schema of their own).
+        .chain(btcs::opt::search::algorithms().into_iter().map(|a| {
+            let example = format!("[optimise] algorithm = \"{}\"", a.name);
+            ("algorithm".to_string(), a.name.to_string(), a.summary.to_string(), "{}".to_string(), example)
+        }))
         .collect()
 }
 

@@ -19,7 +19,7 @@ def test_schema_plugins_and_trains_are_the_command_lines():
         assert f"  {p['name']}" in listed, p["name"]
         assert isinstance(p["schema"], dict)
     kinds = [line[:-1] for line in listed.splitlines() if line and not line.startswith(" ") and line.endswith(":")]
-    assert sorted({p["kind"] for p in plugins}) == sorted(kinds) and len(kinds) == 8
+    assert sorted({p["kind"] for p in plugins}) == sorted(kinds) and len(kinds) == 9
     text = cli("trains").stdout
     trains = btcs.trains()
     assert {"hslm-a1", "crh", "perspective"} <= {t["name"] for t in trains}

@@ -2,6 +2,7 @@
 
 #![forbid(unsafe_code)]
 
+use btcs_cli::spread::Spread;
 use btcs_cli::{optimise, plot, plugins, sweep};
 
 use std::io::IsTerminal;
@@ -200,6 +201,29 @@ enum Command {
 fn main() -> ExitCode {
     plugins::link_all();
     let cli = Cli::parse();
+    // Under `mpirun` (feature `mpi`), rank 0 runs the command and the other ranks evaluate
+    // what it shares out (`cluster.rs`, docs/cluster.md).
+    #[cfg(feature = "mpi")]
+    let master = match btcs_cli::cluster::start() {
+        Ok(btcs_cli::cluster::Role::Worker(w)) => return mpi_worker(&w, cli.command),
+        Ok(btcs_cli::cluster::Role::Master(m)) => Some(std::cell::RefCell::new(m)),
+        Ok(btcs_cli::cluster::Role::Alone) => None,
+        Err(e) => {
+            eprintln!("btcs: MPI: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    #[cfg(feature = "mpi")]
+    let spread = |jobs: usize| match &master {
+        Some(m) => {
+            // The master's own evaluations run on the global pool, its MPI calls on this thread.
+            let _ = rayon::ThreadPoolBuilder::new().num_threads(jobs).build_global();
+            Spread::Ranks(m)
+        }
+        None => Spread::Threads(jobs),
+    };
+    #[cfg(not(feature = "mpi"))]
+    let spread = Spread::Threads;
     let result = match cli.command {
         Command::Simulate { file, out, quiet, set, plots, vehicle, format, strict } => {
             match simulate(&file, &out, quiet, &set, plots.then_some(vehicle.as_deref()), format) {
@@ -219,8 +243,14 @@ fn main() -> ExitCode {
             })?;
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
             let how = optimise::Invocation { resume, stop_after, jobs, quiet, provenance };
-            optimise::optimise(&s, &spec, &out, &how)
-                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+            match spread(jobs) {
+                #[cfg(feature = "mpi")]
+                Spread::Ranks(m) => {
+                    optimise::optimise_with(&s, &spec, &out, &how, &btcs_cli::cluster::MasterEvaluator(m))
+                }
+                _ => optimise::optimise(&s, &spec, &out, &how),
+            }
+            .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Sweep { file, speeds, trains, out, jobs, quiet, set } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
@@ -231,7 +261,7 @@ fn main() -> ExitCode {
                 None => vec![],
             };
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
-            sweep::sweep(&s, &speeds, &trains, jobs, quiet, &out, &provenance)
+            sweep::sweep_with(&s, &speeds, &trains, &spread(jobs), quiet, &out, &provenance)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Montecarlo { file, realisations, seed, scatter, out, jobs, quiet, set } => (|| {
@@ -246,18 +276,10 @@ fn main() -> ExitCode {
                 .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(|e| vec![Report::msg(e)])?;
-            btcs_cli::montecarlo::montecarlo(
-                &s,
-                realisations,
-                seed,
-                &scatters,
-                jobs,
-                quiet,
-                &out,
-                &provenance,
-            )
-            .map(|_| ())
-            .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
+            let study = btcs_cli::montecarlo::Study { realisations, seed, scatters: &scatters };
+            btcs_cli::montecarlo::montecarlo_with(&s, &study, &spread(jobs), quiet, &out, &provenance)
+                .map(|_| ())
+                .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
         })(),
         Command::Check { file, set } => check(&file, &set),
         Command::Plugins => {
@@ -285,6 +307,65 @@ fn main() -> ExitCode {
 }
 
 type CliResult = Result<(), Vec<Report>>;
+
+/// A rank other than 0 of an MPI job: builds the same problem as rank 0 from the same files
+/// and computes what rank 0 shares out, writing nothing; for a command that shares nothing,
+/// waits for rank 0 to finish.
+#[cfg(feature = "mpi")]
+fn mpi_worker(w: &btcs_cli::cluster::Worker, command: Command) -> ExitCode {
+    let pool = |jobs: usize| {
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(jobs).build_global();
+    };
+    let served: CliResult = match command {
+        Command::Optimise { file, set, jobs, .. } => (|| {
+            pool(jobs);
+            let s = load(&file, &set)?;
+            let spec = s.optimise.clone().ok_or_else(|| vec![Report::msg("no [optimise] section")])?;
+            w.serve_problem(&btcs::optimise::ScenarioProblem::new(&s, &spec));
+            Ok(())
+        })(),
+        Command::Sweep { file, speeds, trains, jobs, set, .. } => (|| {
+            pool(jobs);
+            let s = load(&file, &set)?;
+            let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
+            let trains = match trains {
+                Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
+                None => vec![],
+            };
+            let cases = sweep::cases(&s, &speeds, &trains).map_err(|e| vec![Report::msg(e)])?;
+            let run = |k: usize| sweep::run_case(&s, !trains.is_empty(), &cases[k]);
+            w.serve(&btcs_cli::spread::task_bytes(&run));
+            Ok(())
+        })(),
+        Command::Montecarlo { file, seed, scatter, jobs, set, .. } => (|| {
+            pool(jobs);
+            let s = load(&file, &set)?;
+            let base = btcs_cli::montecarlo::base_seed(&s, seed).map_err(|e| vec![Report::msg(e)])?;
+            let scatters = scatter
+                .iter()
+                .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| vec![Report::msg(e)])?;
+            let run = |k: usize| btcs_cli::montecarlo::realisation(&s, base, k + 1, &scatters);
+            w.serve(&btcs_cli::spread::task_bytes(&run));
+            Ok(())
+        })(),
+        _ => {
+            w.idle();
+            Ok(())
+        }
+    };
+    match served {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(reports) => {
+            // Rank 0 reads the same files and reports the same mistake; a worker says it once.
+            for r in reports {
+                eprintln!("btcs (MPI worker): {r:?}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
 
 /// Reads the scenario `file` with its `--set` overrides (`btcs::source::load`).
 fn load(file: &Path, overrides: &[String]) -> Result<btcs::Scenario, Vec<Report>> {
@@ -627,5 +708,12 @@ fn print_plugins() {
             }
         }
         out!("      example: {}", d.example);
+    }
+    // The optimisation stage's plugins: search algorithms (`[optimise] algorithm = "…"`; their
+    // settings are the section's population, seed and weights).
+    out!("\nalgorithm:");
+    for a in btcs::opt::search::algorithms() {
+        out!("  {:<30} {}", a.name, a.summary);
+        out!("      example: [optimise] algorithm = \"{}\"", a.name);
     }
 }

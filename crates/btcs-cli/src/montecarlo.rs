@@ -29,14 +29,15 @@ use std::path::Path;
 use btcs::criteria::ensemble::{EnsembleSummary, Z95, summarise, wilson};
 use btcs::pipeline::CriterionValue;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde_json::json;
+
+use crate::spread::Spread;
 
 /// Most realisations one call runs.
 pub const MAX_REALISATIONS: usize = 1_000_000;
 
 /// One realisation's result.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Realisation {
     /// Its number, 1-based.
     pub index: usize,
@@ -45,6 +46,7 @@ pub struct Realisation {
     /// The values drawn for the scattered parameters, in their order.
     pub drawn: Vec<f64>,
     /// Its criteria, in scenario order.
+    #[serde(with = "crate::spread::criteria_wire")]
     pub criteria: Vec<CriterionValue>,
 }
 
@@ -222,6 +224,31 @@ pub fn run(
     jobs: usize,
     quiet: bool,
 ) -> Result<Vec<Realisation>, String> {
+    run_with(scenario, n, base, scatters, &Spread::Threads(jobs), quiet)
+}
+
+/// Realisation `k` (1-based) from `base`: its scenario drawn and simulated.
+pub fn realisation(
+    scenario: &btcs::Scenario,
+    base: u64,
+    k: usize,
+    scatters: &[Scatter],
+) -> Result<Realisation, String> {
+    let (s, drawn) = scattered_scenario(scenario, base, k, scatters)?;
+    let seed = s.contact.irregularity.seed().unwrap_or(base);
+    let outcome = btcs::simulate(&s).map_err(|e| format!("realisation {k} (seed {seed}): {e}"))?;
+    Ok(Realisation { index: k, seed, drawn, criteria: outcome.criteria })
+}
+
+/// [`run`] with the realisations computed where `spread` says (threads, or MPI ranks).
+pub fn run_with(
+    scenario: &btcs::Scenario,
+    n: usize,
+    base: u64,
+    scatters: &[Scatter],
+    spread: &Spread,
+    quiet: bool,
+) -> Result<Vec<Realisation>, String> {
     if n == 0 || n > MAX_REALISATIONS {
         return Err(format!("--realisations {n}: expected 1 … {MAX_REALISATIONS}"));
     }
@@ -238,15 +265,8 @@ pub fn run(
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let one = |k: usize| -> Result<Realisation, String> {
-        let (s, drawn) = scattered_scenario(scenario, base, k, scatters)?;
-        let seed = s.contact.irregularity.seed().unwrap_or(base);
-        let outcome = btcs::simulate(&s).map_err(|e| format!("realisation {k} (seed {seed}): {e}"))?;
-        bar.inc(1);
-        Ok(Realisation { index: k, seed, drawn, criteria: outcome.criteria })
-    };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
-    let out = pool.install(|| (1..=n).into_par_iter().map(one).collect::<Result<Vec<_>, _>>());
+    let one = |k: usize| realisation(scenario, base, k + 1, scatters);
+    let out = spread.map(n, &one, &|_, _| bar.inc(1));
     bar.finish_and_clear();
     out
 }
@@ -340,8 +360,33 @@ pub fn montecarlo(
     out: &Path,
     provenance: &btcs::output::Provenance,
 ) -> Result<Vec<Realisation>, String> {
+    let study = Study { realisations: n, seed, scatters };
+    montecarlo_with(scenario, &study, &Spread::Threads(jobs), quiet, out, provenance)
+}
+
+/// What a Monte Carlo draws: `realisations` realisations from the base `seed` (default the
+/// profile's own), with `scatters` drawn per realisation.
+pub struct Study<'a> {
+    /// How many realisations.
+    pub realisations: usize,
+    /// The base seed, if given.
+    pub seed: Option<u64>,
+    /// The scattered parameters.
+    pub scatters: &'a [Scatter],
+}
+
+/// [`montecarlo`] with the realisations computed where `spread` says (threads, or MPI ranks).
+pub fn montecarlo_with(
+    scenario: &btcs::Scenario,
+    study: &Study,
+    spread: &Spread,
+    quiet: bool,
+    out: &Path,
+    provenance: &btcs::output::Provenance,
+) -> Result<Vec<Realisation>, String> {
+    let Study { realisations: n, seed, scatters } = *study;
     let base = base_seed(scenario, seed)?;
-    let realisations = run(scenario, n, base, scatters, jobs, quiet)?;
+    let realisations = run_with(scenario, n, base, scatters, spread, quiet)?;
     let stats = statistics(&realisations);
     let estimates = constraints(&realisations);
     let keys: Vec<&str> = scatters.iter().map(|s| s.key.as_str()).collect();

@@ -12,7 +12,8 @@ use std::path::Path;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plotters::prelude::*;
-use rayon::prelude::*;
+
+use crate::spread::Spread;
 
 /// Speeds in km/h from `from:to:step` (inclusive of `to` within round-off).
 pub fn parse_speeds(spec: &str) -> Result<Vec<f64>, String> {
@@ -50,10 +51,51 @@ pub fn parse_trains(spec: &str) -> Result<Vec<String>, String> {
 }
 
 /// One case's result: its criteria `(name, value, unit, limits)`.
-struct CaseResult {
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct CaseResult {
     train: String,
     speed_kmh: f64,
+    #[serde(with = "crate::spread::criteria_wire")]
     criteria: Vec<btcs::pipeline::CriterionValue>,
+}
+
+/// The cases of a sweep, `(train, speed in km/h)`, train by train: the scenario's own train
+/// (or `scenario`) when `trains` is empty.
+pub fn cases(
+    scenario: &btcs::Scenario,
+    speeds: &[f64],
+    trains: &[String],
+) -> Result<Vec<(String, f64)>, String> {
+    if !trains.is_empty() && scenario.train.is_none() {
+        return Err("--trains replaces the scenario's [train], but it has none".into());
+    }
+    if scenario.criteria.is_empty() {
+        return Err("the scenario defines no [[criteria]]: a sweep tabulates criteria".into());
+    }
+    let train_names: Vec<String> = if trains.is_empty() {
+        vec![scenario.train.as_ref().map_or_else(|| "scenario".to_string(), |t| t.name.clone())]
+    } else {
+        trains.to_vec()
+    };
+    Ok(train_names.iter().flat_map(|t| speeds.iter().map(move |&v| (t.clone(), v))).collect())
+}
+
+/// Runs one case: the scenario at its speed, with its train when `replace_train`.
+pub fn run_case(
+    scenario: &btcs::Scenario,
+    replace_train: bool,
+    (train, kmh): &(String, f64),
+) -> Result<CaseResult, String> {
+    let case = btcs::optimise::LoadCase {
+        name: None,
+        train: replace_train.then(|| train.clone()),
+        speed: Some(kmh / 3.6),
+        seed: None,
+        realisations: None,
+    };
+    let s = scenario.with_case(&case);
+    let outcome = btcs::simulate(&s).map_err(|e| format!("{train} at {kmh} km/h: {e}"))?;
+    Ok(CaseResult { train: train.clone(), speed_kmh: *kmh, criteria: outcome.criteria })
 }
 
 /// Runs every case and writes `sweep.csv`, `envelope.csv` (several trains), `resonance.png/svg`
@@ -67,19 +109,23 @@ pub fn sweep(
     out: &Path,
     provenance: &btcs::output::Provenance,
 ) -> Result<(), String> {
-    if !trains.is_empty() && scenario.train.is_none() {
-        return Err("--trains replaces the scenario's [train], but it has none".into());
-    }
-    if scenario.criteria.is_empty() {
-        return Err("the scenario defines no [[criteria]]: a sweep tabulates criteria".into());
-    }
-    let train_names: Vec<String> = if trains.is_empty() {
-        vec![scenario.train.as_ref().map_or_else(|| "scenario".to_string(), |t| t.name.clone())]
-    } else {
-        trains.to_vec()
-    };
-    let cases: Vec<(String, f64)> =
-        train_names.iter().flat_map(|t| speeds.iter().map(move |&v| (t.clone(), v))).collect();
+    sweep_with(scenario, speeds, trains, &Spread::Threads(jobs), quiet, out, provenance)
+}
+
+/// [`sweep`] with its cases computed where `spread` says (threads, or MPI ranks).
+pub fn sweep_with(
+    scenario: &btcs::Scenario,
+    speeds: &[f64],
+    trains: &[String],
+    spread: &Spread,
+    quiet: bool,
+    out: &Path,
+    provenance: &btcs::output::Provenance,
+) -> Result<(), String> {
+    let cases = cases(scenario, speeds, trains)?;
+    // The trains in their order (each has a case at every speed).
+    let mut train_names: Vec<String> = cases.iter().map(|c| c.0.clone()).collect();
+    train_names.dedup();
     let bar = ProgressBar::with_draw_target(
         Some(cases.len() as u64),
         if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
@@ -90,22 +136,8 @@ pub fn sweep(
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let run_case = |(train, kmh): &(String, f64)| -> Result<CaseResult, String> {
-        let case = btcs::optimise::LoadCase {
-            name: None,
-            train: (!trains.is_empty()).then(|| train.clone()),
-            speed: Some(kmh / 3.6),
-            seed: None,
-            realisations: None,
-        };
-        let s = scenario.with_case(&case);
-        let outcome = btcs::simulate(&s).map_err(|e| format!("{train} at {kmh} km/h: {e}"))?;
-        bar.inc(1);
-        Ok(CaseResult { train: train.clone(), speed_kmh: *kmh, criteria: outcome.criteria })
-    };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| e.to_string())?;
-    let results: Vec<CaseResult> =
-        pool.install(|| cases.par_iter().map(run_case).collect::<Result<Vec<_>, _>>())?;
+    let run = |k: usize| run_case(scenario, !trains.is_empty(), &cases[k]);
+    let results: Vec<CaseResult> = spread.map(cases.len(), &run, &|_, _| bar.inc(1))?;
     bar.finish_and_clear();
 
     let names: Vec<String> = results[0].criteria.iter().map(|c| c.name.clone()).collect();

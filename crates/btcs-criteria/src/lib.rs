@@ -65,7 +65,7 @@ pub enum Span {
 /// What a criterion read of one response: the recorded channels, the time window and the
 /// low-pass cutoff it applied. Reports and figures draw exactly this, so a figure cannot
 /// show a signal the value was not taken from.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Basis {
     /// The channels read (probe names, `<vehicle>.wheel<j>.contact`, …).
     pub channels: Vec<String>,
@@ -139,7 +139,7 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
 }
 
 /// Inequality limits on a criterion's value: `lower ≤ value ≤ upper`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
     /// Lower limit, if any.
     pub lower: Option<f64>,
