@@ -65,8 +65,10 @@ pub struct OptimiseSpec {
     #[serde(default = "default_seed")]
     pub seed: u64,
     /// The search algorithm, by its registered name (`btcs plugins`): `nsga2` (default: the
-    /// compromise set) or `pattern-search` (a constrained local refinement of the design as
-    /// written, `generations` = its iteration budget), or one a linked crate registers.
+    /// compromise set), `parego` (Gaussian-process surrogates: a front from few designs,
+    /// `population` per round after 2 × `population` to start), `pattern-search` (a
+    /// constrained local refinement of the design as written, `generations` = its iteration
+    /// budget), or one a linked crate registers.
     #[serde(default = "default_algorithm")]
     pub algorithm: String,
     /// Pattern search only: weights of a weighted sum of the objectives (in minimisation

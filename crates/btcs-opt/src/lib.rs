@@ -10,7 +10,8 @@
 //! ([`executor`]) and the resumable study loop around it ([`study`]: observers, checkpoints,
 //! history) with its [`evaluator`]s (threads here; MPI ranks in `btcs-cli`), the algorithms
 //! as plugins ([`search`]: NSGA-II with constrained domination, [`nsga2`], on [`pareto`]'s
-//! sorting, crowding and hypervolume; compass search, [`pattern`]), the choice of designs
+//! sorting, crowding and hypervolume; compass search, [`pattern`]; ParEGO on Gaussian-process
+//! models, [`parego`] on [`gp`], for studies of few, costly designs), the choice of designs
 //! from a final population ([`select`]), a serialisable generator ([`rng`]) and standard test
 //! problems ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
 //! in the layer that binds a scenario to a [`Problem`].
@@ -20,7 +21,9 @@
 
 pub mod evaluator;
 pub mod executor;
+pub mod gp;
 pub mod nsga2;
+pub mod parego;
 pub mod pareto;
 pub mod pattern;
 pub mod rng;

@@ -164,7 +164,7 @@ impl Nsga2 {
         self.population.iter().filter(|m| m.rank == 0).collect()
     }
 
-    fn bounds(domain: &Domain) -> (f64, f64) {
+    pub(crate) fn bounds(domain: &Domain) -> (f64, f64) {
         match domain {
             Domain::Continuous { lower, upper } => (*lower, *upper),
             Domain::Integer { lower, upper } => (*lower as f64, *upper as f64),
@@ -172,7 +172,7 @@ impl Nsga2 {
         }
     }
 
-    fn decode(domain: &Domain, gene: f64) -> f64 {
+    pub(crate) fn decode(domain: &Domain, gene: f64) -> f64 {
         match domain {
             Domain::Catalogue { values } => {
                 let i = gene.round().clamp(0.0, values.len().saturating_sub(1) as f64) as usize;
@@ -183,7 +183,7 @@ impl Nsga2 {
     }
 
     /// Repairs genes to their domain's search coordinates (integer and index genes rounded).
-    fn repair(domain: &Domain, gene: f64) -> f64 {
+    pub(crate) fn repair(domain: &Domain, gene: f64) -> f64 {
         let (lo, hi) = Self::bounds(domain);
         let g = gene.clamp(lo, hi);
         match domain {

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::nsga2::{Member, Nsga2, Nsga2Settings};
+use crate::parego::{Parego, ParegoSettings};
 use crate::pattern::{PatternSearch, PatternSettings};
 use crate::{Optimizer, Problem};
 
@@ -127,4 +128,26 @@ register_algorithm! {
         weights: s.weights.clone(),
         ..PatternSettings::default()
     })),
+}
+
+#[typetag::serde(name = "parego")]
+impl Search for Parego {
+    fn members(&self) -> Vec<&Member> {
+        self.archive.iter().collect()
+    }
+    fn generation(&self) -> usize {
+        self.round
+    }
+    fn label(&self) -> String {
+        format!("ParEGO (Gaussian-process surrogates), {} designs per round", self.settings.batch)
+    }
+    fn fits(&self, problem: &dyn Problem) -> Result<(), String> {
+        Parego::fits(self, problem)
+    }
+}
+
+register_algorithm! {
+    name: "parego",
+    summary: "ParEGO with Gaussian-process models of objectives and constraints: few, costly designs",
+    build: |s| Box::new(Parego::new(ParegoSettings { batch: s.population, seed: s.seed, ..ParegoSettings::default() })),
 }
