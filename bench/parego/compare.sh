@@ -3,7 +3,8 @@
 # round per invocation (--stop-after 1, --resume) so that every round's checkpoint is kept;
 # hypervolume.py then draws the hypervolume of the feasible designs found so far against the
 # passages spent, both on one reference point. Usage (from the repository root, after
-# `cargo build --release -p btcs-cli`): bench/parego/compare.sh [OUT]   (about 5 minutes on 2 cores)
+# `cargo build --release -p btcs-cli`): bench/parego/compare.sh [OUT]   (about 4 minutes on 2 cores;
+# PYTHON=a Python with matplotlib draws the figure)
 set -euo pipefail
 out=${1:-target/bench-parego}
 btcs=target/release/btcs
@@ -28,4 +29,4 @@ for run in "nsga2 10" "parego 9"; do
     done
     echo "$1: $(python3 -c "print(round($(date +%s.%N) - $start, 1))") s with the final runs"
 done
-python3 "$(dirname "$0")/hypervolume.py" "$out"
+"${PYTHON:-python3}" "$(dirname "$0")/hypervolume.py" "$out"

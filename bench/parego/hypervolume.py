@@ -1,8 +1,9 @@
 """Hypervolume of the feasible designs found so far against passages spent, for the studies
 compare.sh ran: one reference point for all (10 % of the spread beyond the worst feasible
-values of every study's first round), the non-dominated set of every design each study has
-evaluated up to each round (for NSGA-II the union of its populations, which holds every
-survivor). Writes OUT/hypervolume.csv and OUT/hypervolume.png; prints the final values."""
+value of each objective over both studies), the non-dominated set of every feasible design
+each study has evaluated up to each round (for NSGA-II the union of its populations, which
+holds every survivor), in as many objectives as the study has (exact, by slicing). Writes
+OUT/hypervolume.csv and OUT/hypervolume.png; prints the final values."""
 
 import csv
 import glob
@@ -24,21 +25,23 @@ def members(path):
 
 def front(points):
     pts = sorted(set(points))
-    kept = []
-    for p in pts:
-        if not any(all(q[i] <= p[i] for i in range(2)) and q != p for q in pts):
-            kept.append(p)
-    return kept
+    return [p for p in pts if not any(q != p and all(a <= b for a, b in zip(q, p)) for q in pts)]
 
 
-def hv2(points, ref):
-    pts = sorted(p for p in front(points) if p[0] < ref[0] and p[1] < ref[1])
-    area, last = 0.0, ref[1]
-    for x, y in pts:
-        if y < last:
-            area += (ref[0] - x) * (last - y)
-            last = y
-    return area
+def hypervolume(points, ref):
+    """Exact hypervolume (minimisation) by slicing along the first objective."""
+    pts = [p for p in front(points) if all(a < r for a, r in zip(p, ref))]
+    if not pts:
+        return 0.0
+    if len(ref) == 1:
+        return ref[0] - min(p[0] for p in pts)
+    pts.sort()
+    total = 0.0
+    for i, p in enumerate(pts):
+        upper = pts[i + 1][0] if i + 1 < len(pts) else ref[0]
+        if upper > p[0]:
+            total += (upper - p[0]) * hypervolume([q[1:] for q in pts[: i + 1]], ref[1:])
+    return total
 
 
 runs = {}
@@ -50,15 +53,15 @@ for alg in ("nsga2", "parego"):
         seen.extend(p for p, v in ms if v == 0.0 and all(x == x and abs(x) != float("inf") for x in p))
         series.append((ev, list(seen)))
     runs[alg] = series
-first = [p for alg in runs for p in runs[alg][0][1]]
+every = [p for alg in runs for p in runs[alg][-1][1]]
 ref = []
-for i in range(2):
-    lo, hi = min(p[i] for p in first), max(p[i] for p in first)
+for i in range(len(every[0])):
+    lo, hi = min(p[i] for p in every), max(p[i] for p in every)
     ref.append(hi + 0.1 * max(hi - lo, abs(hi) * 1e-3))
 rows = []
 for alg, series in runs.items():
     for ev, pts in series:
-        rows.append((alg, ev, ev * PASSAGES_PER_DESIGN, hv2(pts, ref)))
+        rows.append((alg, ev, ev * PASSAGES_PER_DESIGN, hypervolume(pts, ref)))
 with open(os.path.join(out, "hypervolume.csv"), "w", newline="") as fh:
     w = csv.writer(fh)
     w.writerow(["algorithm", "designs", "passages", "hypervolume"])

@@ -263,6 +263,15 @@ pub fn decode_outcome(bytes: &[u8]) -> Outcome {
         .and_then(|r| r.map_err(EvaluationError))
 }
 
+/// Sends item `index`'s result to the master: its bytes, or a panic's message, which makes
+/// the master stop the job naming this rank and the item.
+fn send_result(master: &mpi::topology::Process<'_>, index: usize, computed: Computed) {
+    let mut msg = (index as u64).to_le_bytes().to_vec();
+    let tag = if computed.is_ok() { OUTCOME } else { PANIC };
+    msg.extend(computed.unwrap_or_else(String::into_bytes));
+    master.send_with_tag(&msg[..], tag);
+}
+
 /// Any rank but 0: computes the items it is sent until the master says stop.
 pub struct Worker {
     link: Link,
@@ -280,23 +289,31 @@ impl Worker {
     pub fn serve(&self, task: Task) {
         let world = &self.link.world;
         let master = world.process_at_rank(0);
-        master.send_with_tag(&(rayon::current_num_threads() as u64), READY);
+        let slots = rayon::current_num_threads();
+        master.send_with_tag(&(slots as u64), READY);
         let (tx, rx) = mpsc::channel::<(usize, Computed)>();
         rayon::in_place_scope(|scope| {
             let (mut stopping, mut in_flight) = (false, 0usize);
             loop {
                 let mut busy = false;
                 while let Ok((i, computed)) = rx.try_recv() {
-                    let mut msg = (i as u64).to_le_bytes().to_vec();
-                    // A panic goes to the master, which stops the job naming rank and input.
-                    let tag = if computed.is_ok() { OUTCOME } else { PANIC };
-                    msg.extend(computed.unwrap_or_else(String::into_bytes));
-                    master.send_with_tag(&msg[..], tag);
+                    send_result(&master, i, computed);
                     in_flight -= 1;
                     busy = true;
                 }
                 if stopping && in_flight == 0 {
                     break;
+                }
+                // Every slot busy: the master sends nothing more until one is free, so wait
+                // for a result without polling (no wake-ups taken from the evaluations, and
+                // the result leaves at once).
+                if !stopping
+                    && in_flight >= slots
+                    && let Ok((i, computed)) = rx.recv()
+                {
+                    send_result(&master, i, computed);
+                    in_flight -= 1;
+                    continue;
                 }
                 if !stopping && let Some(probed) = master.immediate_matched_probe() {
                     busy = true;
