@@ -255,11 +255,7 @@ fn main() -> ExitCode {
         Command::Sweep { file, speeds, trains, out, jobs, quiet, set } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
             let s = load(&file, &set)?;
-            let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
-            let trains = match trains {
-                Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
-                None => vec![],
-            };
+            let (speeds, trains) = sweep_cases_args(&speeds, trains.as_deref())?;
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
             sweep::sweep_with(&s, &speeds, &trains, &spread(jobs), quiet, &out, &provenance)
                 .map_err(|e| vec![Report::msg(format!("{}: {e}", file.display()))])
@@ -271,11 +267,7 @@ fn main() -> ExitCode {
             // reported with its line, not N times.
             prepare(&file, &s)?;
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
-            let scatters = scatter
-                .iter()
-                .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| vec![Report::msg(e)])?;
+            let scatters = scatter_args(&scatter)?;
             let study = btcs_cli::montecarlo::Study { realisations, seed, scatters: &scatters };
             btcs_cli::montecarlo::montecarlo_with(&s, &study, &spread(jobs), quiet, &out, &provenance)
                 .map(|_| ())
@@ -295,18 +287,42 @@ fn main() -> ExitCode {
             Ok(())
         }
     };
+    exit_with(result, "")
+}
+
+type CliResult = Result<(), Vec<Report>>;
+
+/// The exit code of a command's result, its reports written to stderr after `prefix`.
+fn exit_with(result: CliResult, prefix: &str) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(reports) => {
             for r in reports {
-                eprintln!("{r:?}");
+                eprintln!("{prefix}{r:?}");
             }
             ExitCode::FAILURE
         }
     }
 }
 
-type CliResult = Result<(), Vec<Report>>;
+/// `--speeds` and `--trains` of a sweep.
+fn sweep_cases_args(speeds: &str, trains: Option<&str>) -> Result<(Vec<f64>, Vec<String>), Vec<Report>> {
+    let speeds = sweep::parse_speeds(speeds).map_err(|e| vec![Report::msg(e)])?;
+    let trains = match trains {
+        Some(t) => sweep::parse_trains(t).map_err(|e| vec![Report::msg(e)])?,
+        None => vec![],
+    };
+    Ok((speeds, trains))
+}
+
+/// `--scatter` arguments of a Monte Carlo.
+fn scatter_args(scatter: &[String]) -> Result<Vec<btcs_cli::montecarlo::Scatter>, Vec<Report>> {
+    scatter
+        .iter()
+        .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| vec![Report::msg(e)])
+}
 
 /// A rank other than 0 of an MPI job: builds the same problem as rank 0 from the same files
 /// and computes what rank 0 shares out, writing nothing; for a command that shares nothing,
@@ -327,11 +343,7 @@ fn mpi_worker(w: &btcs_cli::cluster::Worker, command: Command) -> ExitCode {
         Command::Sweep { file, speeds, trains, jobs, set, .. } => (|| {
             pool(jobs);
             let s = load(&file, &set)?;
-            let speeds = sweep::parse_speeds(&speeds).map_err(|e| vec![Report::msg(e)])?;
-            let trains = match trains {
-                Some(t) => sweep::parse_trains(&t).map_err(|e| vec![Report::msg(e)])?,
-                None => vec![],
-            };
+            let (speeds, trains) = sweep_cases_args(&speeds, trains.as_deref())?;
             let cases = sweep::cases(&s, &speeds, &trains).map_err(|e| vec![Report::msg(e)])?;
             let run = |k: usize| sweep::run_case(&s, !trains.is_empty(), &cases[k]);
             w.serve(&btcs_cli::spread::task_bytes(&run));
@@ -341,11 +353,7 @@ fn mpi_worker(w: &btcs_cli::cluster::Worker, command: Command) -> ExitCode {
             pool(jobs);
             let s = load(&file, &set)?;
             let base = btcs_cli::montecarlo::base_seed(&s, seed).map_err(|e| vec![Report::msg(e)])?;
-            let scatters = scatter
-                .iter()
-                .map(|a| btcs_cli::montecarlo::Scatter::parse(a))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| vec![Report::msg(e)])?;
+            let scatters = scatter_args(&scatter)?;
             let run = |k: usize| btcs_cli::montecarlo::realisation(&s, base, k + 1, &scatters);
             w.serve(&btcs_cli::spread::task_bytes(&run));
             Ok(())
@@ -355,16 +363,8 @@ fn mpi_worker(w: &btcs_cli::cluster::Worker, command: Command) -> ExitCode {
             Ok(())
         }
     };
-    match served {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(reports) => {
-            // Rank 0 reads the same files and reports the same mistake; a worker says it once.
-            for r in reports {
-                eprintln!("btcs (MPI worker): {r:?}");
-            }
-            ExitCode::FAILURE
-        }
-    }
+    // Rank 0 reads the same files and reports the same mistake; a worker says it once.
+    exit_with(served, "btcs (MPI worker): ")
 }
 
 /// Reads the scenario `file` with its `--set` overrides (`btcs::source::load`).
