@@ -17,9 +17,10 @@ pub enum Spread<'a> {
     /// On every rank of an MPI job (this is rank 0).
     #[cfg(feature = "mpi")]
     Ranks(&'a std::cell::RefCell<crate::cluster::Master>),
+    /// Holds the lifetime in a build without MPI; it cannot be constructed.
     #[doc(hidden)]
     #[cfg(not(feature = "mpi"))]
-    _Unused(std::marker::PhantomData<&'a ()>),
+    _Unused(std::marker::PhantomData<&'a ()>, std::convert::Infallible),
 }
 
 impl Spread<'_> {
@@ -60,7 +61,7 @@ impl Spread<'_> {
                     .collect()
             }
             #[cfg(not(feature = "mpi"))]
-            Spread::_Unused(_) => unreachable!("never constructed"),
+            Spread::_Unused(_, never) => match *never {},
         }
     }
 }
