@@ -142,8 +142,16 @@ impl Master {
         let (mut next, mut finished) = (0usize, 0usize);
         let (tx, rx) = mpsc::channel::<(usize, Computed)>();
         let world = &self.link.world;
+        // Which rank computes which item, so that a job stopped mid-batch (a rank died and
+        // mpirun is terminating the others, or the job was cancelled) says what was lost.
+        let mut assigned: Vec<(i32, usize)> = Vec::new();
+        let terminated = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let hook = signal_hook::flag::register(signal_hook::consts::SIGTERM, terminated.clone()).ok();
         rayon::in_place_scope(|scope| {
             while finished < inputs.len() {
+                if terminated.load(std::sync::atomic::Ordering::Relaxed) {
+                    stopped_mid_batch(world, &assigned, inputs);
+                }
                 let mut busy = false;
                 // Hand out items while a slot is free: the master's own first, then the
                 // workers' in rank order.
@@ -151,6 +159,7 @@ impl Master {
                 while next < inputs.len() {
                     let Some(r) = (0..free.len()).find(|&r| free[r] > 0) else { break };
                     free[r] -= 1;
+                    assigned.push((r as i32, next));
                     if r == 0 {
                         let (tx, input, index) = (tx.clone(), &inputs[next], next);
                         scope.spawn(move |_| {
@@ -166,6 +175,7 @@ impl Master {
                 }
                 while let Ok((i, computed)) = rx.try_recv() {
                     let bytes = computed.unwrap_or_else(|panic| stop_job(world, 0, &inputs[i], &panic));
+                    assigned.retain(|&(_, k)| k != i);
                     results[i] = Some(bytes);
                     free[0] += 1;
                     finished += 1;
@@ -187,6 +197,7 @@ impl Master {
                             stop_job(world, rank, &inputs[i], &String::from_utf8_lossy(&bytes[8..]));
                         }
                         Some(i) => {
+                            assigned.retain(|&(_, k)| k != i);
                             results[i] = Some(bytes[8..].to_vec());
                             finished += 1;
                             done(finished, inputs.len());
@@ -206,6 +217,10 @@ impl Master {
                 }
             }
         });
+        // Between batches nothing is lost: SIGTERM ends the process as it would without btcs.
+        if let Some(id) = hook {
+            signal_hook::low_level::unregister(id);
+        }
         self.items += inputs.len();
         self.messaging += messaging;
         results.into_iter().map(Option::unwrap_or_default).collect()
@@ -231,6 +246,20 @@ fn compute(task: Task, input: &[f64]) -> Computed {
 fn stop_job(world: &SimpleCommunicator, rank: i32, input: &[f64], panic: &str) -> ! {
     eprintln!("btcs: rank {rank} failed while computing the item {input:?}: {panic}; stopping the job");
     world.abort(4)
+}
+
+/// Stops the job after a SIGTERM that came mid-batch — `mpirun` terminating the ranks because
+/// one died, or the job cancelled — naming the items each rank was computing: their results
+/// are lost, the checkpoint of the last completed round is intact for `--resume`.
+fn stopped_mid_batch(world: &SimpleCommunicator, assigned: &[(i32, usize)], inputs: &[Vec<f64>]) -> ! {
+    let lost: Vec<String> =
+        assigned.iter().map(|&(r, k)| format!("rank {r}: item {k} {:?}", inputs[k])).collect();
+    eprintln!(
+        "btcs: the job was terminated (a rank died, or it was cancelled) while {} were being computed; \
+         the last checkpoint is intact: continue with --resume",
+        lost.join("; ")
+    );
+    world.abort(143)
 }
 
 /// The master as the optimiser's [`Evaluator`] (whose methods take `&self`; the slot table

@@ -135,8 +135,24 @@ fn a_sweep_and_a_monte_carlo_on_two_ranks_write_the_threaded_files() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The process of MPI rank `rank` whose command line holds `marker`.
+fn rank_process(rank: u32, marker: &str) -> Option<u32> {
+    for e in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let environ = std::fs::read(e.path().join("environ")).unwrap_or_default();
+        let has = |bytes: &[u8], what: &str| bytes.split(|&b| b == 0).any(|w| w == what.as_bytes());
+        if String::from_utf8_lossy(&cmdline).contains(marker)
+            && has(&environ, &format!("OMPI_COMM_WORLD_RANK={rank}"))
+        {
+            return Some(pid);
+        }
+    }
+    None
+}
+
 #[test]
-fn a_study_killed_under_mpirun_resumes_to_the_uninterrupted_result() {
+fn a_study_whose_worker_rank_dies_says_what_was_lost_and_resumes_to_the_uninterrupted_result() {
     let dir = scratch("resume");
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     let gens = ["--set", "optimise.population=6", "--set", "optimise.generations=4"];
@@ -144,21 +160,31 @@ fn a_study_killed_under_mpirun_resumes_to_the_uninterrupted_result() {
         &[&["optimise", STUDY, "-q", "--jobs", "1", "--out", whole.to_str().unwrap()][..], &gens[..]]
             .concat(),
     );
-    // Start on two ranks, kill the whole job (SIGTERM to mpirun, which passes it on) once the
-    // first checkpoint is there, then resume on two ranks.
+    // Start on two ranks and, once the first checkpoint is there, kill rank 1 outright
+    // (SIGKILL: nothing of it runs after): mpirun ends the job, rank 0 names what was being
+    // computed; then resume on two ranks.
     let args = [&["optimise", STUDY, "-q", "--jobs", "1", "--out", killed.to_str().unwrap()][..], &gens[..]]
         .concat();
-    let mut child = mpirun(&args).spawn().expect("mpirun");
+    let child = mpirun(&args).stderr(std::process::Stdio::piped()).spawn().expect("mpirun");
     let started = Instant::now();
     while !killed.join("checkpoint.json").exists() && started.elapsed() < Duration::from_secs(120) {
         std::thread::sleep(Duration::from_millis(20));
     }
-    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
-    let status = child.wait().unwrap();
-    let complete = killed.join("results.json").exists();
-    run(mpirun(&[&args[..], &["--resume"][..]].concat()));
+    // Well inside the next round (a round of this study takes about a second), where designs
+    // are in flight: between rounds nothing is lost and rank 0 ends without a word.
+    std::thread::sleep(Duration::from_millis(200));
+    let worker = rank_process(1, killed.to_str().unwrap()).expect("rank 1 of the job");
+    let _ = Command::new("kill").args(["-KILL", &worker.to_string()]).status();
+    let o = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "the job went on without its rank 1");
+    assert!(
+        said.contains("rank 1: item") && said.contains("--resume") && said.contains("rank 1"),
+        "rank 0 did not say what was lost:\n{said}"
+    );
     // The kill came before the end (else this test proves nothing about resuming).
-    assert!(!complete, "the study finished before the kill ({status})");
+    assert!(!killed.join("results.json").exists(), "the study finished before the kill");
+    run(mpirun(&[&args[..], &["--resume"][..]].concat()));
     same_files(&whole, &killed);
     let _ = std::fs::remove_dir_all(&dir);
 }
