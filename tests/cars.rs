@@ -19,22 +19,7 @@ fn ice3() -> Car {
 }
 
 fn articulated(c: &Car, bodies: usize) -> Articulated {
-    Articulated {
-        bodies,
-        body_mass: c.body_mass,
-        body_pitch_inertia: c.body_pitch_inertia,
-        bogie_mass: c.bogie_mass,
-        bogie_pitch_inertia: c.bogie_pitch_inertia,
-        wheelset_mass: c.wheelset_mass,
-        primary_stiffness: c.primary_stiffness,
-        primary_damping: c.primary_damping,
-        secondary_stiffness: c.secondary_stiffness,
-        secondary_damping: c.secondary_damping,
-        coupling_stiffness: 0.0,
-        coupling_damping: 0.0,
-        bogie_distance: c.bogie_distance,
-        axle_base: c.axle_base,
-    }
+    Articulated { bodies, car: c.clone(), coupling_stiffness: 0.0, coupling_damping: 0.0 }
 }
 
 #[test]

@@ -4,10 +4,10 @@ use std::fmt::Debug;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Issue, KeyPath, require_non_negative, require_positive};
+use crate::error::{Issue, KeyPath, require_non_negative};
 use crate::register_plugin;
 
-use super::{Vehicle, VehicleMatrices, kinds};
+use super::{Car, Vehicle, VehicleMatrices, kinds};
 use crate::response::{BodyPoint, BodyPosition};
 
 /// An articulated trainset: `bodies` car bodies on `bodies + 1` bogies, each intermediate
@@ -28,36 +28,12 @@ pub struct Articulated {
     /// Number of car bodies (≥ 1).
     #[schemars(extend("minimum" = 1))]
     pub bodies: usize,
-    /// Mass of one car body, kg.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub body_mass: f64,
-    /// Pitch inertia of one car body, kg m².
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub body_pitch_inertia: f64,
-    /// Mass of one bogie frame, kg.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub bogie_mass: f64,
-    /// Pitch inertia of one bogie, kg m².
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub bogie_pitch_inertia: f64,
-    /// Mass of one wheelset, kg.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub wheelset_mass: f64,
-    /// Primary suspension stiffness per axle, N/m.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub primary_stiffness: f64,
-    /// Primary suspension damping per axle, N s/m.
-    #[serde(default)]
-    #[schemars(extend("minimum" = 0))]
-    pub primary_damping: f64,
-    /// Secondary suspension stiffness per bogie, N/m (split between the two body ends on a
-    /// shared bogie).
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub secondary_stiffness: f64,
-    /// Secondary suspension damping per bogie, N s/m.
-    #[serde(default)]
-    #[schemars(extend("minimum" = 0))]
-    pub secondary_damping: f64,
+    /// The parameters of one body, its bogies and wheelsets: the keys of a [`Car`], written
+    /// beside `bodies` in the same table. `secondary_stiffness` and `secondary_damping` are
+    /// per bogie (split between the two body ends on a shared bogie) and `bogie_distance` is
+    /// the distance between the two bogies under one body.
+    #[serde(flatten)]
+    pub car: Car,
     /// Vertical stiffness between adjacent body ends, N/m (default 0).
     #[serde(default)]
     #[schemars(extend("minimum" = 0))]
@@ -66,12 +42,6 @@ pub struct Articulated {
     #[serde(default)]
     #[schemars(extend("minimum" = 0))]
     pub coupling_damping: f64,
-    /// Distance between the two bogies under one body, m (2 l_c).
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub bogie_distance: f64,
-    /// Axle base of a bogie, m (2 l_t).
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub axle_base: f64,
 }
 
 impl Articulated {
@@ -93,15 +63,16 @@ impl Articulated {
 impl Vehicle for Articulated {
     fn matrices(&self) -> VehicleMatrices {
         let h = 0.5; // one rail of two
+        let c = &self.car;
         let (nb, nt) = (self.bodies, self.bodies + 1);
         let n = 2 * nb + 2 * nt + 2 * nt;
         let mut v = VehicleMatrices::new(n);
-        let (lc, lt) = (0.5 * self.bogie_distance, 0.5 * self.axle_base);
+        let (lc, lt) = (0.5 * c.bogie_distance, 0.5 * c.axle_base);
         let single = nb == 1;
         for k in 0..nb {
             let (z, p) = (Self::body(k), Self::body(k) + 1);
-            v.mass[z * n + z] = h * self.body_mass;
-            v.mass[p * n + p] = h * self.body_pitch_inertia;
+            v.mass[z * n + z] = h * c.body_mass;
+            v.mass[p * n + p] = h * c.body_pitch_inertia;
             v.vertical[p] = false;
             let tag = if single { "body".to_string() } else { format!("body{}", k + 1) };
             v.names[z] = format!("{tag}.bounce");
@@ -117,8 +88,8 @@ impl Vehicle for Articulated {
                 let share = if b == 0 || b == nb { 1.0 } else { 0.5 };
                 v.add_link(
                     &[(z, 1.0), (p, a), (self.bogie(b), -1.0)],
-                    h * share * self.secondary_stiffness,
-                    h * share * self.secondary_damping,
+                    h * share * c.secondary_stiffness,
+                    h * share * c.secondary_damping,
                 );
             }
             if k + 1 < nb && (self.coupling_stiffness > 0.0 || self.coupling_damping > 0.0) {
@@ -132,21 +103,17 @@ impl Vehicle for Articulated {
         }
         for b in 0..nt {
             let (z, p) = (self.bogie(b), self.bogie(b) + 1);
-            v.mass[z * n + z] = h * self.bogie_mass;
-            v.mass[p * n + p] = h * self.bogie_pitch_inertia;
+            v.mass[z * n + z] = h * c.bogie_mass;
+            v.mass[p * n + p] = h * c.bogie_pitch_inertia;
             v.vertical[p] = false;
             v.names[z] = format!("bogie{}.bounce", b + 1);
             v.names[p] = format!("bogie{}.pitch", b + 1);
             for (a, arm) in [(0usize, lt), (1, -lt)] {
                 let w = self.wheelset(b, a);
-                v.mass[w * n + w] = h * self.wheelset_mass;
+                v.mass[w * n + w] = h * c.wheelset_mass;
                 v.names[w] = format!("wheel{}", 2 * b + a + 1);
-                v.add_link(
-                    &[(z, 1.0), (p, arm), (w, -1.0)],
-                    h * self.primary_stiffness,
-                    h * self.primary_damping,
-                );
-                v.wheels.push((w, b as f64 * self.bogie_distance + a as f64 * self.axle_base));
+                v.add_link(&[(z, 1.0), (p, arm), (w, -1.0)], h * c.primary_stiffness, h * c.primary_damping);
+                v.wheels.push((w, b as f64 * c.bogie_distance + a as f64 * c.axle_base));
             }
         }
         v
@@ -159,32 +126,12 @@ impl Vehicle for Articulated {
         if self.bodies == 0 {
             v.push(Issue::new(path.key("bodies"), "an articulated trainset needs at least one body"));
         }
-        for (k, x) in [
-            ("body_mass", self.body_mass),
-            ("body_pitch_inertia", self.body_pitch_inertia),
-            ("bogie_mass", self.bogie_mass),
-            ("bogie_pitch_inertia", self.bogie_pitch_inertia),
-            ("wheelset_mass", self.wheelset_mass),
-            ("primary_stiffness", self.primary_stiffness),
-            ("secondary_stiffness", self.secondary_stiffness),
-            ("bogie_distance", self.bogie_distance),
-            ("axle_base", self.axle_base),
-        ] {
-            require_positive(&mut v, path.key(k), x, k);
-        }
-        for (k, x) in [
-            ("primary_damping", self.primary_damping),
-            ("secondary_damping", self.secondary_damping),
-            ("coupling_stiffness", self.coupling_stiffness),
-            ("coupling_damping", self.coupling_damping),
-        ] {
+        // The body, bogie and wheelset keys sit in this table, so their paths are this one's.
+        v.extend(self.car.validate(path));
+        for (k, x) in
+            [("coupling_stiffness", self.coupling_stiffness), ("coupling_damping", self.coupling_damping)]
+        {
             require_non_negative(&mut v, path.key(k), x, k);
-        }
-        if self.axle_base >= self.bogie_distance {
-            v.push(Issue::new(
-                path.key("axle_base"),
-                "the axle base must be shorter than the bogie distance",
-            ));
         }
         v
     }
@@ -196,4 +143,35 @@ register_plugin! {
     ty: Articulated,
     summary: "articulated trainset: N bodies on N + 1 bogies, intermediate bogies shared by two bodies",
     example: r#"{ type = "articulated", bodies = 3, body_mass = 28000.0, body_pitch_inertia = 1.3e6, bogie_mass = 3000.0, bogie_pitch_inertia = 2000.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.8e6, secondary_damping = 4.0e4, bogie_distance = 18.7, axle_base = 3.0 }"#,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CAR_KEYS: &str = r#"body_mass = 48000.0
+body_pitch_inertia = 2.7e6
+bogie_mass = 3200.0
+bogie_pitch_inertia = 7.2e3
+wheelset_mass = 2400.0
+primary_stiffness = 2.08e6
+secondary_stiffness = 0.8e6
+bogie_distance = 17.375
+axle_base = 2.5
+"#;
+
+    #[test]
+    fn the_car_keys_sit_beside_bodies_and_unknown_keys_are_refused() {
+        let set: Box<dyn Vehicle> =
+            toml::from_str(&format!("type = \"articulated\"\nbodies = 2\n{CAR_KEYS}")).unwrap();
+        let car: Box<dyn Vehicle> = toml::from_str(&format!("type = \"car\"\n{CAR_KEYS}")).unwrap();
+        // Two bodies on three bogies: 4 body, 6 bogie and 6 wheelset DOFs.
+        assert_eq!(set.matrices().n, 16);
+        assert_eq!(car.matrices().n, 10);
+        let typo = toml::from_str::<Box<dyn Vehicle>>(&format!(
+            "type = \"articulated\"\nbodies = 2\ncoupling_stiffnes = 1.0\n{CAR_KEYS}"
+        ));
+        let message = typo.err().expect("a misspelt key is refused").to_string();
+        assert!(message.contains("coupling_stiffnes"), "{message}");
+    }
 }
