@@ -218,5 +218,7 @@ fn algorithms_are_found_by_name_and_an_unknown_name_lists_them() {
     let names: Vec<&str> = search::algorithms().iter().map(|a| a.name).collect();
     assert!(names.contains(&"nsga2") && names.contains(&"pattern-search"), "{names:?}");
     let err = search::build("simplex", &SearchSettings::default()).err().unwrap();
-    assert!(err.contains("unknown algorithm `simplex`") && err.contains("nsga2, pattern-search"), "{err}");
+    assert!(err.contains("unknown algorithm `simplex`"), "{err}");
+    // The message lists every registered algorithm, in the registry's order.
+    assert!(err.ends_with(&format!("known: {}", names.join(", "))), "{err}");
 }
