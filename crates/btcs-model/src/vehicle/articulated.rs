@@ -171,7 +171,7 @@ axle_base = 2.5
         let typo = toml::from_str::<Box<dyn Vehicle>>(&format!(
             "type = \"articulated\"\nbodies = 2\ncoupling_stiffnes = 1.0\n{CAR_KEYS}"
         ));
-        let message = typo.err().expect("a misspelt key is refused").to_string();
+        let message = typo.expect_err("a misspelt key is refused").to_string();
         assert!(message.contains("coupling_stiffnes"), "{message}");
     }
 }
