@@ -209,8 +209,11 @@ impl Limits {
 }
 
 pub mod ensemble;
+pub mod keys;
 pub mod passage;
 pub mod signal;
+
+pub use keys::Keys;
 
 dyn_clone::clone_trait_object!(Criterion);
 btcs_model::plugin_slot_schema!(crate::Criterion, kind::CRITERION, "Criterion");
@@ -276,32 +279,22 @@ pub struct ProbeStatistic {
     pub probe: String,
     /// Which statistic.
     pub statistic: Statistic,
-    /// Reported name; default `<probe>.<statistic>`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Time window `[t_from, t_to]`, s, of the samples read; default the whole run (e.g. to
-    /// leave out the start's transient from an RMS).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Constraint: the value must stay at or above this.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lower: Option<f64>,
-    /// Constraint: the value must stay at or below this.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<f64>,
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 impl ProbeStatistic {
     /// `statistic` of the probe `probe`, reported under its default name, without limits.
     pub fn new(probe: impl Into<String>, statistic: Statistic) -> Self {
-        Self { probe: probe.into(), statistic, name: None, window: None, lower: None, upper: None }
+        Self { probe: probe.into(), statistic, keys: Keys::default() }
     }
 }
 
 #[typetag::serde(name = "probe-statistic")]
 impl Criterion for ProbeStatistic {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| {
+        self.keys.name_or(|| {
             let s = serde_json::to_value(self.statistic).ok().and_then(|v| v.as_str().map(String::from));
             format!("{}.{}", self.probe, s.unwrap_or_default())
         })
@@ -318,7 +311,7 @@ impl Criterion for ProbeStatistic {
             probe: self.probe.clone(),
             known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
         })?;
-        let s = match self.window {
+        let s = match self.keys.window {
             None => statistics(&response.time, &c.values),
             Some([a, b]) => {
                 let (time, values): (Vec<f64>, Vec<f64>) = response
@@ -342,26 +335,18 @@ impl Criterion for ProbeStatistic {
         })
     }
     fn limits(&self) -> Limits {
-        Limits { lower: self.lower, upper: self.upper }
+        self.keys.limits_or(Limits::default())
     }
     fn reads(&self, path: &KeyPath) -> Vec<(KeyPath, String)> {
         vec![(path.key("probe"), self.probe.clone())]
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Run, Span::Window)
+        self.keys.span_or(Span::Run)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
-        let mut v = Vec::new();
+        let mut v = self.keys.validate(path);
         if self.probe.is_empty() {
             v.push(Issue::new(path.key("probe"), "name the probe to read"));
-        }
-        if let Some([a, b]) = self.window
-            && !(a.is_finite() && b.is_finite() && a < b)
-        {
-            v.push(Issue::new(
-                path.key("window"),
-                format!("must be an increasing [t_from, t_to] (s), found [{a}, {b}]"),
-            ));
         }
         v
     }
@@ -396,21 +381,14 @@ mod tests {
         let s = statistics(&r.time, &r.channels[0].values).unwrap();
         assert_eq!((s.max, s.t_max, s.min, s.t_min), (4.0, 2.0, -3.0, 1.0));
         assert!((s.rms - (26.0f64 / 4.0).sqrt()).abs() < 1e-15);
-        let c = ProbeStatistic {
-            probe: "w".into(),
-            statistic: Statistic::AbsMax,
-            name: None,
-            window: None,
-            lower: None,
-            upper: None,
-        };
+        let c = ProbeStatistic::new("w", Statistic::AbsMax);
         assert_eq!(c.evaluate(&r).unwrap(), 4.0);
         assert_eq!(c.name(), "w.abs-max");
         let missing = ProbeStatistic::new("x", Statistic::Max);
         assert!(matches!(missing.evaluate(&r), Err(CriterionError::MissingProbe { .. })));
         // Over a window: the samples at t = 1 and 2 s only.
         let windowed =
-            ProbeStatistic { window: Some([0.5, 2.5]), ..ProbeStatistic::new("w", Statistic::Rms) };
+            ProbeStatistic { keys: Keys::window([0.5, 2.5]), ..ProbeStatistic::new("w", Statistic::Rms) };
         assert!((windowed.evaluate(&r).unwrap() - (25.0f64 / 2.0).sqrt()).abs() < 1e-15);
         assert_eq!(windowed.span(), Span::Window([0.5, 2.5]));
     }

@@ -15,12 +15,14 @@ use btcs_model::response::{BodyPosition, Channel, ChannelKind, Response};
 use serde::{Deserialize, Serialize};
 
 pub use crate::signal::{en1990_cutoff, low_pass};
-use crate::{Basis, Criterion, CriterionError, Limits, Span};
+use crate::{Basis, Criterion, CriterionError, Keys, Limits, Span};
 
 /// The reference paper's minimum admissible wheel–rail force, N (derailment safety).
 pub const R_LIMIT: f64 = 23_814.0;
 /// The reference paper's maximum car-body vertical acceleration, m/s² (comfort).
 pub const W_LIMIT: f64 = 0.35;
+/// EN 1990 A2.4.4.2.1's limit of the deck acceleration on ballasted track, m/s².
+pub const DECK_LIMIT: f64 = 3.5;
 
 fn missing(criterion: &str, what: &str, response: &Response) -> CriterionError {
     CriterionError::MissingProbe {
@@ -39,6 +41,17 @@ fn windowed<'r>(
 ) -> impl Iterator<Item = f64> + 'r {
     let [t0, t1] = window.or(response.window).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
     response.time.iter().zip(&c.values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
+}
+
+/// Values of `values` (one per sample of `response.time`) inside `window`; all of them
+/// without one (the criteria whose default is the whole run).
+fn within<'r>(
+    response: &'r Response,
+    values: &'r [f64],
+    window: Option<[f64; 2]>,
+) -> impl Iterator<Item = f64> + 'r {
+    let [t0, t1] = window.unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
+    response.time.iter().zip(values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
 }
 
 /// What a wheel channel records.
@@ -83,14 +96,6 @@ fn body_channels<'r>(
     })
 }
 
-fn check_window(v: &mut Vec<Issue>, path: &KeyPath, window: Option<[f64; 2]>) {
-    if let Some([a, b]) = window
-        && a.partial_cmp(&b).is_none_or(|o| o.is_gt())
-    {
-        v.push(Issue::new(path.key("window"), "the window [t_from, t_to] must be increasing"));
-    }
-}
-
 /// One of the reference paper's D₂ integrals over a zone and the time the train is in it:
 /// d21 = ∫∫ U² dx dt (`load`), d22 = ∫∫ (c_p(ẏ_rail − ẏ_bed))² dx dt (`damping`),
 /// d23 = ∫∫ (U − Q)² dx dt (`deviation`), U the rail-bed load per metre (N/m).
@@ -108,19 +113,9 @@ pub struct BedIntegral {
     /// Zone `[from, to]`, m; default the bridge zone with its transitions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zone: Option<[f64; 2]>,
-    /// Time window `[t_from, t_to]`, s; default from the first axle entering the zone to the
-    /// last leaving it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Reported name; default `d21`, `d22` or `d23`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Constraint: the value must stay at or above this.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lower: Option<f64>,
-    /// Constraint: the value must stay at or below this.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<f64>,
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 impl BedIntegral {
@@ -132,7 +127,7 @@ impl BedIntegral {
 #[typetag::serde(name = "bed-integral")]
 impl Criterion for BedIntegral {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| {
+        self.keys.name_or(|| {
             match self.measure {
                 BedMeasure::Load => "d21",
                 BedMeasure::Damping => "d22",
@@ -155,14 +150,14 @@ impl Criterion for BedIntegral {
         p.measure = Some(self.measure);
         p.target = self.target;
         p.zone = self.zone;
-        p.window = self.window;
+        p.window = self.keys.window;
         vec![p]
     }
     fn limits(&self) -> Limits {
-        Limits { lower: self.lower, upper: self.upper }
+        self.keys.limits_or(Limits::default())
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Passage, Span::Window)
+        self.keys.span_or(Span::Passage)
     }
     fn basis(&self, response: &Response) -> Basis {
         // The space–time integral is accumulated over its own window inside the probe.
@@ -177,7 +172,7 @@ impl Criterion for BedIntegral {
         if self.measure == BedMeasure::Deviation && self.target.is_none() {
             v.push(Issue::new(path.key("target"), "d23 (`deviation`) needs the target load Q, N/m"));
         }
-        check_window(&mut v, path, self.window);
+        v.extend(self.keys.validate(path));
         v
     }
 }
@@ -201,25 +196,15 @@ pub struct MinContactForce {
     /// Wheel (1-based); default every wheel.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wheel: Option<usize>,
-    /// Time window `[t_from, t_to]`, s; default the passage (the train in the bridge zone).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Reported name; default `R_min`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Lower limit, N; default 23 814.
-    #[serde(default = "r_limit")]
-    pub lower: f64,
-}
-
-fn r_limit() -> f64 {
-    R_LIMIT
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 #[typetag::serde(name = "min-contact-force")]
 impl Criterion for MinContactForce {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| "R_min".into())
+        self.keys.name_or(|| "R_min".into())
     }
     fn unit(&self, _response: &Response) -> String {
         "N".into()
@@ -229,7 +214,7 @@ impl Criterion for MinContactForce {
         let mut any = false;
         for c in wheel_channels(response, self.vehicle.as_deref(), self.wheel, WheelQuantity::Contact) {
             any = true;
-            min = windowed(response, c, self.window).fold(min, f64::min);
+            min = windowed(response, c, self.keys.window).fold(min, f64::min);
         }
         if !any {
             return Err(missing(&self.name(), "<vehicle>.wheel<j>.contact", response));
@@ -240,10 +225,10 @@ impl Criterion for MinContactForce {
         Ok(min)
     }
     fn limits(&self) -> Limits {
-        Limits { lower: Some(self.lower), upper: None }
+        self.keys.limits_or(Limits { lower: Some(R_LIMIT), upper: None })
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Passage, Span::Window)
+        self.keys.span_or(Span::Passage)
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, self.vehicle.as_deref(), self.wheel, WheelQuantity::Contact);
@@ -258,7 +243,7 @@ impl Criterion for MinContactForce {
         if self.wheel == Some(0) {
             v.push(Issue::new(path.key("wheel"), "wheels are numbered from 1"));
         }
-        check_window(&mut v, path, self.window);
+        v.extend(self.keys.validate(path));
         v
     }
 }
@@ -279,21 +264,15 @@ pub struct WheelUnloading {
     /// Vehicle; default every vehicle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
-    /// Time window, s; default the passage (the train in the bridge zone).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Reported name; default `dQ/Q`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Upper limit (dimensionless), if any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<f64>,
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 #[typetag::serde(name = "wheel-unloading")]
 impl Criterion for WheelUnloading {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| "dQ/Q".into())
+        self.keys.name_or(|| "dQ/Q".into())
     }
     fn unit(&self, _response: &Response) -> String {
         "1".into()
@@ -303,7 +282,7 @@ impl Criterion for WheelUnloading {
         for c in wheel_channels(response, self.vehicle.as_deref(), None, WheelQuantity::Contact) {
             let Some(&q0) = c.values.first() else { continue };
             if q0 > 0.0 {
-                let min = windowed(response, c, self.window).fold(f64::INFINITY, f64::min);
+                let min = windowed(response, c, self.keys.window).fold(f64::INFINITY, f64::min);
                 worst = worst.max((q0 - min) / q0);
             }
         }
@@ -314,7 +293,7 @@ impl Criterion for WheelUnloading {
         }
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Passage, Span::Window)
+        self.keys.span_or(Span::Passage)
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, self.vehicle.as_deref(), None, WheelQuantity::Contact);
@@ -325,7 +304,7 @@ impl Criterion for WheelUnloading {
         }
     }
     fn limits(&self) -> Limits {
-        Limits { lower: None, upper: self.upper }
+        self.keys.limits_or(Limits::default())
     }
 }
 
@@ -348,25 +327,15 @@ pub struct MaxBodyAcceleration {
     /// `true`: the body centres only; default also over the bogies.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub centre_only: bool,
-    /// Time window, s; default the passage (the train in the bridge zone).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Reported name; default `W_max`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Upper limit, m/s²; default 0.35.
-    #[serde(default = "w_limit")]
-    pub upper: f64,
-}
-
-fn w_limit() -> f64 {
-    W_LIMIT
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 #[typetag::serde(name = "max-body-acceleration")]
 impl Criterion for MaxBodyAcceleration {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| "W_max".into())
+        self.keys.name_or(|| "W_max".into())
     }
     fn unit(&self, _response: &Response) -> String {
         "m/s^2".into()
@@ -376,7 +345,7 @@ impl Criterion for MaxBodyAcceleration {
         let mut any = false;
         for c in body_channels(response, self.vehicle.as_deref(), self.centre_only) {
             any = true;
-            max = windowed(response, c, self.window).fold(max, |m, x| m.max(x.abs()));
+            max = windowed(response, c, self.keys.window).fold(max, |m, x| m.max(x.abs()));
         }
         if !any {
             return Err(missing(&self.name(), "<vehicle>.body.acceleration", response));
@@ -384,10 +353,10 @@ impl Criterion for MaxBodyAcceleration {
         if max.is_finite() { Ok(max) } else { Err(CriterionError::Empty(self.name())) }
     }
     fn limits(&self) -> Limits {
-        Limits { lower: None, upper: Some(self.upper) }
+        self.keys.limits_or(Limits { lower: None, upper: Some(W_LIMIT) })
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Passage, Span::Window)
+        self.keys.span_or(Span::Passage)
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = body_channels(response, self.vehicle.as_deref(), self.centre_only);
@@ -399,7 +368,7 @@ impl Criterion for MaxBodyAcceleration {
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        check_window(&mut v, path, self.window);
+        v.extend(self.keys.validate(path));
         v
     }
 }
@@ -434,24 +403,15 @@ pub struct BedLoadUnderWheels {
     pub vehicle: String,
     /// Which statistic.
     pub statistic: LoadStatistic,
-    /// Time window, s; default the passage (the train in the bridge zone).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub window: Option<[f64; 2]>,
-    /// Reported name; default `<vehicle>.bed-load.<statistic>`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Constraint: lower limit, N.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lower: Option<f64>,
-    /// Constraint: upper limit, N.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<f64>,
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 #[typetag::serde(name = "bed-load-under-wheels")]
 impl Criterion for BedLoadUnderWheels {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| {
+        self.keys.name_or(|| {
             let s = match self.statistic {
                 LoadStatistic::Mean => "mean",
                 LoadStatistic::Std => "std",
@@ -466,7 +426,7 @@ impl Criterion for BedLoadUnderWheels {
     fn evaluate(&self, response: &Response) -> Result<f64, CriterionError> {
         let (mut n, mut sum, mut sq, mut max) = (0usize, 0.0, 0.0, f64::NEG_INFINITY);
         for c in wheel_channels(response, Some(&self.vehicle), None, WheelQuantity::BedLoad) {
-            for x in windowed(response, c, self.window) {
+            for x in windowed(response, c, self.keys.window) {
                 n += 1;
                 sum += x;
                 sq += x * x;
@@ -484,10 +444,10 @@ impl Criterion for BedLoadUnderWheels {
         })
     }
     fn limits(&self) -> Limits {
-        Limits { lower: self.lower, upper: self.upper }
+        self.keys.limits_or(Limits::default())
     }
     fn span(&self) -> Span {
-        self.window.map_or(Span::Passage, Span::Window)
+        self.keys.span_or(Span::Passage)
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, Some(&self.vehicle), None, WheelQuantity::BedLoad);
@@ -499,7 +459,7 @@ impl Criterion for BedLoadUnderWheels {
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
-        check_window(&mut v, path, self.window);
+        v.extend(self.keys.validate(path));
         v
     }
 }
@@ -527,22 +487,15 @@ pub struct DeckAcceleration {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub cutoff: Option<f64>,
-    /// Reported name; default `deck_a_max`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Upper limit, m/s²; default 3.5 (ballasted track).
-    #[serde(default = "deck_limit")]
-    pub upper: f64,
-}
-
-fn deck_limit() -> f64 {
-    3.5
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 #[typetag::serde(name = "deck-acceleration")]
 impl Criterion for DeckAcceleration {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| "deck_a_max".into())
+        self.keys.name_or(|| "deck_a_max".into())
     }
     fn unit(&self, _response: &Response) -> String {
         "m/s^2".into()
@@ -557,8 +510,10 @@ impl Criterion for DeckAcceleration {
         for p in &self.probes {
             let c = response.channel(p).ok_or_else(|| missing(&self.name(), p, response))?;
             let cutoff = self.cutoff.unwrap_or_else(|| en1990_cutoff(&response.bridge_frequencies));
+            // The whole record is filtered, then the window read: its edges are not those of
+            // a shorter signal.
             let filtered = low_pass(&c.values, cutoff, fs);
-            peak = filtered.iter().fold(peak, |m, x| m.max(x.abs()));
+            peak = within(response, &filtered, self.keys.window).fold(peak, |m, x| m.max(x.abs()));
         }
         Ok(peak)
     }
@@ -571,19 +526,22 @@ impl Criterion for DeckAcceleration {
     fn basis(&self, response: &Response) -> Basis {
         Basis {
             channels: self.probes.clone(),
-            window: None,
+            window: self.keys.window,
             cutoff: Some(self.cutoff.unwrap_or_else(|| en1990_cutoff(&response.bridge_frequencies))),
         }
     }
     fn limits(&self) -> Limits {
-        Limits { lower: None, upper: Some(self.upper) }
+        self.keys.limits_or(Limits { lower: None, upper: Some(DECK_LIMIT) })
+    }
+    fn span(&self) -> Span {
+        self.keys.span_or(Span::Run)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        let mut v = self.keys.validate(path);
         if self.probes.is_empty() {
-            vec![Issue::new(path.key("probes"), "name the deck acceleration probes")]
-        } else {
-            vec![]
+            v.push(Issue::new(path.key("probes"), "name the deck acceleration probes"));
         }
+        v
     }
 }
 
@@ -595,7 +553,7 @@ register_plugin! {
     example: r#"{ type = "deck-acceleration", probes = ["deck_a_midspan2"] }"#,
 }
 
-/// Dynamic amplification of a deflection: max |w(t) − w(0)| over the run divided by
+/// Dynamic amplification of a deflection: max |w(t) − w(0)| over the run (or the window) divided by
 /// max |w_static(t)|, the quasi-static deflection at the same point under the same loads at the
 /// same positions (a `static-displacement` probe). w(0) — the self-weight deflection of the
 /// static start — is removed, so the train must start off the span.
@@ -606,12 +564,9 @@ pub struct DynamicAmplification {
     pub beam: String,
     /// x of the point, m (e.g. a mid-span).
     pub x: f64,
-    /// Reported name; default `DAF`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Upper limit, if any.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub upper: Option<f64>,
+    /// Name, window and limits (the keys every criterion shares).
+    #[serde(flatten)]
+    pub keys: Keys,
 }
 
 impl DynamicAmplification {
@@ -623,7 +578,7 @@ impl DynamicAmplification {
 #[typetag::serde(name = "dynamic-amplification")]
 impl Criterion for DynamicAmplification {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| "DAF".into())
+        self.keys.name_or(|| "DAF".into())
     }
     fn unit(&self, _response: &Response) -> String {
         "1".into()
@@ -633,8 +588,9 @@ impl Criterion for DynamicAmplification {
         let d = response.channel(&dn).ok_or_else(|| missing(&self.name(), &dn, response))?;
         let s = response.channel(&sn).ok_or_else(|| missing(&self.name(), &sn, response))?;
         let w0 = *d.values.first().ok_or_else(|| CriterionError::Empty(self.name()))?;
-        let dynamic = d.values.iter().fold(0.0f64, |m, w| m.max((w - w0).abs()));
-        let stat = s.values.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        let window = self.keys.window;
+        let dynamic = within(response, &d.values, window).fold(0.0f64, |m, w| m.max((w - w0).abs()));
+        let stat = within(response, &s.values, window).fold(0.0f64, |m, w| m.max(w.abs()));
         if stat == 0.0 {
             return Err(CriterionError::Empty(format!(
                 "{} (no static deflection: no load reached the point)",
@@ -645,7 +601,13 @@ impl Criterion for DynamicAmplification {
     }
     fn basis(&self, _response: &Response) -> Basis {
         let (dn, sn) = self.probe_names();
-        Basis { channels: vec![dn, sn], window: None, cutoff: None }
+        Basis { channels: vec![dn, sn], window: self.keys.window, cutoff: None }
+    }
+    fn span(&self) -> Span {
+        self.keys.span_or(Span::Run)
+    }
+    fn validate(&self, path: &KeyPath) -> Vec<Issue> {
+        self.keys.validate(path)
     }
     fn probes(&self) -> Vec<ProbeSpec> {
         let (dn, sn) = self.probe_names();
@@ -657,7 +619,7 @@ impl Criterion for DynamicAmplification {
         vec![at(dn, Quantity::Displacement), at(sn, Quantity::StaticDisplacement)]
     }
     fn limits(&self) -> Limits {
-        Limits { lower: None, upper: self.upper }
+        self.keys.limits_or(Limits::default())
     }
 }
 
@@ -667,4 +629,67 @@ register_plugin! {
     ty: DynamicAmplification,
     summary: "dynamic amplification max|w − w(0)| / max|w_static| of a deflection (e.g. at a mid-span)",
     example: r#"{ type = "dynamic-amplification", beam = "bridge", x = 298.0 }"#,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use btcs_model::ChannelKind;
+
+    fn response(channels: &[(&str, Vec<f64>)]) -> Response {
+        let n = channels[0].1.len();
+        Response {
+            window: None,
+            bridge_frequencies: vec![],
+            time: (0..n).map(|i| i as f64 * 1e-3).collect(),
+            channels: channels
+                .iter()
+                .map(|(name, values)| Channel {
+                    name: name.to_string(),
+                    kind: ChannelKind::Probe,
+                    unit: "m",
+                    values: values.clone(),
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn deck_acceleration_reads_its_window_of_the_filtered_record() {
+        // 2 Hz (far below the cut-off) at amplitude 1 over the first half second, 0.5 after.
+        let a: Vec<f64> = (0..1000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let amplitude = if t < 0.5 { 1.0 } else { 0.5 };
+                amplitude * (2.0 * std::f64::consts::PI * 2.0 * t).sin()
+            })
+            .collect();
+        let r = response(&[("deck_a", a)]);
+        let whole =
+            DeckAcceleration { probes: vec!["deck_a".into()], cutoff: Some(30.0), keys: Keys::default() };
+        let late = DeckAcceleration { keys: Keys::window([0.6, 0.999]), ..whole.clone() };
+        let (w, l) = (whole.evaluate(&r).unwrap(), late.evaluate(&r).unwrap());
+        assert!((w - 1.0).abs() < 0.01, "{w}");
+        assert!((l - 0.5).abs() < 0.01, "{l}");
+        // The default limit unless the table gives one; any limit either side.
+        assert_eq!(whole.limits(), Limits { lower: None, upper: Some(DECK_LIMIT) });
+        let direct = DeckAcceleration { keys: Keys { upper: Some(5.0), ..Keys::default() }, ..whole };
+        assert_eq!(direct.limits().upper, Some(5.0));
+    }
+
+    #[test]
+    fn dynamic_amplification_over_a_window_and_the_default_limits() {
+        let w = vec![0.0, -1.0, -3.0, -2.0, -1.0];
+        let s = vec![0.0, -1.0, -2.0, -2.0, -0.5];
+        let daf = DynamicAmplification { beam: "bridge".into(), x: 1.0, keys: Keys::default() };
+        let r = response(&[("criterion.DAF.w", w), ("criterion.DAF.w_static", s)]);
+        assert_eq!(daf.evaluate(&r).unwrap(), 1.5);
+        // From t = 3 ms on: max |w − w(0)| = 2, max |w_static| = 2.
+        let late = DynamicAmplification { keys: Keys::window([0.0025, 0.01]), ..daf };
+        assert_eq!(late.evaluate(&r).unwrap(), 1.0);
+        let r_min = MinContactForce { vehicle: None, wheel: None, keys: Keys::default() };
+        assert_eq!(r_min.limits(), Limits { lower: Some(R_LIMIT), upper: None });
+        let w_max = MaxBodyAcceleration { vehicle: None, centre_only: false, keys: Keys::default() };
+        assert_eq!(w_max.limits(), Limits { lower: None, upper: Some(W_LIMIT) });
+    }
 }
