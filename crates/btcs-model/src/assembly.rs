@@ -417,80 +417,36 @@ impl StructuralModel {
 
     /// Meshes and assembles beams, point masses and connections. Checks the beam
     /// descriptions first and reports every problem found.
+    ///
+    /// The steps: number the DOFs of beams, point masses and vehicles (vehicles last); add
+    /// the entries of each subsystem to the triplets of M, K and C; then renumber every DOF
+    /// by x for a narrow band. Entries are added subsystem by subsystem in this fixed order,
+    /// so entries shared by two subsystems are always summed the same way.
     pub fn assemble_input(input: &StructureInput) -> Result<Self, ModelError> {
-        let specs = &input.beams;
         let mut issues = Vec::new();
-        for (i, b) in specs.iter().enumerate() {
+        for (i, b) in input.beams.iter().enumerate() {
             issues.extend(b.validate(&input.beam_key(i)));
         }
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
         }
         let mut labels = Vec::new();
-        let mut meshes = Vec::new();
-        for (i, spec) in specs.iter().enumerate() {
-            meshes.push(mesh_beam(spec, i, &mut labels));
-        }
-        let mut masses = Vec::new();
-        for (i, (group, x, m)) in input.masses.iter().enumerate() {
-            labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: Component::Displacement });
-            masses.push(PointMass { group: group.clone(), x: *x, mass: *m, dof: labels.len() - 1 });
-        }
-        // Vehicle DOFs last (x = ∞ in the ordering): they couple only among themselves in M, C,
-        // K, so they never widen the band.
-        let mut vehicle_dofs = Vec::new();
-        for (vi, v) in input.vehicles.iter().enumerate() {
-            let first = labels.len();
-            for j in 0..v.matrices.n {
-                let component =
-                    if v.matrices.vertical[j] { Component::Displacement } else { Component::Rotation };
-                labels.push(DofLabel { owner: Owner::Vehicle(vi, j), x: f64::INFINITY, component });
-            }
-            vehicle_dofs.push(first);
-        }
+        let meshes: Vec<BeamMesh> =
+            input.beams.iter().enumerate().map(|(i, spec)| mesh_beam(spec, i, &mut labels)).collect();
+        let mut masses = number_masses(input, &mut labels);
+        let vehicle_dofs = number_vehicles(input, &mut labels);
         let n = labels.len();
-        let (mut me, mut ke, mut ce) = (Vec::new(), Vec::new(), Vec::new());
-        vehicle_entries(input, &vehicle_dofs, [&mut me, &mut ke, &mut ce]);
-        let mut beams = Vec::new();
-        for (bi, (spec, mesh)) in specs.iter().zip(meshes).enumerate() {
-            let alpha = element_alpha(spec, &mesh.elements);
-            let (m_b, mut k_b) = element_entries(spec, &mesh.elements, &alpha);
-            for &(d, k, _) in &mesh.springs {
-                k_b.push((d, d, k));
-            }
-            let rayleigh = rayleigh_coefficients(spec, &input.beam_key(bi), &m_b, &k_b)?;
-            // Only non-zero contributions: an undamped structure gets an empty C, which the
-            // integrators then skip.
-            for (coefficient, entries) in [(rayleigh.0, &m_b), (rayleigh.1, &k_b)] {
-                if coefficient != 0.0 {
-                    ce.extend(entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)));
-                }
-            }
-            ce.extend(mesh.springs.iter().filter(|s| s.2 != 0.0).map(|&(d, _, c)| (d, d, c)));
-            me.extend(m_b);
-            ke.extend(k_b);
-            beams.push(MeshedBeam {
-                name: spec.name.clone(),
-                x0: spec.x0,
-                length: spec.total_length(),
-                elements: mesh.elements,
-                element: spec.element.clone(),
-                rayleigh,
-                supports: mesh.supports,
-                alpha,
-            });
-        }
-        let track = input.rayleigh.track;
+
+        let mut t = Triplets { track_mass: input.rayleigh.track.mass, ..Triplets::default() };
+        vehicle_entries(input, &vehicle_dofs, &mut t);
+        let mut beams = beam_entries(input, meshes, &mut t)?;
         for p in &masses {
-            me.push((p.dof, p.dof, p.mass));
-            if track.mass != 0.0 {
-                ce.push((p.dof, p.dof, track.mass * p.mass));
-            }
+            t.mass(p.dof, p.dof, p.mass);
         }
         let mut connections = ConnectionSet {
             laws: input.laws.clone(),
             layers: input.layers.clone(),
-            rayleigh_stiffness: track.stiffness,
+            rayleigh_stiffness: input.rayleigh.track.stiffness,
             ..Default::default()
         };
         let mut terms = Vec::new();
@@ -500,52 +456,22 @@ impl StructuralModel {
             attach_terms(&beams, &masses, c.upper, -1.0, &mut terms);
             connections.push(c.item.clone(), &terms);
         }
-        connections.reference_entries(&mut ke, &mut ce);
-        for &(at, m) in &input.inertias {
-            terms.clear();
-            attach_terms(&beams, &masses, at, 1.0, &mut terms);
-            for &(i, wi) in &terms {
-                for &(j, wj) in &terms {
-                    me.push((i, j, m * wi * wj));
-                    if track.mass != 0.0 {
-                        ce.push((i, j, track.mass * m * wi * wj));
-                    }
-                }
-            }
-        }
-        let mut other = Vec::new();
-        for &(a, b, m) in &input.mass_links {
-            terms.clear();
-            other.clear();
-            attach_terms(&beams, &masses, a, 1.0, &mut terms);
-            attach_terms(&beams, &masses, b, 1.0, &mut other);
-            for &(i, wi) in &terms {
-                for &(j, wj) in &other {
-                    for (r, c) in [(i, j), (j, i)] {
-                        me.push((r, c, m * wi * wj));
-                        if track.mass != 0.0 {
-                            ce.push((r, c, track.mass * m * wi * wj));
-                        }
-                    }
-                }
-            }
-        }
+        connections.reference_entries(&mut t.k, &mut t.c);
+        inertia_entries(input, &beams, &masses, &mut t);
         // Rayleigh damping of the whole system, last: over every mass and stiffness entry
         // assembled above (beams, springs, masses, layers at their reference, vehicles).
         let system = input.rayleigh.system;
-        for (coefficient, entries) in [(system.mass, &me), (system.stiffness, &ke)] {
+        for (coefficient, entries) in [(system.mass, &t.m), (system.stiffness, &t.k)] {
             if coefficient != 0.0 {
                 let scaled: Vec<_> = entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)).collect();
-                ce.extend(scaled);
+                t.c.extend(scaled);
             }
         }
 
         let (order, new_index) = numbering_by_x(&labels);
-        let renumber =
-            |e: &mut Entries| e.iter_mut().for_each(|t| (t.0, t.1) = (new_index[t.0], new_index[t.1]));
-        renumber(&mut me);
-        renumber(&mut ke);
-        renumber(&mut ce);
+        for e in [&mut t.m, &mut t.k, &mut t.c] {
+            e.iter_mut().for_each(|t| (t.0, t.1) = (new_index[t.0], new_index[t.1]));
+        }
         for b in &mut beams {
             for e in &mut b.elements {
                 e.dofs.iter_mut().flatten().for_each(|d| *d = new_index[*d]);
@@ -558,9 +484,9 @@ impl StructuralModel {
 
         Ok(Self {
             beams,
-            mass: sparse_from_triplets(n, &me)?,
-            damping: sparse_from_triplets(n, &ce)?,
-            stiffness: sparse_from_triplets(n, &ke)?,
+            mass: sparse_from_triplets(n, &t.m)?,
+            damping: sparse_from_triplets(n, &t.c)?,
+            stiffness: sparse_from_triplets(n, &t.k)?,
             dofs,
             masses,
             connections,
@@ -641,18 +567,131 @@ impl StructuralModel {
     }
 }
 
+/// The triplets of M, K and C under assembly. A mass entry also adds its share of the
+/// track's mass-proportional Rayleigh damping (`track_mass` × the entry) to C; the beams,
+/// springs and vehicles add their own damping.
+#[derive(Default)]
+struct Triplets {
+    m: Entries,
+    k: Entries,
+    c: Entries,
+    track_mass: f64,
+}
+
+impl Triplets {
+    /// A mass entry of the track (point masses, inertias at points, mass links).
+    fn mass(&mut self, i: usize, j: usize, value: f64) {
+        self.m.push((i, j, value));
+        if self.track_mass != 0.0 {
+            self.c.push((i, j, self.track_mass * value));
+        }
+    }
+}
+
+/// One DOF per point mass, after the beams'.
+fn number_masses(input: &StructureInput, labels: &mut Vec<DofLabel>) -> Vec<PointMass> {
+    let mut masses = Vec::new();
+    for (i, (group, x, m)) in input.masses.iter().enumerate() {
+        labels.push(DofLabel { owner: Owner::Mass(i), x: *x, component: Component::Displacement });
+        masses.push(PointMass { group: group.clone(), x: *x, mass: *m, dof: labels.len() - 1 });
+    }
+    masses
+}
+
+/// The vehicles' DOFs, last (x = ∞ in the ordering): they couple only among themselves in M,
+/// C and K, so they never widen the band. Returns each vehicle's first DOF.
+fn number_vehicles(input: &StructureInput, labels: &mut Vec<DofLabel>) -> Vec<usize> {
+    let mut first = Vec::new();
+    for (vi, v) in input.vehicles.iter().enumerate() {
+        first.push(labels.len());
+        for j in 0..v.matrices.n {
+            let component =
+                if v.matrices.vertical[j] { Component::Displacement } else { Component::Rotation };
+            labels.push(DofLabel { owner: Owner::Vehicle(vi, j), x: f64::INFINITY, component });
+        }
+    }
+    first
+}
+
+/// The beams' element mass and stiffness, their supports' springs and dampers and their own
+/// Rayleigh damping; returns the meshed beams.
+fn beam_entries(
+    input: &StructureInput,
+    meshes: Vec<BeamMesh>,
+    t: &mut Triplets,
+) -> Result<Vec<MeshedBeam>, ModelError> {
+    let mut beams = Vec::new();
+    for (bi, (spec, mesh)) in input.beams.iter().zip(meshes).enumerate() {
+        let alpha = element_alpha(spec, &mesh.elements);
+        let (m_b, mut k_b) = element_entries(spec, &mesh.elements, &alpha);
+        for &(d, k, _) in &mesh.springs {
+            k_b.push((d, d, k));
+        }
+        let rayleigh = rayleigh_coefficients(spec, &input.beam_key(bi), &m_b, &k_b)?;
+        // Only non-zero contributions: an undamped structure gets an empty C, which the
+        // integrators then skip.
+        for (coefficient, entries) in [(rayleigh.0, &m_b), (rayleigh.1, &k_b)] {
+            if coefficient != 0.0 {
+                t.c.extend(entries.iter().map(|&(i, j, v)| (i, j, coefficient * v)));
+            }
+        }
+        t.c.extend(mesh.springs.iter().filter(|s| s.2 != 0.0).map(|&(d, _, c)| (d, d, c)));
+        t.m.extend(m_b);
+        t.k.extend(k_b);
+        beams.push(MeshedBeam {
+            name: spec.name.clone(),
+            x0: spec.x0,
+            length: spec.total_length(),
+            elements: mesh.elements,
+            element: spec.element.clone(),
+            rayleigh,
+            supports: mesh.supports,
+            alpha,
+        });
+    }
+    Ok(beams)
+}
+
+/// Masses at points of beams (a pad's or a sleeper's mass on the rail, lumped or consistent)
+/// and mass links between two points, through the points' shape functions.
+fn inertia_entries(input: &StructureInput, beams: &[MeshedBeam], masses: &[PointMass], t: &mut Triplets) {
+    let (mut terms, mut other) = (Vec::new(), Vec::new());
+    for &(at, m) in &input.inertias {
+        terms.clear();
+        attach_terms(beams, masses, at, 1.0, &mut terms);
+        for &(i, wi) in &terms {
+            for &(j, wj) in &terms {
+                t.mass(i, j, m * wi * wj);
+            }
+        }
+    }
+    for &(a, b, m) in &input.mass_links {
+        terms.clear();
+        other.clear();
+        attach_terms(beams, masses, a, 1.0, &mut terms);
+        attach_terms(beams, masses, b, 1.0, &mut other);
+        for &(i, wi) in &terms {
+            for &(j, wj) in &other {
+                for (r, c) in [(i, j), (j, i)] {
+                    t.mass(r, c, m * wi * wj);
+                }
+            }
+        }
+    }
+}
+
 /// The vehicles' own mass, stiffness and damping, dense blocks at their DOFs from
-/// `vehicle_dofs[v]` on, as triplets into `[M, K, C]` (zeros left out).
-fn vehicle_entries(input: &StructureInput, vehicle_dofs: &[usize], [me, ke, ce]: [&mut Entries; 3]) {
+/// `vehicle_dofs[v]` on (zeros left out).
+fn vehicle_entries(input: &StructureInput, vehicle_dofs: &[usize], t: &mut Triplets) {
     for (v, &first) in input.vehicles.iter().zip(vehicle_dofs) {
         let m = &v.matrices;
         for i in 0..m.n {
             for j in 0..m.n {
                 let (a, b) = (first + i, first + j);
                 for (e, val) in [
-                    (&mut *me, m.mass[i * m.n + j]),
-                    (&mut *ke, m.stiffness[i * m.n + j]),
-                    (&mut *ce, m.damping[i * m.n + j]),
+                    (&mut t.m, m.mass[i * m.n + j]),
+                    (&mut t.k, m.stiffness[i * m.n + j]),
+                    (&mut t.c, m.damping[i * m.n + j]),
                 ] {
                     if val != 0.0 {
                         e.push((a, b, val));
