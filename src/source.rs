@@ -103,9 +103,46 @@ pub enum LoadError {
         /// document as written.
         rewritten_by: Vec<String>,
     },
-    /// An override is malformed, names nothing, or its CSV file cannot be read.
+    /// A `--set KEY=VALUE` argument is not of that form or its key is not a key path.
     #[error("{0}")]
-    Override(String),
+    MalformedOverride(String),
+    /// An override's key cannot be set in the document (it walks through a value that is
+    /// not a table or an array).
+    #[error("{file}: {reason}")]
+    OverrideTarget {
+        /// The document's name.
+        file: String,
+        /// What stood in the way.
+        reason: String,
+    },
+    /// `--set NAME=FILE` names no controlling function.
+    #[error("--set {argument}: unknown controlling function `{name}`; known: {}", .known.join(", "))]
+    UnknownControl {
+        /// The argument, as given.
+        argument: String,
+        /// The name it gave.
+        name: String,
+        /// The names a file can set.
+        known: Vec<&'static str>,
+    },
+    /// The CSV file of `--set NAME=FILE` cannot be read.
+    #[error("--set {argument}: cannot read `{path}`: {source}")]
+    ControlFile {
+        /// The argument, as given.
+        argument: String,
+        /// The file.
+        path: String,
+        /// Why it could not be read.
+        source: std::io::Error,
+    },
+    /// The CSV file of `--set NAME=FILE` is not a table of knots and values.
+    #[error("{path}: {reason}")]
+    ControlTable {
+        /// The file.
+        path: String,
+        /// What is wrong, with its line.
+        reason: String,
+    },
     /// The overrides leave a scenario that is inconsistent.
     #[error("after --set {}: {}", .overrides.join(", "), .issues.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
     AfterOverrides {
@@ -121,8 +158,11 @@ pub enum LoadError {
 pub fn load(source: &Source, overrides: &[String]) -> Result<Scenario, LoadError> {
     let (controls, keys): (Vec<&String>, Vec<&String>) =
         overrides.iter().partition(|o| overrides::is_control_file(o));
-    let keys: Vec<KeyOverride> =
-        keys.iter().map(|k| KeyOverride::parse(k)).collect::<Result<_, _>>().map_err(LoadError::Override)?;
+    let keys: Vec<KeyOverride> = keys
+        .iter()
+        .map(|k| KeyOverride::parse(k))
+        .collect::<Result<_, _>>()
+        .map_err(LoadError::MalformedOverride)?;
     let text = source.text().map_err(|error| LoadError::Scenario { error, rewritten_by: vec![] })?;
     let name = source.name();
     let mut s = if keys.is_empty() {
@@ -130,7 +170,7 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Scenario, LoadError
             .map_err(|error| LoadError::Scenario { error, rewritten_by: vec![] })?
     } else {
         let rewritten = overrides::apply(&text, source.format(), &keys)
-            .map_err(|e| LoadError::Override(format!("{name}: {e}")))?;
+            .map_err(|reason| LoadError::OverrideTarget { file: name.clone(), reason })?;
         diagnostics::parse(&rewritten, &name, source.format()).map_err(|error| LoadError::Scenario {
             error,
             rewritten_by: keys.iter().map(|k| k.text.clone()).collect(),
@@ -138,19 +178,23 @@ pub fn load(source: &Source, overrides: &[String]) -> Result<Scenario, LoadError
     };
     for o in controls {
         let Some((name, path)) = o.split_once('=') else { unreachable!("partitioned on `=`") };
-        let slot = s.controls.by_name(name).ok_or_else(|| {
-            LoadError::Override(format!(
-                "--set {o}: unknown controlling function `{name}`; known: {}",
-                overrides::CONTROL_FILES.join(", ")
-            ))
+        let slot = s.controls.by_name(name).ok_or_else(|| LoadError::UnknownControl {
+            argument: o.clone(),
+            name: name.to_string(),
+            known: overrides::CONTROL_FILES.to_vec(),
         })?;
-        let csv = std::fs::read_to_string(path)
-            .map_err(|e| LoadError::Override(format!("--set {o}: cannot read `{path}`: {e}")))?;
+        let csv = std::fs::read_to_string(path).map_err(|source| LoadError::ControlFile {
+            argument: o.clone(),
+            path: path.to_string(),
+            source,
+        })?;
         let mut control = slot.clone().unwrap_or_else(|| btcs_model::Control {
             interpolation: btcs_model::controls::Interpolation::Linear,
             ..btcs_model::Control::constant(1.0)
         });
-        control.set_from_csv(name, &csv).map_err(|e| LoadError::Override(format!("{path}: {e}")))?;
+        control
+            .set_from_csv(name, &csv)
+            .map_err(|reason| LoadError::ControlTable { path: path.to_string(), reason })?;
         *slot = Some(control);
     }
     if !overrides.is_empty() {
