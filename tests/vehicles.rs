@@ -122,6 +122,100 @@ fn sprung_mass_crossing_a_simply_supported_beam() {
     common::check_error("sprung mass, peak body acceleration", e_a, 0.03, 4.8e-4);
 }
 
+/// Modal reference of the classical moving sprung mass without wheel mass: the body on its
+/// suspension K in series with the contact spring KC (a massless point between two springs:
+/// K_eff = K KC / (K + KC)) directly on the beam, RK4 with step `h`. Returns (time, mid-span
+/// deflection, body acceleration).
+fn massless_point_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)> {
+    let om: Vec<f64> = (1..=modes).map(|n| (n as f64 * PI / L).powi(2) * (EI / MB).sqrt()).collect();
+    let k_eff = K * KC / (K + KC);
+    let n = 2 + 2 * modes;
+    let mut y = vec![0.0; n];
+    y[0] = -BODY * G / k_eff; // static on the support at x = 0
+    let deriv = |t: f64, y: &[f64], d: &mut [f64]| {
+        let x = v * t;
+        let on = (0.0..=L).contains(&x);
+        let w_x: f64 =
+            if on { (0..modes).map(|i| y[2 + i] * ((i + 1) as f64 * PI * x / L).sin()).sum() } else { 0.0 };
+        let p = k_eff * (w_x - y[0]); // upward on the body
+        d[0] = y[1];
+        d[1] = p / BODY - G;
+        for i in 0..modes {
+            let phi = if on { ((i + 1) as f64 * PI * x / L).sin() } else { 0.0 };
+            d[2 + i] = y[2 + modes + i];
+            d[2 + modes + i] = -om[i] * om[i] * y[2 + i] - 2.0 / (MB * L) * p * phi;
+        }
+    };
+    let steps = (L / v / h).round() as usize;
+    let mid = |y: &[f64]| (0..modes).map(|i| y[2 + i] * ((i + 1) as f64 * PI * 0.5).sin()).sum::<f64>();
+    let body_acc = |t: f64, y: &[f64]| {
+        let mut d = vec![0.0; n];
+        deriv(t, y, &mut d);
+        d[1]
+    };
+    let mut out = vec![(0.0, mid(&y), body_acc(0.0, &y))];
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for s in 0..steps {
+        let t = s as f64 * h;
+        deriv(t, &y, &mut k1);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k1[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k2);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k2[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k3);
+        (0..n).for_each(|i| tmp[i] = y[i] + h * k3[i]);
+        deriv(t + h, &tmp, &mut k4);
+        (0..n).for_each(|i| y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        out.push((t + h, mid(&y), body_acc(t + h, &y)));
+    }
+    out
+}
+
+/// A massless contact point (`wheel_mass = 0`): the suspension acts on the rail through the
+/// contact spring alone, against the moving sprung mass without wheel mass (issue #15).
+#[test]
+fn a_massless_contact_point_is_the_moving_sprung_mass() {
+    let v = 100.0 / 3.6;
+    let text = format!(
+        r#"speed = {v}
+        gravity = {G}
+        structure_weight = false
+        [[structure.beams]]
+        name = "beam"
+        length = {L}
+        element_length = 0.5
+        element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = {MB} }}
+        [[vehicles]]
+        vehicle = {{ type = "sprung-mass", body_mass = {BODY}, wheel_mass = 0.0, stiffness = {K:e} }}
+        start = 0.0
+        [contact]
+        law = {{ type = "bilateral", stiffness = {KC:e} }}
+        [analysis]
+        time_step = 1e-4
+        duration = {}
+        [[probes]]
+        name = "mid"
+        x = 12.5
+        quantity = "displacement""#,
+        L / v
+    );
+    let out = btcs::simulate(&parse(&text)).unwrap();
+    let w = &out.response.channel("mid").unwrap().values;
+    let acc = &out.response.channel("vehicle1.body.acceleration").unwrap().values;
+    let fe_peak = w.iter().map(|x| x - w[0]).fold(0.0, f64::min);
+    let fe_acc = acc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    let reference = massless_point_reference(v, 24, 2e-5);
+    let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::min);
+    let ref_acc = reference.iter().fold(0.0f64, |m, r| m.max(r.2.abs()));
+    let (e_w, e_a) = ((fe_peak - ref_peak).abs() / ref_peak.abs(), (fe_acc - ref_acc).abs() / ref_acc);
+    println!(
+        "massless contact point: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
+    );
+    // Measured 4.95e-6 and 1.21e-5.
+    common::check_error("massless contact point, peak mid-span deflection", e_w, 0.01, 5e-5);
+    common::check_error("massless contact point, peak body acceleration", e_a, 0.03, 1.2e-4);
+}
+
 /// A 1800 kg wheel (its weight the only load) with Hertz contact (G for R = 0.43 m) over a
 /// cosine dip on a rigid rail, integrated with RK4: contact force history.
 fn dip_reference(v: f64, depth: f64, length: f64, x0: f64, h: f64, t_end: f64) -> Vec<(f64, f64)> {

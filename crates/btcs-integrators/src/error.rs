@@ -84,6 +84,20 @@ pub enum IntegrationError {
         /// The time step given, s.
         dt: f64,
     },
+    /// A conditionally stable scheme on a system with massless DOFs (their frequency is
+    /// infinite, so no time step is stable).
+    #[error(
+        "Newmark β = {beta}, γ = {gamma} is only conditionally stable, and {location} has no mass (an \
+         infinite frequency): no time step is stable; use average acceleration, HHT-α or generalised-α"
+    )]
+    MasslessConditionallyStable {
+        /// Newmark's β.
+        beta: f64,
+        /// Newmark's γ.
+        gamma: f64,
+        /// The first massless DOF, described.
+        location: String,
+    },
     /// The static start failed.
     #[error("static equilibrium: {0}")]
     Static(StaticFailure),

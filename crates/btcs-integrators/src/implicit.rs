@@ -99,6 +99,16 @@ impl<'s> ImplicitStepper<'s> {
         if initial.u.len() != n || initial.v.len() != n || initial.a.len() != n {
             return Err(IntegrationError::StateDimension { what: "initial", dofs: n });
         }
+        let massless = massless_dofs(system.mass());
+        if scheme.conditionally_stable()
+            && let Some(&d) = massless.first()
+        {
+            return Err(IntegrationError::MasslessConditionallyStable {
+                beta: scheme.beta,
+                gamma: scheme.gamma,
+                location: system.describe_dof(d),
+            });
+        }
         let s = scheme.effective_matrix(system, dt)?;
         let mut solver = factorise(&s, choice)?;
 
@@ -116,7 +126,15 @@ impl<'s> ImplicitStepper<'s> {
         // initialisation leaves exactly such residues).
         let scale = f_now.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if rhs.iter().any(|&x| x.abs() > 1e-12 * scale) {
-            let mut m = factorise(system.mass(), choice)?;
+            let mut m = if massless.is_empty() {
+                factorise(system.mass(), choice)?
+            } else {
+                // A massless DOF (a contact point without wheel mass) has an algebraic
+                // equation, not an acceleration of its own: its initial acceleration is set to
+                // 0 and the others' are solved from M with a unit diagonal there.
+                massless.iter().for_each(|&d| rhs[d] = 0.0);
+                factorise(&with_unit_diagonal(system.mass(), &massless)?, choice)?
+            };
             m.solve_in_place(&mut rhs);
             initial.a.copy_from_slice(&rhs);
         } else {
@@ -199,6 +217,28 @@ impl<'s> ImplicitStepper<'s> {
         }
         Ok(())
     }
+}
+
+/// The DOFs whose row of M is zero (M is positive semi-definite, so a zero diagonal entry
+/// means a zero row).
+fn massless_dofs(m: &btcs_model::linalg::SparseMatrix) -> Vec<usize> {
+    let mut diagonal = vec![0.0; m.nrows()];
+    for (r, c, v) in btcs_model::linalg::entries(m) {
+        if r == c {
+            diagonal[r] += v;
+        }
+    }
+    diagonal.iter().enumerate().filter(|&(_, &d)| d == 0.0).map(|(i, _)| i).collect()
+}
+
+/// `m` with 1 added on the diagonal at `dofs`.
+fn with_unit_diagonal(
+    m: &btcs_model::linalg::SparseMatrix,
+    dofs: &[usize],
+) -> Result<btcs_model::linalg::SparseMatrix, IntegrationError> {
+    let mut t: Vec<_> = btcs_model::linalg::entries(m).collect();
+    t.extend(dofs.iter().map(|&d| (d, d, 1.0)));
+    Ok(btcs_model::linalg::sparse_from_triplets(m.nrows(), &t)?)
 }
 
 /// For β < γ/2 the scheme is only conditionally stable: Δt ω_max ≤ 1/√(γ/2 − β). ω_max is
@@ -438,5 +478,65 @@ impl ImplicitStepper<'_> {
         self.t = t_next;
         self.stats.steps += 1;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::LinearSystem;
+    use btcs_model::linalg::sparse_from_triplets;
+
+    /// A mass m on a spring k₁ to a massless point, held by a spring k₂ to the ground:
+    /// DOF 0 has mass, DOF 1 none.
+    fn chain(load: f64) -> LinearSystem {
+        let (m, k1, k2) = (2.0, 100.0, 300.0);
+        LinearSystem {
+            mass: sparse_from_triplets(2, &[(0, 0, m)]).unwrap(),
+            damping: sparse_from_triplets(2, &[]).unwrap(),
+            stiffness: sparse_from_triplets(2, &[(0, 0, k1), (0, 1, -k1), (1, 0, -k1), (1, 1, k1 + k2)])
+                .unwrap(),
+            load: Some(Box::new(move |_, f: &mut [f64]| {
+                f[0] = load;
+                f[1] = 0.0;
+            })),
+        }
+    }
+
+    #[test]
+    fn a_massless_dof_starts_without_acceleration_and_moves_with_its_springs() {
+        // A suddenly applied force on the mass: its initial acceleration is F/m, the massless
+        // point's is set to 0; the motion is then that of m on k₁k₂/(k₁ + k₂).
+        let system = chain(10.0);
+        let dt = 1e-3;
+        let scheme = ImplicitScheme::newmark(0.25, 0.5);
+        let mut s =
+            ImplicitStepper::new(&system, dt, 0.0, State::at_rest(2), scheme, &StepOptions::default())
+                .unwrap();
+        assert_eq!(s.state().a, vec![5.0, 0.0]);
+        let (k, m, f) = (100.0 * 300.0 / 400.0, 2.0, 10.0);
+        let omega = f64::sqrt(k / m);
+        let steps = 1000;
+        for _ in 0..steps {
+            s.step().unwrap();
+        }
+        let t = steps as f64 * dt;
+        let exact = f / k * (1.0 - (omega * t).cos());
+        let u = s.state().u[0];
+        // Average acceleration's phase error at ωΔt = 6e-3 over 1 s: ≈ (ωΔt)²/12 · ωt ≈ 2e-5 rad.
+        assert!((u - exact).abs() < 1e-4 * f / k, "u = {u}, exact {exact}");
+        // The massless point is where its springs balance: k₁(u₁ − u₀) + k₂u₁ = 0.
+        assert!((s.state().u[1] - 100.0 * u / 400.0).abs() < 1e-12, "{:?}", s.state().u);
+    }
+
+    #[test]
+    fn a_conditionally_stable_scheme_refuses_a_massless_dof() {
+        let system = chain(10.0);
+        let explicit = ImplicitScheme::newmark(0.0, 0.5);
+        let err =
+            ImplicitStepper::new(&system, 1e-3, 0.0, State::at_rest(2), explicit, &StepOptions::default())
+                .err()
+                .expect("refused");
+        assert!(matches!(err, IntegrationError::MasslessConditionallyStable { .. }), "{err}");
     }
 }

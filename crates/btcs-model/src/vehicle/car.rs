@@ -29,8 +29,9 @@ pub struct Car {
     /// Pitch inertia of one bogie, kg m².
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub bogie_pitch_inertia: f64,
-    /// Mass of one wheelset, kg.
-    #[schemars(extend("exclusiveMinimum" = 0))]
+    /// Mass of one wheelset, kg; 0 makes each wheel a massless contact point under its
+    /// primary suspension.
+    #[schemars(extend("minimum" = 0))]
     pub wheelset_mass: f64,
     /// Primary suspension stiffness per axle, N/m.
     #[schemars(extend("exclusiveMinimum" = 0))]
@@ -118,7 +119,6 @@ impl Vehicle for Car {
             ("body_pitch_inertia", self.body_pitch_inertia),
             ("bogie_mass", self.bogie_mass),
             ("bogie_pitch_inertia", self.bogie_pitch_inertia),
-            ("wheelset_mass", self.wheelset_mass),
             ("primary_stiffness", self.primary_stiffness),
             ("secondary_stiffness", self.secondary_stiffness),
             ("bogie_distance", self.bogie_distance),
@@ -126,6 +126,7 @@ impl Vehicle for Car {
         ] {
             require_positive(&mut v, path.key(k), x, k);
         }
+        require_non_negative(&mut v, path.key("wheelset_mass"), self.wheelset_mass, "wheelset mass");
         require_non_negative(&mut v, path.key("primary_damping"), self.primary_damping, "primary damping");
         require_non_negative(
             &mut v,

@@ -50,8 +50,9 @@ pub struct SprungMass {
     /// Body (sprung) mass, kg.
     #[schemars(extend("exclusiveMinimum" = 0))]
     pub body_mass: f64,
-    /// Wheel (unsprung) mass, kg.
-    #[schemars(extend("exclusiveMinimum" = 0))]
+    /// Wheel (unsprung) mass, kg; 0 makes the wheel a massless contact point: the suspension
+    /// then acts on the rail through the contact law alone (the classical moving sprung mass).
+    #[schemars(extend("minimum" = 0))]
     pub wheel_mass: f64,
     /// Suspension stiffness, N/m.
     #[schemars(extend("exclusiveMinimum" = 0))]
@@ -77,7 +78,7 @@ impl Vehicle for SprungMass {
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
         require_positive(&mut v, path.key("body_mass"), self.body_mass, "body mass (kg)");
-        require_positive(&mut v, path.key("wheel_mass"), self.wheel_mass, "wheel mass (kg)");
+        require_non_negative(&mut v, path.key("wheel_mass"), self.wheel_mass, "wheel mass (kg)");
         require_positive(&mut v, path.key("stiffness"), self.stiffness, "stiffness (N/m)");
         require_non_negative(&mut v, path.key("damping"), self.damping, "damping (N s/m)");
         v
