@@ -44,8 +44,12 @@ def hypervolume(points, ref):
     return total
 
 
+# The studies run: every OUT/<name>-rounds directory (nsga2, parego, and nsga2-10x when
+# budget.sh ran NSGA-II with ten times the passages).
+names = sorted(os.path.basename(d)[: -len("-rounds")] for d in glob.glob(os.path.join(out, "*-rounds")))
+LABELS = {"nsga2": "NSGA-II", "parego": "ParEGO", "nsga2-10x": "NSGA-II, 10× the passages"}
 runs = {}
-for alg in ("nsga2", "parego"):
+for alg in names:
     files = sorted(glob.glob(os.path.join(out, alg + "-rounds", "*.json")), key=lambda p: int(os.path.basename(p)[:-5]))
     seen, series = [], []
     for f in files:
@@ -76,7 +80,8 @@ try:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for alg, label in (("nsga2", "NSGA-II"), ("parego", "ParEGO")):
+    for alg in runs:
+        label = LABELS.get(alg, alg)
         r = [x for x in rows if x[0] == alg]
         ax.plot([x[2] for x in r], [x[3] for x in r], marker="o", label=label)
     ax.set_xlabel("passages")
