@@ -23,6 +23,33 @@ const K: f64 = 1.595e6;
 const KC: f64 = 1.0e9;
 const G: f64 = 9.81;
 
+/// Integrates `y′ = deriv(t, y)` by classical RK4 over `steps` steps of `h` from t = 0,
+/// calling `record(t, y)` at the start and after every step.
+fn rk4(
+    y: &mut [f64],
+    h: f64,
+    steps: usize,
+    deriv: impl Fn(f64, &[f64], &mut [f64]),
+    mut record: impl FnMut(f64, &[f64]),
+) {
+    let n = y.len();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    record(0.0, y);
+    for s in 0..steps {
+        let t = s as f64 * h;
+        deriv(t, y, &mut k1);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k1[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k2);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k2[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k3);
+        (0..n).for_each(|i| tmp[i] = y[i] + h * k3[i]);
+        deriv(t + h, &tmp, &mut k4);
+        (0..n).for_each(|i| y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        record(t + h, y);
+    }
+}
+
 /// Modal reference: body, wheel and `modes` beam modes, RK4 with step `h`. Returns
 /// (time, mid-span deflection relative to the start, body acceleration).
 fn modal_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)> {
@@ -49,32 +76,10 @@ fn modal_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)> {
         }
     };
     let steps = (L / v / h).round() as usize;
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut out = Vec::with_capacity(steps + 1);
     let mid = |y: &[f64]| (0..modes).map(|i| y[4 + i] * ((i + 1) as f64 * PI * 0.5).sin()).sum::<f64>();
     let body_acc = |y: &[f64]| -K * (y[0] - y[2]) / BODY - G;
-    out.push((0.0, mid(&y), body_acc(&y)));
-    for s in 0..steps {
-        let t = s as f64 * h;
-        deriv(t, &y, &mut k1);
-        for i in 0..n {
-            tmp[i] = y[i] + 0.5 * h * k1[i];
-        }
-        deriv(t + 0.5 * h, &tmp, &mut k2);
-        for i in 0..n {
-            tmp[i] = y[i] + 0.5 * h * k2[i];
-        }
-        deriv(t + 0.5 * h, &tmp, &mut k3);
-        for i in 0..n {
-            tmp[i] = y[i] + h * k3[i];
-        }
-        deriv(t + h, &tmp, &mut k4);
-        for i in 0..n {
-            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        out.push((t + h, mid(&y), body_acc(&y)));
-    }
+    let mut out = Vec::with_capacity(steps + 1);
+    rk4(&mut y, h, steps, deriv, |t, y| out.push((t, mid(y), body_acc(y))));
     out
 }
 
@@ -153,21 +158,8 @@ fn massless_point_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)
         deriv(t, y, &mut d);
         d[1]
     };
-    let mut out = vec![(0.0, mid(&y), body_acc(0.0, &y))];
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for s in 0..steps {
-        let t = s as f64 * h;
-        deriv(t, &y, &mut k1);
-        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k1[i]);
-        deriv(t + 0.5 * h, &tmp, &mut k2);
-        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k2[i]);
-        deriv(t + 0.5 * h, &tmp, &mut k3);
-        (0..n).for_each(|i| tmp[i] = y[i] + h * k3[i]);
-        deriv(t + h, &tmp, &mut k4);
-        (0..n).for_each(|i| y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        out.push((t + h, mid(&y), body_acc(t + h, &y)));
-    }
+    let mut out = Vec::with_capacity(steps + 1);
+    rk4(&mut y, h, steps, &deriv, |t, y| out.push((t, mid(y), body_acc(t, y))));
     out
 }
 

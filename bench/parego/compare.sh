@@ -4,26 +4,27 @@
 # hypervolume.py then draws the hypervolume of the feasible designs found so far against the
 # passages spent, both on one reference point. Usage (from the repository root, after
 # `cargo build --release -p btcs-cli`): bench/parego/compare.sh [OUT]   (about 4 minutes on 2 cores;
-# PYTHON=a Python with matplotlib draws the figure)
+# PYTHON=a Python with matplotlib draws the figure). RUNS="NAME ALGORITHM GENERATIONS;…" replaces
+# the two studies (budget.sh uses it).
 set -euo pipefail
 out=${1:-target/bench-parego}
 btcs=target/release/btcs
 study=examples/paper/bridge-zone-optimise.toml
 mkdir -p "$out"
 # 176 designs each: NSGA-II 16 × 11 rounds; ParEGO 32 + 16 × 9.
-for run in "nsga2 10" "parego 9"; do
+IFS=';' read -ra runs <<< "${RUNS:-nsga2 nsga2 10;parego parego 9}"
+for run in "${runs[@]}"; do
     set -- $run
     dir="$out/$1"
     rm -rf "$dir" "$dir-rounds"
     mkdir -p "$dir-rounds"
     start=$(date +%s.%N)
-    "$btcs" optimise "$study" --set optimise.algorithm="$1" --set optimise.generations="$2" \
-        --out "$dir" --stop-after 1 -q
+    args=(--set optimise.algorithm="$2" --set optimise.generations="$3" --out "$dir" -q)
+    "$btcs" optimise "$study" "${args[@]}" --stop-after 1
     k=0
     cp "$dir/checkpoint.json" "$dir-rounds/$k.json"
     while [ ! -e "$dir/results.json" ]; do
-        "$btcs" optimise "$study" --set optimise.algorithm="$1" --set optimise.generations="$2" \
-            --out "$dir" --resume --stop-after 1 -q
+        "$btcs" optimise "$study" "${args[@]}" --resume --stop-after 1
         k=$((k + 1))
         cp "$dir/checkpoint.json" "$dir-rounds/$k.json"
     done
