@@ -159,7 +159,7 @@ fn massless_point_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)
         d[1]
     };
     let mut out = Vec::with_capacity(steps + 1);
-    rk4(&mut y, h, steps, &deriv, |t, y| out.push((t, mid(y), body_acc(t, y))));
+    rk4(&mut y, h, steps, deriv, |t, y| out.push((t, mid(y), body_acc(t, y))));
     out
 }
 
