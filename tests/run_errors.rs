@@ -101,7 +101,7 @@ fn a_train_running_off_the_end_of_its_track_is_refused() {
     };
     assert!(err.contains("`analysis.duration`"), "{err}");
     assert!(
-        err.contains("wheel 1 of vehicle `car1` crosses the end of its rail (x = 196.000 m) at t = 1.2690 s"),
+        err.contains("wheel 1 of vehicle `car1` crosses the end of its rail (x = 196.000 m) at t = 1.269001 s, before the run ends at 1.6 s"),
         "{err}"
     );
     // Within the rail it runs.

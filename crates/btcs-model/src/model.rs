@@ -802,7 +802,7 @@ impl Model {
                     if from < end - 1e-9 && to > end + 1e-9 {
                         let t = (end - from) / v.speed;
                         return Some(format!(
-                            "wheel {} of vehicle `{}` crosses the end of its rail (x = {end:.3} m) at t = {t:.4} s, before the run ends at {duration:.4} s: beyond it the wheel would drop onto rigid rail; shorten the duration or lengthen the zones",
+                            "wheel {} of vehicle `{}` crosses the end of its rail (x = {end:.3} m) at t = {t:.6} s, before the run ends at {duration} s: beyond it the wheel would drop onto rigid rail; shorten the duration or lengthen the zones",
                             j + 1,
                             v.name
                         ));
