@@ -16,7 +16,8 @@
 //! Equations, accuracy and stability: `docs/time-integration.md`.
 
 use btcs_model::linalg::{
-    LinearSolver, SolverChoice, SymmetricPair, factorise, mul_vec, mul_vec_add, sym_mul_vec_add,
+    LinearSolver, SolverChoice, SparseMatrix, SymmetricPair, entries, factorise, mul_vec, mul_vec_add,
+    sparse_from_triplets, sym_mul_vec_add,
 };
 
 use crate::error::IntegrationError;
@@ -221,9 +222,9 @@ impl<'s> ImplicitStepper<'s> {
 
 /// The DOFs whose row of M is zero (M is positive semi-definite, so a zero diagonal entry
 /// means a zero row).
-fn massless_dofs(m: &btcs_model::linalg::SparseMatrix) -> Vec<usize> {
+fn massless_dofs(m: &SparseMatrix) -> Vec<usize> {
     let mut diagonal = vec![0.0; m.nrows()];
-    for (r, c, v) in btcs_model::linalg::entries(m) {
+    for (r, c, v) in entries(m) {
         if r == c {
             diagonal[r] += v;
         }
@@ -232,13 +233,10 @@ fn massless_dofs(m: &btcs_model::linalg::SparseMatrix) -> Vec<usize> {
 }
 
 /// `m` with 1 added on the diagonal at `dofs`.
-fn with_unit_diagonal(
-    m: &btcs_model::linalg::SparseMatrix,
-    dofs: &[usize],
-) -> Result<btcs_model::linalg::SparseMatrix, IntegrationError> {
-    let mut t: Vec<_> = btcs_model::linalg::entries(m).collect();
+fn with_unit_diagonal(m: &SparseMatrix, dofs: &[usize]) -> Result<SparseMatrix, IntegrationError> {
+    let mut t: Vec<_> = entries(m).collect();
     t.extend(dofs.iter().map(|&d| (d, d, 1.0)));
-    Ok(btcs_model::linalg::sparse_from_triplets(m.nrows(), &t)?)
+    Ok(sparse_from_triplets(m.nrows(), &t)?)
 }
 
 /// For β < γ/2 the scheme is only conditionally stable: Δt ω_max ≤ 1/√(γ/2 − β). ω_max is
@@ -485,7 +483,6 @@ impl ImplicitStepper<'_> {
 mod tests {
     use super::*;
     use crate::system::LinearSystem;
-    use btcs_model::linalg::sparse_from_triplets;
 
     /// A mass m on a spring k₁ to a massless point, held by a spring k₂ to the ground:
     /// DOF 0 has mass, DOF 1 none.
