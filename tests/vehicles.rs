@@ -83,8 +83,10 @@ fn modal_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)> {
     out
 }
 
-#[test]
-fn sprung_mass_crossing_a_simply_supported_beam() {
+/// The sprung mass with wheel mass `wheel` (kg) crossing the beam at 100 km/h, against the
+/// modal `reference` (time, mid-span deflection, body acceleration): the relative errors of
+/// the peak mid-span deflection and of the peak body acceleration.
+fn sprung_mass_errors(wheel: f64, reference: &[(f64, f64, f64)], case: &str) -> (f64, f64) {
     let v = 100.0 / 3.6;
     let text = format!(
         r#"speed = {v}
@@ -96,7 +98,7 @@ fn sprung_mass_crossing_a_simply_supported_beam() {
         element_length = 0.5
         element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = {MB} }}
         [[vehicles]]
-        vehicle = {{ type = "sprung-mass", body_mass = {BODY}, wheel_mass = {WHEEL}, stiffness = {K:e} }}
+        vehicle = {{ type = "sprung-mass", body_mass = {BODY}, wheel_mass = {wheel:?}, stiffness = {K:e} }}
         start = 0.0
         [contact]
         law = {{ type = "bilateral", stiffness = {KC:e} }}
@@ -115,13 +117,18 @@ fn sprung_mass_crossing_a_simply_supported_beam() {
     let w0 = w[0]; // zero: the vehicle stands over the support and the beam carries no weight
     let fe_peak = w.iter().map(|x| x - w0).fold(0.0, f64::min);
     let fe_acc = acc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-    let reference = modal_reference(v, 24, 2e-5);
     let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::min);
     let ref_acc = reference.iter().fold(0.0f64, |m, r| m.max(r.2.abs()));
     let (e_w, e_a) = ((fe_peak - ref_peak).abs() / ref_peak.abs(), (fe_acc - ref_acc).abs() / ref_acc);
     println!(
-        "sprung mass: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
+        "{case}: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
     );
+    (e_w, e_a)
+}
+
+#[test]
+fn sprung_mass_crossing_a_simply_supported_beam() {
+    let (e_w, e_a) = sprung_mass_errors(WHEEL, &modal_reference(100.0 / 3.6, 24, 2e-5), "sprung mass");
     // Measured 4.1e-6 and 4.8e-5.
     common::check_error("sprung mass, peak mid-span deflection", e_w, 0.01, 4.1e-5);
     common::check_error("sprung mass, peak body acceleration", e_a, 0.03, 4.8e-4);
@@ -167,42 +174,8 @@ fn massless_point_reference(v: f64, modes: usize, h: f64) -> Vec<(f64, f64, f64)
 /// contact spring alone, against the moving sprung mass without wheel mass (issue #15).
 #[test]
 fn a_massless_contact_point_is_the_moving_sprung_mass() {
-    let v = 100.0 / 3.6;
-    let text = format!(
-        r#"speed = {v}
-        gravity = {G}
-        structure_weight = false
-        [[structure.beams]]
-        name = "beam"
-        length = {L}
-        element_length = 0.5
-        element = {{ type = "euler-bernoulli", youngs_modulus = 2.87e9, second_moment = 2.9, mass_per_length = {MB} }}
-        [[vehicles]]
-        vehicle = {{ type = "sprung-mass", body_mass = {BODY}, wheel_mass = 0.0, stiffness = {K:e} }}
-        start = 0.0
-        [contact]
-        law = {{ type = "bilateral", stiffness = {KC:e} }}
-        [analysis]
-        time_step = 1e-4
-        duration = {}
-        [[probes]]
-        name = "mid"
-        x = 12.5
-        quantity = "displacement""#,
-        L / v
-    );
-    let out = btcs::simulate(&parse(&text)).unwrap();
-    let w = &out.response.channel("mid").unwrap().values;
-    let acc = &out.response.channel("vehicle1.body.acceleration").unwrap().values;
-    let fe_peak = w.iter().map(|x| x - w[0]).fold(0.0, f64::min);
-    let fe_acc = acc.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-    let reference = massless_point_reference(v, 24, 2e-5);
-    let ref_peak = reference.iter().map(|r| r.1).fold(0.0, f64::min);
-    let ref_acc = reference.iter().fold(0.0f64, |m, r| m.max(r.2.abs()));
-    let (e_w, e_a) = ((fe_peak - ref_peak).abs() / ref_peak.abs(), (fe_acc - ref_acc).abs() / ref_acc);
-    println!(
-        "massless contact point: peak mid-span {fe_peak:.5e} vs modal {ref_peak:.5e} m ({e_w:.2e}); peak body acceleration {fe_acc:.4} vs {ref_acc:.4} m/s² ({e_a:.2e})"
-    );
+    let reference = massless_point_reference(100.0 / 3.6, 24, 2e-5);
+    let (e_w, e_a) = sprung_mass_errors(0.0, &reference, "massless contact point");
     // Measured 4.95e-6 and 1.21e-5.
     common::check_error("massless contact point, peak mid-span deflection", e_w, 0.01, 5e-5);
     common::check_error("massless contact point, peak body acceleration", e_a, 0.03, 1.2e-4);
