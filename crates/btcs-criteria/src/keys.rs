@@ -77,6 +77,7 @@ impl Keys {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Criterion;
 
     #[test]
     fn the_users_keys_win_over_the_criterions_defaults() {
@@ -101,11 +102,6 @@ mod tests {
         assert_eq!(issues.len(), 1);
         assert!(issues[0].to_string().contains("below the lower limit"), "{}", issues[0]);
     }
-}
-
-#[cfg(test)]
-mod serde_tests {
-    use crate::Criterion;
 
     #[test]
     fn the_shared_keys_sit_in_the_criterions_table_and_unknown_keys_are_refused() {
@@ -113,7 +109,7 @@ mod serde_tests {
             serde_json::from_str(r#"{"type": "min-contact-force", "vehicle": "car2", "window": [0.5, 2.0]}"#)
                 .unwrap();
         assert_eq!(c.name(), "R_min");
-        assert_eq!(c.span(), crate::Span::Window([0.5, 2.0]));
+        assert_eq!(c.span(), Span::Window([0.5, 2.0]));
         let typo =
             serde_json::from_str::<Box<dyn Criterion>>(r#"{"type": "min-contact-force", "lowr": 1.0}"#);
         let message = typo.expect_err("a misspelt key is refused").to_string();

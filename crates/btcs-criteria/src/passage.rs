@@ -39,8 +39,7 @@ fn windowed<'r>(
     c: &'r Channel,
     window: Option<[f64; 2]>,
 ) -> impl Iterator<Item = f64> + 'r {
-    let [t0, t1] = window.or(response.window).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
-    response.time.iter().zip(&c.values).filter(move |(t, _)| **t >= t0 && **t <= t1).map(|(_, v)| *v)
+    within(response, &c.values, window.or(response.window))
 }
 
 /// Values of `values` (one per sample of `response.time`) inside `window`; all of them
