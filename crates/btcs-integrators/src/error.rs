@@ -98,6 +98,20 @@ pub enum IntegrationError {
         /// The first massless DOF, described.
         location: String,
     },
+    /// The held points' system (their multipliers) is singular: two held points on the same
+    /// DOFs, or a point with nothing to hold.
+    #[error(
+        "the held points' constraints are dependent at t = {time:.6} s (step {step}): {location} \
+         (two wheels held at the same place, or a wheel whose constraint moves nothing)"
+    )]
+    SingularConstraints {
+        /// Time of the step, s.
+        time: f64,
+        /// Step number.
+        step: usize,
+        /// The held points, described.
+        location: String,
+    },
     /// The static start failed.
     #[error("static equilibrium: {0}")]
     Static(StaticFailure),

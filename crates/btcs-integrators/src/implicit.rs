@@ -20,6 +20,7 @@ use btcs_model::linalg::{
     sparse_from_triplets, sym_mul_vec_add,
 };
 
+use crate::constraints::{Held, HeldStep};
 use crate::error::IntegrationError;
 use crate::nonlinear::active_set::ActiveSet;
 use crate::nonlinear::pseudo_force::PseudoForce;
@@ -40,6 +41,8 @@ pub struct ImplicitStepper<'s> {
     options: StepOptions,
     /// The nonlinear solver, when the system has nonlinear forces.
     nonlinear: Option<Box<dyn NonlinearSolver + Send>>,
+    /// The held points and their multipliers, when the system has constraints.
+    held: Option<Held<'s>>,
     /// The stepper of half this time step, made on the first step that needs it.
     half: Option<Box<ImplicitStepper<'s>>>,
     /// Halvings above this stepper (0 for the user's).
@@ -120,13 +123,33 @@ impl<'s> ImplicitStepper<'s> {
         if let Some(nonlinear) = system.nonlinear() {
             nonlinear.add_nonlinear_forces(t0, &initial.u, &initial.v, &mut g_now);
         }
+        let mut held = match system.constraints() {
+            Some(_) if system.nonlinear().is_some() => {
+                return Err(IntegrationError::Misuse(
+                    "held points (constraints) with nonlinear forces: the constrained step is linear",
+                ));
+            }
+            Some(c) => Some(Held::new(c, n, t0)),
+            None => None,
+        };
+        if let Some(h) = &mut held {
+            h.project_start(&mut initial);
+        }
         let mut rhs: Vec<f64> = f_now.iter().zip(&g_now).map(|(f, g)| f - g).collect();
         mul_vec_add(system.damping(), &initial.v, -1.0, &mut rhs);
         mul_vec_add(system.stiffness(), &initial.u, -1.0, &mut rhs);
         // Below round-off of the load, the start is at rest in equilibrium (a static
         // initialisation leaves exactly such residues).
         let scale = f_now.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if rhs.iter().any(|&x| x.abs() > 1e-12 * scale) {
+        if let Some(h) = &mut held {
+            let mut mass = if massless.is_empty() {
+                factorise(system.mass(), choice)?
+            } else {
+                factorise(&with_unit_diagonal(system.mass(), &massless)?, choice)?
+            };
+            let lambda = h.initial_acceleration(mass.as_mut(), t0, &massless, &mut initial, rhs.clone())?;
+            h.set_initial_multipliers(&lambda);
+        } else if rhs.iter().any(|&x| x.abs() > 1e-12 * scale) {
             let mut m = if massless.is_empty() {
                 factorise(system.mass(), choice)?
             } else {
@@ -168,6 +191,7 @@ impl<'s> ImplicitStepper<'s> {
             solver,
             options: *options,
             nonlinear,
+            held,
             half: None,
             depth: 0,
             stats,
@@ -215,6 +239,22 @@ impl<'s> ImplicitStepper<'s> {
         self.g_now.iter_mut().for_each(|g| *g = 0.0);
         if let Some(nonlinear) = self.system.nonlinear() {
             nonlinear.add_nonlinear_forces(t, &self.state.u, &self.state.v, &mut self.g_now);
+        }
+        if let (Some(held), Some(c)) = (&mut self.held, self.system.constraints()) {
+            *held = Held::new(c, n, t);
+            // The multipliers from each follower's own row, `λ b_f = (f − M a − C v − K u)_f`
+            // (a follower belongs to its constraint alone).
+            let mut r = self.f_now.clone();
+            mul_vec_add(self.system.mass(), &self.state.a, -1.0, &mut r);
+            mul_vec_add(self.system.damping(), &self.state.v, -1.0, &mut r);
+            mul_vec_add(self.system.stiffness(), &self.state.u, -1.0, &mut r);
+            let lambda: Vec<f64> = (0..held.count())
+                .map(|k| match held.terms_now(k).0.first() {
+                    Some(&(f, [b, _, _])) => r[f] / b,
+                    None => 0.0,
+                })
+                .collect();
+            held.set_initial_multipliers(&lambda);
         }
         Ok(())
     }
@@ -367,6 +407,20 @@ impl Stepper for ImplicitStepper<'_> {
                 }
                 Err(e) => return Err(e),
             }
+        } else if let Some(held) = &mut self.held {
+            held.sub_old_forces(alpha_f, &mut self.rhs);
+            std::mem::swap(&mut self.a_new, &mut self.rhs);
+            let (c_u, c_v) = self.scheme.update(dt);
+            let eq = HeldStep {
+                t: t_next,
+                step: self.stats.steps + 1,
+                u_pred: &self.u_pred,
+                v_pred: &self.v_pred,
+                c_u,
+                c_v,
+                weight: w,
+            };
+            held.solve(self.solver.as_mut(), &eq, &mut self.a_new, &mut self.stats)?;
         } else {
             // r is rebuilt every step: solve it in place and take it as the new acceleration.
             std::mem::swap(&mut self.a_new, &mut self.rhs);
@@ -394,6 +448,9 @@ impl Stepper for ImplicitStepper<'_> {
                 quantity: "acceleration",
                 location: self.system.describe_dof(dof),
             });
+        }
+        if let Some(held) = &mut self.held {
+            held.project_and_commit(&mut self.state);
         }
         std::mem::swap(&mut self.f_now, &mut self.f_next);
         if self.nonlinear.is_some() {

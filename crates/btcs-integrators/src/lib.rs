@@ -28,6 +28,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod constraints;
 pub mod error;
 pub mod executor;
 pub mod guard;
@@ -51,8 +52,9 @@ pub use schemes::newmark::{Newmark, NewmarkVariant};
 pub use statics::static_equilibrium;
 pub use stepper::{Integrator, NonlinearSolverChoice, StepOptions, StepStats, Stepper};
 pub use system::{
-    FieldPoints, FieldRegion, LinearSystem, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
-    SecondOrderSystem, State, add_point_forces, mechanical_energy,
+    ConstraintTerm, FieldPoints, FieldRegion, LinearSystem, MAX_FIELD_TERMS, MAX_POINT_TERMS,
+    NonlinearForces, PointConstraints, PointForces, SecondOrderSystem, State, add_point_forces,
+    mechanical_energy,
 };
 
 /// The old home of the Newmark family's types, kept so that `btcs_integrators::newmark::…`

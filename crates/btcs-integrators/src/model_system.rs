@@ -8,8 +8,8 @@ use btcs_model::{Model, ProbeRecorder};
 
 use crate::executor::Observer;
 use crate::system::{
-    FieldPoints, FieldRegion, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces, PointForces,
-    SecondOrderSystem, State,
+    ConstraintTerm, FieldPoints, FieldRegion, MAX_FIELD_TERMS, MAX_POINT_TERMS, NonlinearForces,
+    PointConstraints, PointForces, SecondOrderSystem, State,
 };
 
 impl SecondOrderSystem for Model {
@@ -36,6 +36,30 @@ impl SecondOrderSystem for Model {
     }
     fn static_initial_guess(&self, t: f64, u: &mut [f64]) {
         self.structure.place_vehicles_on_profile(t, u);
+    }
+    fn constraints(&self) -> Option<&dyn PointConstraints> {
+        (self.structure.permanent_contact() && self.structure.wheel_count() > 0)
+            .then_some(self as &dyn PointConstraints)
+    }
+}
+
+/// A permanent contact's wheels, each held on its rail.
+impl PointConstraints for Model {
+    fn constraint_count(&self) -> usize {
+        self.structure.wheel_count()
+    }
+    fn constraint_terms(
+        &self,
+        i: usize,
+        t: f64,
+        terms: &mut [ConstraintTerm; MAX_POINT_TERMS],
+    ) -> (usize, [f64; 3]) {
+        let (v, j) = self.structure.wheel_of(i);
+        self.structure.held_wheel_terms(v, j, t, terms)
+    }
+    fn describe_constraint(&self, i: usize, t: f64) -> String {
+        let (v, j) = self.structure.wheel_of(i);
+        format!("{} (held on the rail)", self.structure.describe_wheel(v, j, t))
     }
 }
 

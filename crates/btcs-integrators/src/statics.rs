@@ -4,7 +4,7 @@
 use btcs_model::linalg::{SolverChoice, entries, factorise, mul_vec_add, sparse_from_triplets};
 
 use crate::error::{IntegrationError, StaticFailure};
-use crate::system::SecondOrderSystem;
+use crate::system::{MAX_POINT_TERMS, PointConstraints, SecondOrderSystem};
 
 /// Solves the static equilibrium at time `t0` by Newton's method with the full tangent of
 /// the nonlinear forces (refactorised each iteration: this runs once per simulation).
@@ -22,6 +22,9 @@ pub fn static_equilibrium(
     t0: f64,
     solver: SolverChoice,
 ) -> Result<Vec<f64>, IntegrationError> {
+    if let Some(held) = system.constraints() {
+        return held_equilibrium(system, held, t0, solver);
+    }
     let n = system.dim();
     let mut f = vec![0.0; n];
     system.external_force(t0, &mut f);
@@ -118,4 +121,57 @@ pub fn static_equilibrium(
         residual: residual.0,
         location: system.describe_dof(residual.1),
     }))
+}
+
+/// The static equilibrium of a linear system with held points: `K u + Σ λₖ bₖ = f`,
+/// `bₖᵀu + sₖ = 0`, one saddle-point solve. K alone may be singular (a vehicle held up only by
+/// its wheels' constraints), so the solve is on `K + κ Σ bₖbₖᵀ` with the load `f − κ Σ sₖbₖ`:
+/// the added terms vanish where the constraints hold, so u and λ are those of the problem as
+/// written; κ, the stiffest diagonal entry of K, only conditions the matrix.
+fn held_equilibrium(
+    system: &dyn SecondOrderSystem,
+    held: &dyn PointConstraints,
+    t0: f64,
+    solver: SolverChoice,
+) -> Result<Vec<f64>, IntegrationError> {
+    if system.nonlinear().is_some() {
+        return Err(IntegrationError::Misuse(
+            "held points (constraints) with nonlinear forces: the constrained static solve is linear",
+        ));
+    }
+    let n = system.dim();
+    let mut f = vec![0.0; n];
+    system.external_force(t0, &mut f);
+    let mut k: Vec<(usize, usize, f64)> = entries(system.stiffness()).collect();
+    let kappa = k.iter().filter(|e| e.0 == e.1).fold(0.0f64, |m, e| m.max(e.2.abs())).max(1.0);
+    let mut terms = [(0usize, [0.0f64; 3]); MAX_POINT_TERMS];
+    let (mut b, mut h) = (Vec::new(), Vec::new());
+    for i in 0..held.constraint_count() {
+        let (len, [s, _, _]) = held.constraint_terms(i, t0, &mut terms);
+        let bi: Vec<(usize, f64)> = terms[..len].iter().map(|&(d, [w, _, _])| (d, w)).collect();
+        for &(p, wp) in &bi {
+            f[p] -= kappa * s * wp;
+            for &(q, wq) in &bi {
+                k.push((p, q, kappa * wp * wq));
+            }
+        }
+        b.push(bi);
+        h.push(-s);
+    }
+    let mut s = factorise(&sparse_from_triplets(n, &k)?, solver)
+        .map_err(|e| IntegrationError::Static(StaticFailure::Mechanism(e)))?;
+    super::constraints::solve_saddle(s.as_mut(), &b, &b, &h, &mut f).ok_or_else(|| {
+        IntegrationError::SingularConstraints {
+            time: t0,
+            step: 0,
+            location: (0..held.constraint_count())
+                .map(|i| held.describe_constraint(i, t0))
+                .collect::<Vec<_>>()
+                .join("; "),
+        }
+    })?;
+    if f.iter().any(|x| !x.is_finite()) {
+        return Err(IntegrationError::Static(StaticFailure::Diverged));
+    }
+    Ok(f)
 }

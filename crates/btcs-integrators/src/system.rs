@@ -39,6 +39,11 @@ pub trait SecondOrderSystem {
     fn nonlinear(&self) -> Option<&dyn NonlinearForces> {
         None
     }
+    /// Linear constraints held by multipliers (wheels held on their rail), if the system has
+    /// any.
+    fn constraints(&self) -> Option<&dyn PointConstraints> {
+        None
+    }
     /// A first guess of the static displacements (e.g. every wheel on its rail-top profile).
     /// Default: at rest, u = 0.
     fn static_initial_guess(&self, _t: f64, _u: &mut [f64]) {}
@@ -95,6 +100,34 @@ pub trait PointForces {
     /// Says what and where point `i` is at time `t`, for error reports.
     fn describe_point(&self, i: usize, _t: f64) -> String {
         format!("point nonlinearity {i}")
+    }
+}
+
+/// One term of a point constraint: `(dof, [wₖ, ẇₖ, ẅₖ])`, its weight and the weight's first
+/// and second time derivatives.
+pub type ConstraintTerm = (usize, [f64; 3]);
+
+/// *Point constraints*: `δᵢ(t, u) = bᵢ(t)ᵀu + sᵢ(t) = 0`, held by forces `λᵢ bᵢ` on the
+/// left-hand side (`M ü + C u̇ + K u + Σ λᵢ bᵢ = f`) whose multipliers λᵢ the stepper solves
+/// for — a wheel held on its rail (permanent contact), `bᵢ` the wheel (−1) and the rail's
+/// shape functions under it, `sᵢ` the rail-top profile. The DOF of the first term is the
+/// constraint's *follower*: after each step it is set so that `δᵢ = δ̇ᵢ = 0` hold exactly
+/// (the step itself holds `δ̈ᵢ = 0`); a follower belongs to one constraint only and its
+/// weight is not 0.
+pub trait PointConstraints {
+    /// Number of constraints.
+    fn constraint_count(&self) -> usize;
+    /// Constraint `i` at time `t`: writes its terms into `terms` and returns `(count, [s, ṡ, s̈])`.
+    /// Must not allocate.
+    fn constraint_terms(
+        &self,
+        i: usize,
+        t: f64,
+        terms: &mut [ConstraintTerm; MAX_POINT_TERMS],
+    ) -> (usize, [f64; 3]);
+    /// Says what and where constraint `i` is at time `t`, for error reports.
+    fn describe_constraint(&self, i: usize, _t: f64) -> String {
+        format!("constraint {i}")
     }
 }
 

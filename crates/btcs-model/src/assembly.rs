@@ -168,6 +168,8 @@ pub struct Contact {
     /// Real wheels each modelled contact stands for ([`crate::share::Share`]): 1 on one
     /// rail, 2 (a wheelset) on the whole track.
     pub(crate) wheels: f64,
+    /// Each wheel's own equation, for the force of a permanent contact (empty otherwise).
+    pub(crate) rows: Vec<crate::contact::WheelRow>,
 }
 
 impl Contact {

@@ -9,6 +9,19 @@
 
 use crate::assembly::StructuralModel;
 
+/// One term of a held wheel's closure and its time derivatives: `(dof, [w, ẇ, ẅ])`.
+pub type HeldTerm = (usize, [f64; 3]);
+
+/// A wheel's own equation of motion, for the force of a permanent contact:
+/// `P = Σ (m a + c v + k u) − f` over the wheel DOF's rows of M, C, K and its constant load.
+#[derive(Debug, Clone, Default)]
+pub struct WheelRow {
+    /// `(dof, m, c, k)` of the wheel DOF's row.
+    pub(crate) entries: Vec<(usize, f64, f64, f64)>,
+    /// The wheel DOF's external force (its weight, a constant vehicle force), N.
+    pub(crate) force: f64,
+}
+
 /// Where a wheel meets the rail at one instant.
 struct WheelPoint {
     /// Penetration δ, m.
@@ -186,6 +199,90 @@ impl StructuralModel {
         self.wheel_point(v, j, t, u).map(|p| p.penetration)
     }
 
+    /// `true` when the wheels are held on the rail (a permanent contact law): the contacts are
+    /// then constraints ([`StructuralModel::held_wheel_terms`]), not forces.
+    pub fn permanent_contact(&self) -> bool {
+        self.contact.as_ref().is_some_and(|c| c.law.is_permanent())
+    }
+
+    /// The closure of a held wheel, `δ = Σ wₖ u_{dₖ} + r(x)` with `x = start + v t − offset`,
+    /// and its time derivatives at constant speed: writes `(dₖ, [wₖ, ẇₖ, ẅₖ])` (the wheel's DOF
+    /// with `[−1, 0, 0]` first, then the rail DOFs with `[N, v N′, v² N″]`) into `terms` and
+    /// returns `(count, [r, v r′, v² r″])`. Allocation-free.
+    pub fn held_wheel_terms(
+        &self,
+        v: usize,
+        j: usize,
+        t: f64,
+        terms: &mut [HeldTerm; 5],
+    ) -> (usize, [f64; 3]) {
+        let Some(contact) = &self.contact else { return (0, [0.0; 3]) };
+        let veh = &self.vehicles[v];
+        let (dof, offset) = veh.wheels[j];
+        let (speed, x) = (veh.speed, veh.start + veh.speed * t - offset);
+        terms[0] = (dof, [-1.0, 0.0, 0.0]);
+        let mut len = 1;
+        let b = &self.beams[veh.beam];
+        if let Some((ei, xi)) = b.locate(x) {
+            let e = &b.elements[ei];
+            let n = b.element.displacement_weights(xi, e.length);
+            let (n1, n2) = b.element.displacement_derivative_weights(xi, e.length);
+            for (k, d) in e.dofs.iter().enumerate() {
+                if let Some(d) = d {
+                    terms[len] = (*d, [n[k], speed * n1[k], speed * speed * n2[k]]);
+                    len += 1;
+                }
+            }
+        }
+        let r = &contact.irregularity;
+        (len, [r.elevation(x), speed * r.slope(x), speed * speed * r.curvature(x)])
+    }
+
+    /// Records each wheel DOF's rows of M, C, K and its constant load `load` (the full
+    /// external force vector at rest), from which a permanent contact's force is read.
+    pub fn set_wheel_rows(&mut self, load: &[f64]) {
+        let Some(contact) = &mut self.contact else { return };
+        let wheel_dofs: Vec<usize> =
+            self.vehicles.iter().flat_map(|v| v.wheels.iter().map(|w| w.0)).collect();
+        let mut rows: Vec<WheelRow> =
+            wheel_dofs.iter().map(|&d| WheelRow { entries: Vec::new(), force: load[d] }).collect();
+        let row_of = |r: usize| wheel_dofs.iter().position(|&d| d == r);
+        let mut add = |matrix: &crate::linalg::SparseMatrix, slot: usize| {
+            for (r, c, x) in crate::linalg::entries(matrix) {
+                if let Some(k) = row_of(r) {
+                    let mut e = (c, 0.0, 0.0, 0.0);
+                    match slot {
+                        0 => e.1 = x,
+                        1 => e.2 = x,
+                        _ => e.3 = x,
+                    }
+                    rows[k].entries.push(e);
+                }
+            }
+        };
+        add(&self.mass, 0);
+        add(&self.damping, 1);
+        add(&self.stiffness, 2);
+        contact.rows = rows;
+    }
+
+    /// Contact force of wheel `j` of vehicle `v` for the state `(u, u̇, ü)` at time `t`, N: the
+    /// law's force at the penetration, or for a permanent contact the wheel's own equation
+    /// `P = m ü + (C u̇ + K u)_wheel − f_wheel` (the multiplier that holds it on the rail; it
+    /// may be negative, a pull).
+    pub fn contact_force_of(&self, v: usize, j: usize, t: f64, u: &[f64], vel: &[f64], a: &[f64]) -> f64 {
+        match &self.contact {
+            Some(c) if c.law.is_permanent() => {
+                let k = self.vehicles[..v].iter().map(|veh| veh.wheels.len()).sum::<usize>() + j;
+                c.rows.get(k).map_or(0.0, |row| {
+                    row.entries.iter().map(|&(d, m, cv, kv)| m * a[d] + cv * vel[d] + kv * u[d]).sum::<f64>()
+                        - row.force
+                })
+            }
+            _ => self.contact_force(v, j, t, u),
+        }
+    }
+
     /// Contact force of wheel `j` of vehicle `v` at time `t`, N (≥ 0 for unilateral laws).
     pub fn contact_force(&self, v: usize, j: usize, t: f64, u: &[f64]) -> f64 {
         match (self.wheel_point(v, j, t, u), &self.contact) {
@@ -196,7 +293,7 @@ impl StructuralModel {
 
     /// Adds every wheel's contact force to the left-hand-side vector `out`. Allocation-free.
     pub fn add_contact_forces(&self, t: f64, u: &[f64], out: &mut [f64]) {
-        let Some(contact) = &self.contact else { return };
+        let Some(contact) = self.contact.as_ref().filter(|c| !c.law.is_permanent()) else { return };
         for (v, veh) in self.vehicles.iter().enumerate() {
             for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
                 let Some(p) = self.wheel_point(v, j, t, u) else { continue };
@@ -215,7 +312,7 @@ impl StructuralModel {
     /// the nominal wheel load instead of the current one (the static start, where the wheels
     /// have not yet pressed into the rail).
     pub fn contact_tangent(&self, t: f64, u: &[f64], nominal: bool, out: &mut Vec<(usize, usize, f64, f64)>) {
-        let Some(contact) = &self.contact else { return };
+        let Some(contact) = self.contact.as_ref().filter(|c| !c.law.is_permanent()) else { return };
         for (v, veh) in self.vehicles.iter().enumerate() {
             for (j, &(dof, _)) in veh.wheels.iter().enumerate() {
                 let Some(p) = self.wheel_point(v, j, t, u) else { continue };

@@ -20,6 +20,11 @@ pub trait ContactLaw: Debug + DynClone + Send + Sync {
     fn nominal_stiffness(&self, load: f64) -> f64;
     /// Semantic checks.
     fn validate(&self, path: &KeyPath) -> Vec<Issue>;
+    /// `true` for a *permanent* contact: the wheel is held on the rail (a constraint, not a
+    /// spring) and [`force`](Self::force) is not used. Default: `false`.
+    fn is_permanent(&self) -> bool {
+        false
+    }
 }
 
 dyn_clone::clone_trait_object!(ContactLaw);
@@ -143,4 +148,38 @@ register_plugin! {
     ty: BilateralSpring,
     summary: "bilateral linear spring P = kδ (the wheel never lifts off; verification)",
     example: r#"{ type = "bilateral", stiffness = 1.0e10 }"#,
+}
+
+/// Permanent linear contact: the wheel is held on the rail top, `u_wheel = N·u_rail + r(x)`,
+/// the formulation of TTB-2D and of many vehicle–bridge papers. A constraint enforced by a
+/// Lagrange multiplier — the contact force, which may pull (negative): the wheel never lifts
+/// off — so the wheel's inertia and the primary suspension act on the rail through the shape
+/// functions with their convective terms `2v N′ u̇` and `v² N″ u` (docs/vehicles.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Permanent {}
+
+#[typetag::serde(name = "permanent")]
+impl ContactLaw for Permanent {
+    /// Not a force law: the contact force is the constraint's multiplier.
+    fn force(&self, _penetration: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    fn nominal_stiffness(&self, _load: f64) -> f64 {
+        0.0
+    }
+    fn validate(&self, _path: &KeyPath) -> Vec<Issue> {
+        Vec::new()
+    }
+    fn is_permanent(&self) -> bool {
+        true
+    }
+}
+
+register_plugin! {
+    kind: kinds::CONTACT_LAW,
+    name: "permanent",
+    ty: Permanent,
+    summary: "permanent linear contact: the wheel held on rail + irregularity (a constraint; the force may pull)",
+    example: r#"{ type = "permanent" }"#,
 }

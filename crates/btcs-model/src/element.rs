@@ -34,6 +34,25 @@ pub trait BeamElement: Debug + DynClone + Send + Sync {
     fn displacement_weights(&self, xi: f64, le: f64) -> [f64; 4] {
         hermite(xi, le)
     }
+    /// Weights for the first and second x-derivatives of the displacement at `ξ`
+    /// (`∂w/∂x`, `∂²w/∂x²`): the convective terms of a point moving along the beam. Default:
+    /// central differences of [`displacement_weights`](Self::displacement_weights) over
+    /// ξ ± 10⁻³ (exact for the second derivative of a cubic, 10⁻⁷ relative for the first);
+    /// the Euler–Bernoulli element's Hermite derivatives are exact.
+    fn displacement_derivative_weights(&self, xi: f64, le: f64) -> ([f64; 4], [f64; 4]) {
+        let h = 1e-3;
+        let (m, c, p) = (
+            self.displacement_weights(xi - h, le),
+            self.displacement_weights(xi, le),
+            self.displacement_weights(xi + h, le),
+        );
+        let (mut d1, mut d2) = ([0.0; 4], [0.0; 4]);
+        for k in 0..4 {
+            d1[k] = (p[k] - m[k]) / (2.0 * h * le);
+            d2[k] = (p[k] - 2.0 * c[k] + m[k]) / (h * h * le * le);
+        }
+        (d1, d2)
+    }
     /// Weights for the section rotation at `ξ` (rad).
     fn rotation_weights(&self, xi: f64, le: f64) -> [f64; 4] {
         hermite_slope(xi, le)
@@ -136,6 +155,9 @@ impl BeamElement for EulerBernoulli {
     }
     fn bending_stiffness(&self) -> f64 {
         self.youngs_modulus * self.second_moment
+    }
+    fn displacement_derivative_weights(&self, xi: f64, le: f64) -> ([f64; 4], [f64; 4]) {
+        (hermite_slope(xi, le), hermite_curvature(xi, le))
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();

@@ -286,7 +286,7 @@ impl ModelSpec<'_> {
             return Err(ModelError::Invalid(issues));
         }
         let (input, train_loads) = self.structure_input();
-        let structure = StructuralModel::assemble_input(&input)?;
+        let mut structure = StructuralModel::assemble_input(&input)?;
         let mut loads: Vec<BoundLoad> = self
             .loads
             .iter()
@@ -314,7 +314,26 @@ impl ModelSpec<'_> {
             w
         });
         let vehicle_forces = vehicle_forces(&structure);
-        let nonlinear = structure.connections.any_nonlinear() || structure.has_vehicles();
+        if structure.permanent_contact() {
+            if let Some(c) = structure.connections.nonlinear_indices().first() {
+                let layer = &structure.connections.layers[structure.connections.items[*c].layer];
+                return Err(ModelError::Invalid(vec![Issue::new(
+                    KeyPath::root().key("contact").key("law"),
+                    format!(
+                        "a permanent contact needs a linear track, but layer `{layer}` has a nonlinear law: \
+                         the held wheels are solved with the linear step (Lagrange multipliers on the \
+                         factorised matrix); use a Hertz or bilateral contact with it, or linear laws"
+                    ),
+                )]));
+            }
+            let mut load = self_weight.clone().unwrap_or_else(|| vec![0.0; structure.dim()]);
+            for &(d, fz) in &vehicle_forces {
+                load[d] += fz;
+            }
+            structure.set_wheel_rows(&load);
+        }
+        let nonlinear = structure.connections.any_nonlinear()
+            || (structure.has_vehicles() && !structure.permanent_contact());
         let moving = !loads.is_empty() || !structure.vehicles.is_empty();
         let passage = self
             .default_zone()
@@ -418,6 +437,7 @@ impl ModelSpec<'_> {
                 law: self.contact.law.clone(),
                 irregularity: self.contact.irregularity.clone(),
                 wheels: self.share.wheels_per_contact(),
+                rows: Vec::new(),
             });
         }
         (input, train_loads)

@@ -292,7 +292,7 @@ impl CompiledProbe {
                 nearest.map_or(0.0, |(_, c)| connections.reaction(c, u, v).force)
             }
             ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
-            ProbeKind::Contact { vehicle, wheel } => structure.contact_force(*vehicle, *wheel, t, u),
+            ProbeKind::Contact { vehicle, wheel } => structure.contact_force_of(*vehicle, *wheel, t, u, v, a),
             ProbeKind::BedIntegral { measure, target, connections: list, window } => {
                 if t < window[0] || t > window[1] {
                     return 0.0;

@@ -129,7 +129,7 @@ impl StaticProfile {
                     vehicle: veh.name.clone(),
                     wheel: j + 1,
                     x: veh.start + veh.speed * t - offset,
-                    force: s.contact_force(v, j, t, u),
+                    force: s.contact_force_of(v, j, t, u, &zero, &zero),
                 });
             }
         }

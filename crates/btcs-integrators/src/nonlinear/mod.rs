@@ -18,7 +18,7 @@
 
 pub(crate) mod active_set;
 mod columns;
-mod dense;
+pub(crate) mod dense;
 pub(crate) mod local;
 pub(crate) mod points;
 pub(crate) mod pseudo_force;

@@ -29,6 +29,13 @@ impl MeasuredProfile {
         Self { file: file.into(), points: std::sync::OnceLock::new() }
     }
 
+    /// Spacing of the rows around x, m (the default difference step where there are none).
+    fn spacing(&self, x: f64) -> f64 {
+        let Ok(p) = self.points() else { return super::DERIVATIVE_STEP };
+        let i = p.partition_point(|q| q.0 <= x).clamp(1, p.len() - 1);
+        p[i].0 - p[i - 1].0
+    }
+
     fn points(&self) -> &Result<Vec<(f64, f64)>, String> {
         self.points.get_or_init(|| {
             let text = std::fs::read_to_string(&self.file)
@@ -82,6 +89,17 @@ impl Irregularity for MeasuredProfile {
         let i = p.partition_point(|q| q.0 <= x).clamp(1, p.len() - 1);
         let (a, b) = (p[i - 1], p[i]);
         a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+    }
+    /// Central difference over the local row spacing: the rows' slopes interpolated.
+    fn slope(&self, x: f64) -> f64 {
+        let h = self.spacing(x);
+        (self.elevation(x + h) - self.elevation(x - h)) / (2.0 * h)
+    }
+    /// Second difference over the local row spacing: on evenly spaced rows, the rows' second
+    /// differences interpolated linearly (a polyline's own curvature is a row of spikes).
+    fn curvature(&self, x: f64) -> f64 {
+        let h = self.spacing(x);
+        (self.elevation(x + h) - 2.0 * self.elevation(x) + self.elevation(x - h)) / (h * h)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         match self.points() {

@@ -23,6 +23,19 @@ pub use random::{RandomProfile, Spectrum};
 pub trait Irregularity: Debug + DynClone + Send + Sync {
     /// Elevation of the rail top at x, m.
     fn elevation(&self, x: f64) -> f64;
+    /// Slope r′(x) of the rail top (dimensionless). A wheel held on the rail (permanent
+    /// contact) follows r with velocity v r′ and acceleration v² r″. Default: the central
+    /// difference of [`elevation`](Self::elevation) over ±[`DERIVATIVE_STEP`].
+    fn slope(&self, x: f64) -> f64 {
+        let h = DERIVATIVE_STEP;
+        (self.elevation(x + h) - self.elevation(x - h)) / (2.0 * h)
+    }
+    /// Curvature r″(x) of the rail top, 1/m. Default: the second central difference of
+    /// [`elevation`](Self::elevation) over ±[`DERIVATIVE_STEP`].
+    fn curvature(&self, x: f64) -> f64 {
+        let h = DERIVATIVE_STEP;
+        (self.elevation(x + h) - 2.0 * self.elevation(x) + self.elevation(x - h)) / (h * h)
+    }
     /// The same irregularity drawn with another random seed (a study's load case); `None`
     /// for a deterministic one (the default), which a seed does not change.
     fn with_seed(&self, _seed: u64) -> Option<Box<dyn Irregularity>> {
@@ -41,6 +54,11 @@ pub trait Irregularity: Debug + DynClone + Send + Sync {
     fn resolve_paths(&mut self, _base: &std::path::Path) {}
 }
 
+/// Step of the default central differences of [`Irregularity::slope`] and
+/// [`Irregularity::curvature`], m: a centimetre, well below the shortest wavelength a rail
+/// profile is given for (about 1 m) and far above round-off.
+pub const DERIVATIVE_STEP: f64 = 0.01;
+
 dyn_clone::clone_trait_object!(Irregularity);
 crate::plugin_slot_schema!(crate::irregularity::Irregularity, kinds::IRREGULARITY, "Irregularity");
 
@@ -52,6 +70,12 @@ pub struct Smooth {}
 #[typetag::serde(name = "none")]
 impl Irregularity for Smooth {
     fn elevation(&self, _x: f64) -> f64 {
+        0.0
+    }
+    fn slope(&self, _x: f64) -> f64 {
+        0.0
+    }
+    fn curvature(&self, _x: f64) -> f64 {
         0.0
     }
 }
@@ -82,6 +106,14 @@ pub struct Harmonic {
 impl Irregularity for Harmonic {
     fn elevation(&self, x: f64) -> f64 {
         self.amplitude * (2.0 * std::f64::consts::PI * x / self.wavelength + self.phase).sin()
+    }
+    fn slope(&self, x: f64) -> f64 {
+        let k = 2.0 * std::f64::consts::PI / self.wavelength;
+        self.amplitude * k * (k * x + self.phase).cos()
+    }
+    fn curvature(&self, x: f64) -> f64 {
+        let k = 2.0 * std::f64::consts::PI / self.wavelength;
+        -self.amplitude * k * k * (k * x + self.phase).sin()
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -121,6 +153,17 @@ impl Irregularity for Dip {
         } else {
             0.0
         }
+    }
+    fn slope(&self, x: f64) -> f64 {
+        let s = x - self.start;
+        let k = 2.0 * std::f64::consts::PI / self.length;
+        if (0.0..=self.length).contains(&s) { -0.5 * self.depth * k * (k * s).sin() } else { 0.0 }
+    }
+    /// Jumps by ±2π²·depth/length² at the dip's ends (its slope is continuous there).
+    fn curvature(&self, x: f64) -> f64 {
+        let s = x - self.start;
+        let k = 2.0 * std::f64::consts::PI / self.length;
+        if (0.0..=self.length).contains(&s) { -0.5 * self.depth * k * k * (k * s).cos() } else { 0.0 }
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();

@@ -113,6 +113,10 @@ pub struct RandomProfile {
     #[serde(skip)]
     #[schemars(skip)]
     table: std::sync::OnceLock<Vec<f64>>,
+    /// `(r′, r″)` at the table's points, built only when asked for (permanent contact).
+    #[serde(skip)]
+    #[schemars(skip)]
+    derivatives: std::sync::OnceLock<Vec<[f64; 2]>>,
 }
 
 fn default_lmin() -> f64 {
@@ -147,6 +151,7 @@ impl RandomProfile {
             to: default_to(),
             step: default_step(),
             table: std::sync::OnceLock::new(),
+            derivatives: std::sync::OnceLock::new(),
         }
     }
 
@@ -228,6 +233,39 @@ impl RandomProfile {
     }
 }
 
+impl RandomProfile {
+    /// `(r′, r″)` at the table's points, the sums of the harmonics' derivatives
+    /// (`−aΩ sin`, `−aΩ² cos`) by the same rotation as the table.
+    fn derivative_table(&self) -> &[[f64; 2]] {
+        self.derivatives.get_or_init(|| {
+            let m = self.table().len();
+            let mut t = vec![[0.0; 2]; m];
+            for &(w, a, phi) in &self.components() {
+                let (rot_s, rot_c) = (w * self.step).sin_cos();
+                let (mut sx, mut cx) = (w * self.from + phi).sin_cos();
+                for d in t.iter_mut() {
+                    d[0] -= a * w * sx;
+                    d[1] -= a * w * w * cx;
+                    (cx, sx) = (cx * rot_c - sx * rot_s, sx * rot_c + cx * rot_s);
+                }
+            }
+            t
+        })
+    }
+
+    /// Linear interpolation of the derivative table's column `k` at x (0 outside the range).
+    fn derivative(&self, x: f64, k: usize) -> f64 {
+        if !(x >= self.from && x <= self.to) {
+            return 0.0;
+        }
+        let t = self.derivative_table();
+        let p = (x - self.from) / self.step;
+        let i = (p.floor() as usize).min(t.len().saturating_sub(2));
+        let f = p - i as f64;
+        t[i][k] * (1.0 - f) + t.get(i + 1).map_or(t[i][k], |d| d[k]) * f
+    }
+}
+
 impl PartialEq for RandomProfile {
     fn eq(&self, o: &Self) -> bool {
         (self.spectrum, self.seed, self.harmonics) == (o.spectrum, o.seed, o.harmonics)
@@ -243,7 +281,12 @@ impl Irregularity for RandomProfile {
     }
     fn with_seed(&self, seed: u64) -> Option<Box<dyn Irregularity>> {
         // A fresh table: the clone would carry the one drawn with the old seed.
-        Some(Box::new(RandomProfile { seed, table: std::sync::OnceLock::new(), ..self.clone() }))
+        Some(Box::new(RandomProfile {
+            seed,
+            table: std::sync::OnceLock::new(),
+            derivatives: std::sync::OnceLock::new(),
+            ..self.clone()
+        }))
     }
     fn elevation(&self, x: f64) -> f64 {
         if !(x >= self.from && x <= self.to) {
@@ -254,6 +297,14 @@ impl Irregularity for RandomProfile {
         let i = (p.floor() as usize).min(t.len().saturating_sub(2));
         let f = p - i as f64;
         t[i] * (1.0 - f) + t.get(i + 1).copied().unwrap_or(t[i]) * f
+    }
+    /// The harmonics' own slope, tabulated like the elevation.
+    fn slope(&self, x: f64) -> f64 {
+        self.derivative(x, 0)
+    }
+    /// The harmonics' own curvature, tabulated like the elevation.
+    fn curvature(&self, x: f64) -> f64 {
+        self.derivative(x, 1)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();

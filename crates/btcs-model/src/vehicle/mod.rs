@@ -29,7 +29,7 @@ mod articulated;
 mod car;
 mod point;
 
-pub use crate::contact_law::{BilateralSpring, ContactLaw, Hertz, LinearisedHertz};
+pub use crate::contact_law::{BilateralSpring, ContactLaw, Hertz, LinearisedHertz, Permanent};
 pub use crate::irregularity::{
     Dip, Harmonic, Irregularity, MeasuredProfile, RandomProfile, Smooth, Spectrum,
 };
