@@ -77,8 +77,11 @@ fn stepping_allocates_nothing() {
 /// Steps a car over a 60 m track with the given pad and ballast laws for 1000 steps and
 /// asserts: no refactorisation, no halved step, no allocation.
 fn car_over_track_allocates_nothing(pad: &str, ballast: &str) {
-    let text = common::car_over_track(pad, ballast, 80.0, 40.0, 3.0e-4, 0.1);
-    let s = btcs::diagnostics::parse(&text, "car.toml", btcs::diagnostics::Format::Toml).unwrap();
+    car_text_allocates_nothing(&common::car_over_track(pad, ballast, 80.0, 40.0, 3.0e-4, 0.1));
+}
+
+fn car_text_allocates_nothing(text: &str) {
+    let s = btcs::diagnostics::parse(text, "car.toml", btcs::diagnostics::Format::Toml).unwrap();
     let model = btcs::prepare(&s).unwrap().model;
     let mut initial = State::at_rest(model.structure.dim());
     initial.u = btcs::integrators::static_equilibrium(&model, 0.0, SolverChoice::Auto).unwrap();
@@ -106,6 +109,22 @@ fn a_car_over_the_track_steps_without_allocating() {
         r#"{ type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }"#,
         r#"{ type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }"#,
     );
+}
+
+/// The same car held on the rail (permanent contact): the multipliers' small system and the
+/// pool of compliance columns, refilled as the wheels cross elements, allocate nothing.
+#[test]
+fn a_car_held_on_the_rail_steps_without_allocating() {
+    let text = common::car_over_track(
+        r#"{ type = "kelvin-voigt", stiffness = 6.5e7, damping = 7.5e4 }"#,
+        r#"{ type = "kelvin-voigt", stiffness = 1.3775e8, damping = 5.88e4 }"#,
+        80.0,
+        40.0,
+        3.0e-4,
+        0.1,
+    )
+    .edit("[contact]", "[contact]\nlaw = { type = \"permanent\" }");
+    car_text_allocates_nothing(&text);
 }
 
 /// The reference paper's nonlinear bed — pads that lift onto their fastening's friction (v₀ = 0.01 m/s),
