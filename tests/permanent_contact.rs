@@ -9,7 +9,7 @@ mod common;
 
 use std::f64::consts::PI;
 
-use common::parse;
+use common::{parse, rk4};
 
 /// The classical sprung-mass bridge (Yang & Wu 2001): L = 25 m, EI = 2.87e9 · 2.9 N·m²,
 /// 2303 kg/m; body 5750 kg on 1595 kN/m at 100 km/h; here with a 1000 kg wheel over a 1 mm
@@ -31,37 +31,10 @@ const V: f64 = 100.0 / 3.6;
 /// at Δt = 1e-4 s and 3.2 % at 2.5e-5 s, the deflection and the body by 1e-5).
 const A1: f64 = 3.0e-5;
 
-/// Integrates `y′ = deriv(t, y)` by classical RK4 over `steps` steps of `h` from t = 0,
-/// calling `record(t, y)` at the start and after every step.
-fn rk4(
-    y: &mut [f64],
-    h: f64,
-    steps: usize,
-    deriv: impl Fn(f64, &[f64], &mut [f64]),
-    mut record: impl FnMut(f64, &[f64]),
-) {
-    let n = y.len();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    record(0.0, y);
-    for s in 0..steps {
-        let t = s as f64 * h;
-        deriv(t, y, &mut k1);
-        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k1[i]);
-        deriv(t + 0.5 * h, &tmp, &mut k2);
-        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k2[i]);
-        deriv(t + 0.5 * h, &tmp, &mut k3);
-        (0..n).for_each(|i| tmp[i] = y[i] + h * k3[i]);
-        deriv(t + h, &tmp, &mut k4);
-        (0..n).for_each(|i| y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        record(t + h, y);
-    }
-}
-
-/// r(x), r″(x) of the harmonic profile.
-fn profile(x: f64) -> (f64, f64) {
+/// r(x), r″(x) of the harmonic profile of amplitude `amp`.
+fn profile(amp: f64, x: f64) -> (f64, f64) {
     let k = 2.0 * PI / WAVE;
-    (AMP * (k * x).sin(), -AMP * k * k * (k * x).sin())
+    (amp * (k * x).sin(), -amp * k * k * (k * x).sin())
 }
 
 /// Modal reference of the held wheel: body z and `modes` modes qᵢ of the simple span; the
@@ -70,17 +43,17 @@ fn profile(x: f64) -> (f64, f64) {
 /// modal equations `q̈ᵢ + ωᵢ² qᵢ = −(2/mL) φᵢ R` with the contact force
 /// `R = m_w (ẅ + g) − K (z − w)` are solved for q̈ by Sherman–Morrison. Returns (t, mid-span
 /// deflection, body acceleration, contact force).
-fn held_reference(wheel: f64, modes: usize, h: f64) -> Vec<[f64; 4]> {
+fn held_reference(wheel: f64, amp: f64, modes: usize, h: f64) -> Vec<[f64; 4]> {
     let om: Vec<f64> = (1..=modes).map(|n| (n as f64 * PI / L).powi(2) * (EI / MB).sqrt()).collect();
     let n = 2 + 2 * modes;
     let mut y = vec![0.0; n];
-    y[0] = profile(0.0).0 - BODY * G / K; // static over the support at x = 0
+    y[0] = profile(amp, 0.0).0 - BODY * G / K; // static over the support at x = 0
     let alpha = 2.0 / (MB * L);
     // (d, R): the state's derivative and the contact force.
     let eval = |t: f64, y: &[f64], d: &mut [f64]| -> f64 {
         let x = V * t;
         let on = (0.0..=L).contains(&x);
-        let (r, r2) = profile(x);
+        let (r, r2) = profile(amp, x);
         let (mut w, mut conv, mut phi_sq) = (r, V * V * r2, 0.0);
         let mut phi = vec![0.0; modes];
         for i in 0..modes {
@@ -208,7 +181,7 @@ fn errors(
 #[test]
 fn a_held_wheel_with_mass_crossing_a_span_matches_the_modal_solution() {
     let wheel = 1000.0;
-    let reference = held_reference(wheel, 40, 1e-5);
+    let reference = held_reference(wheel, AMP, 40, 1e-5);
     // The reference samples every 1e-5 s; keep one a run step (1e-4 s).
     let reference: Vec<[f64; 4]> = reference.into_iter().step_by(10).collect();
     let weight = (BODY + wheel) * G;
@@ -285,54 +258,13 @@ fn a_held_massless_point_is_the_moving_sprung_mass() {
     let text = crossing(0.0, r#"{ type = "permanent" }"#, r#"{ type = "newmark" }"#)
         .replace("amplitude = 1e-3", "amplitude = 0.0");
     let run = histories(&text);
-    let flat = held_reference_flat(40, 1e-5);
+    let flat = held_reference(0.0, 0.0, 40, 1e-5);
     let flat: Vec<[f64; 4]> = flat.into_iter().step_by(10).collect();
     let e = errors(&run, &flat, BODY * G, 0, "held massless point");
     // Measured 9.7e-7, 8.1e-6 and 1.8e-5.
     common::check_error("held massless point: peak deflection", e[0], 0.01, 1e-5);
     common::check_error("held massless point: peak body acceleration", e[1], 0.01, 5e-5);
     common::check_error("held massless point: contact force history", e[2], 0.01, 1e-4);
-}
-
-/// [`held_reference`] on a smooth rail without wheel mass.
-fn held_reference_flat(modes: usize, h: f64) -> Vec<[f64; 4]> {
-    let om: Vec<f64> = (1..=modes).map(|n| (n as f64 * PI / L).powi(2) * (EI / MB).sqrt()).collect();
-    let n = 2 + 2 * modes;
-    let mut y = vec![0.0; n];
-    y[0] = -BODY * G / K;
-    let eval = |t: f64, y: &[f64], d: &mut [f64]| -> f64 {
-        let x = V * t;
-        let on = (0.0..=L).contains(&x);
-        let phi: Vec<f64> =
-            (0..modes).map(|i| if on { ((i + 1) as f64 * PI * x / L).sin() } else { 0.0 }).collect();
-        let w: f64 = (0..modes).map(|i| phi[i] * y[2 + i]).sum();
-        let spring = K * (y[0] - w);
-        d[0] = y[1];
-        d[1] = -spring / BODY - G;
-        for i in 0..modes {
-            d[2 + i] = y[2 + modes + i];
-            d[2 + modes + i] =
-                -om[i] * om[i] * (y[2 + i] + A1 * y[2 + modes + i]) + 2.0 / (MB * L) * phi[i] * spring;
-        }
-        -spring
-    };
-    let steps = (L / V / h).round() as usize;
-    let mid = |y: &[f64]| (0..modes).map(|i| y[2 + i] * ((i + 1) as f64 * PI * 0.5).sin()).sum::<f64>();
-    let mut out = Vec::with_capacity(steps + 1);
-    let mut d = vec![0.0; n];
-    rk4(
-        &mut y,
-        h,
-        steps,
-        |t, y, d| {
-            eval(t, y, d);
-        },
-        |t, y| {
-            let r = eval(t, y, &mut d);
-            out.push([t, mid(y), d[1], r]);
-        },
-    );
-    out
 }
 
 /// On a rigid rail the held wheel follows the profile exactly and the body is a base-excited

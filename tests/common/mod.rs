@@ -339,3 +339,30 @@ pub fn track(length: f64, le: f64, rail: &str, bed: &str, p: f64, x0: f64, extra
         "#
     )
 }
+
+/// Integrates `y′ = deriv(t, y)` by classical RK4 over `steps` steps of `h` from t = 0,
+/// calling `record(t, y)` at the start and after every step.
+pub fn rk4(
+    y: &mut [f64],
+    h: f64,
+    steps: usize,
+    deriv: impl Fn(f64, &[f64], &mut [f64]),
+    mut record: impl FnMut(f64, &[f64]),
+) {
+    let n = y.len();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    record(0.0, y);
+    for s in 0..steps {
+        let t = s as f64 * h;
+        deriv(t, y, &mut k1);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k1[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k2);
+        (0..n).for_each(|i| tmp[i] = y[i] + 0.5 * h * k2[i]);
+        deriv(t + 0.5 * h, &tmp, &mut k3);
+        (0..n).for_each(|i| tmp[i] = y[i] + h * k3[i]);
+        deriv(t + h, &tmp, &mut k4);
+        (0..n).for_each(|i| y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        record(t + h, y);
+    }
+}
