@@ -29,7 +29,9 @@
 //! assert!((f1 - exact).abs() / exact < 1e-4);
 //! ```
 
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: one call in `linalg` enters the fused-multiply-add sweep after the CPU
+// was found to have the instruction; it carries its own `allow` and SAFETY note.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod assembly;

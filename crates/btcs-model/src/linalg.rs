@@ -81,64 +81,109 @@ pub fn sym_mul_vec_add(a: &SparseMatrix, x: &[f64], s: f64, y: &mut [f64]) {
 /// Two symmetric matrices on one pattern (the union of theirs), for `y −= A x + B z` in one
 /// pass: the step's stiffness and damping products read the indices once, each entry's two
 /// values as one pair and each row's `(xᵢ, zᵢ)` as one pair, instead of two passes over two
-/// patterns (three loads an entry instead of six, and the pairs' arithmetic packs into one
-/// vector instruction).
+/// patterns. Only the lower triangle is kept (column j: rows i ≥ j) and each off-diagonal
+/// entry serves both of its places: the product streams from the second-level cache, so
+/// halving the bytes read halves its time (docs/linear-algebra.md).
 #[derive(Debug, Clone)]
 pub struct SymmetricPair {
-    col_ptr: Vec<usize>,
+    /// `col_ptr[j]..col_ptr[j + 1]`: column j's entries on and below the diagonal.
+    col_ptr: Vec<u32>,
     /// Row indices; `u32` halves their memory traffic (dimensions are bounded far below 2³²).
     row_idx: Vec<u32>,
-    /// `(Aᵢⱼ, Bᵢⱼ)` of every entry of the union pattern.
+    /// `(Aᵢⱼ, Bᵢⱼ)` of every entry of the union pattern's lower triangle.
     values: Vec<[f64; 2]>,
+    /// With fused multiply-adds ([`fused_multiply_add`], decided here, outside any step).
+    fused: bool,
 }
 
 impl SymmetricPair {
     /// `A` and `B` (both triangles stored, same dimension) on the union of their patterns.
     pub fn new(a: &SparseMatrix, b: &SparseMatrix) -> Result<Self, ModelError> {
         let n = a.nrows();
-        if u32::try_from(n).is_err() {
+        let mut all: Vec<(usize, usize, f64)> =
+            entries(a).chain(entries(b)).filter(|&(i, j, _)| i >= j).map(|(i, j, _)| (i, j, 0.0)).collect();
+        if u32::try_from(n).is_err() || u32::try_from(all.len()).is_err() {
             return Err(ModelError::LinearAlgebra {
                 context: "stiffness and damping products".into(),
-                message: format!("{n} DOF exceed the 2³² rows the paired product indexes"),
+                message: format!("{n} DOF exceed the 2³² rows and entries the paired product indexes"),
             });
         }
-        let mut all: Vec<(usize, usize, f64)> = entries(a).map(|(i, j, _)| (i, j, 0.0)).collect();
-        all.extend(entries(b).map(|(i, j, _)| (i, j, 0.0)));
-        let pattern = sparse_from_triplets(n, &all)?;
-        let col_ptr = pattern.symbolic().col_ptr().to_vec();
-        let rows = pattern.symbolic().row_idx();
-        let mut values = vec![[0.0; 2]; rows.len()];
+        all.sort_unstable_by_key(|&(i, j, _)| (j, i));
+        all.dedup_by_key(|e| (e.0, e.1));
+        let mut col_ptr = vec![0u32; n + 1];
+        for &(_, j, _) in &all {
+            col_ptr[j + 1] += 1;
+        }
+        for j in 0..n {
+            col_ptr[j + 1] += col_ptr[j];
+        }
+        let row_idx: Vec<u32> = all.iter().map(|&(i, _, _)| i as u32).collect();
+        let mut values = vec![[0.0; 2]; row_idx.len()];
         for (slot, m) in [a, b].into_iter().enumerate() {
-            for (i, j, v) in entries(m) {
-                let range = col_ptr[j]..col_ptr[j + 1];
-                let p = range.start + rows[range].binary_search(&i).expect("entry in the union pattern");
+            for (i, j, v) in entries(m).filter(|&(i, j, _)| i >= j) {
+                let range = col_ptr[j] as usize..col_ptr[j + 1] as usize;
+                let p = range.start
+                    + row_idx[range].binary_search(&(i as u32)).expect("entry in the union pattern");
                 values[p][slot] += v;
             }
         }
-        let row_idx = rows.iter().map(|&i| i as u32).collect();
-        Ok(Self { col_ptr, row_idx, values })
+        Ok(Self { col_ptr, row_idx, values, fused: fused_multiply_add() })
     }
 
     /// `y −= A x + B z`, with `xz[i] = (xᵢ, zᵢ)`. Allocation-free.
+    ///
+    /// Column j gathers `Σᵢ (Aᵢⱼ xᵢ + Bᵢⱼ zᵢ)` over its rows i > j into yⱼ and scatters
+    /// `Aᵢⱼ xⱼ + Bᵢⱼ zⱼ` into each yᵢ: the scattered rows lie within the band ahead of j,
+    /// in the first-level cache, and none of them is yⱼ, so the two streams do not wait on
+    /// each other. With fused multiply-adds where the CPU has them ([`fused_multiply_add`]).
     pub fn sub_mul_pairs(&self, xz: &[[f64; 2]], y: &mut [f64]) {
-        let xz = &xz[..y.len()];
-        for (j, yj) in y.iter_mut().enumerate() {
-            let (start, end) = (self.col_ptr[j], self.col_ptr[j + 1]);
+        if self.fused { self.sub_mul_pairs_fused(xz, y) } else { self.sub_mul_pairs_with::<false>(xz, y) }
+    }
+
+    #[inline(always)]
+    fn sub_mul_pairs_with<const FUSED: bool>(&self, xz: &[[f64; 2]], y: &mut [f64]) {
+        let n = y.len();
+        let xz = &xz[..n];
+        let col_ptr = &self.col_ptr[..n + 1];
+        for j in 0..n {
+            let (start, end) = (col_ptr[j] as usize, col_ptr[j + 1] as usize);
             let (rows, values) = (&self.row_idx[start..end], &self.values[start..end]);
-            // Two accumulators of pairs, kept in registers: the adds of consecutive entries
-            // do not wait on each other.
-            let (mut s0, mut s1) = ([0.0f64; 2], [0.0f64; 2]);
-            let (rc, vc) = (rows.chunks_exact(2), values.chunks_exact(2));
-            if let (Some(&i), Some(v)) = (rc.remainder().first(), vc.remainder().first()) {
-                let x = xz[i as usize];
-                s0 = [v[0] * x[0], v[1] * x[1]];
+            let xj = xz[j];
+            // The diagonal, when stored, is the column's first entry (rows ascend from j).
+            let (mut s, off) = match (rows.first(), values.first()) {
+                (Some(&i), Some(v)) if i as usize == j => ([v[0] * xj[0], v[1] * xj[1]], 1),
+                _ => ([0.0; 2], 0),
+            };
+            for (&i, v) in rows[off..].iter().zip(&values[off..]) {
+                let i = i as usize;
+                let xi = xz[i];
+                s = [madd::<FUSED>(v[0], xi[0], s[0]), madd::<FUSED>(v[1], xi[1], s[1])];
+                y[i] -= madd::<FUSED>(v[0], xj[0], v[1] * xj[1]);
             }
-            for (r, v) in rc.zip(vc) {
-                let (x, z) = (xz[r[0] as usize], xz[r[1] as usize]);
-                s0 = [s0[0] + v[0][0] * x[0], s0[1] + v[0][1] * x[1]];
-                s1 = [s1[0] + v[1][0] * z[0], s1[1] + v[1][1] * z[1]];
-            }
-            *yj -= (s0[0] + s1[0]) + (s0[1] + s1[1]);
+            y[j] -= s[0] + s[1];
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma,avx2")]
+    fn sub_mul_pairs_fma(&self, xz: &[[f64; 2]], y: &mut [f64]) {
+        self.sub_mul_pairs_with::<true>(xz, y)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[allow(unsafe_code)]
+    fn sub_mul_pairs_fused(&self, xz: &[[f64; 2]], y: &mut [f64]) {
+        // SAFETY: called only when `fused` is set, which `fused_multiply_add()` does only
+        // where it detected FMA3 and AVX2 at run time.
+        unsafe { self.sub_mul_pairs_fma(xz, y) }
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    fn sub_mul_pairs_fused(&self, xz: &[[f64; 2]], y: &mut [f64]) {
+        if cfg!(target_arch = "aarch64") {
+            self.sub_mul_pairs_with::<true>(xz, y)
+        } else {
+            self.sub_mul_pairs_with::<false>(xz, y)
         }
     }
 
@@ -234,24 +279,69 @@ pub struct BandedLdlt {
     upper: Vec<f64>,
     /// Reciprocal pivots 1/d[i].
     d_inv: Vec<f64>,
+    /// Sweeps with fused multiply-adds ([`fused_multiply_add`]).
+    fused: bool,
 }
 
 /// How many of the newest unknowns a fixed-width sweep keeps in registers (see
 /// [`BandedLdlt::solve_fixed`]).
 const NEWEST: usize = 4;
 
+/// `a·b + c`, fused (one rounding, one instruction) when `FUSED`, else a multiply and an add
+/// rounded apart. Only called with `FUSED = true` inside a function compiled for a CPU that
+/// has the instruction ([`fused_multiply_add`]); elsewhere `mul_add` would be a library call.
+#[inline(always)]
+fn madd<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// Whether the banded sweeps and the step's paired product use fused multiply-adds: on x86-64
+/// when the CPU has FMA3 and AVX2 (Intel since 2013, AMD since 2015) and the environment does
+/// not set `BTCS_NO_FMA`; always on aarch64, never elsewhere. Decided once per process.
+///
+/// A sweep is a latency chain (row i waits for the unknown just solved) and a fused
+/// multiply-add halves each link: 4 cycles instead of a multiply's 4 and an add's 4. The two
+/// paths round differently, so results agree to round-off (≈ 1e-16 relative per operation),
+/// not bit for bit; on one machine they are the same on every run and thread count.
+/// `BTCS_NO_FMA=1` reproduces, bit for bit, a run made on a CPU without the instruction.
+pub fn fused_multiply_add() -> bool {
+    static FUSED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FUSED.get_or_init(|| {
+        if std::env::var_os("BTCS_NO_FMA").is_some() {
+            return false;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
+        }
+        #[cfg(target_arch = "aarch64")]
+        {
+            true
+        }
+        #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+        {
+            false
+        }
+    })
+}
+
 /// `Σ_{k<m} row[k]·x[k]` over two accumulators, `m ≤ B` known at compile time once inlined.
 #[inline(always)]
-fn fixed_partial_dot<const B: usize>(row: &[f64; B], x: &[f64; B], from: usize, to: usize) -> f64 {
+fn fixed_partial_dot<const B: usize, const FUSED: bool>(
+    row: &[f64; B],
+    x: &[f64; B],
+    from: usize,
+    to: usize,
+) -> f64 {
     let (mut a0, mut a1) = (0.0f64, 0.0f64);
     let mut k = from;
     while k + 1 < to {
-        a0 += row[k] * x[k];
-        a1 += row[k + 1] * x[k + 1];
+        a0 = madd::<FUSED>(row[k], x[k], a0);
+        a1 = madd::<FUSED>(row[k + 1], x[k + 1], a1);
         k += 2;
     }
     if k < to {
-        a0 += row[k] * x[k];
+        a0 = madd::<FUSED>(row[k], x[k], a0);
     }
     a0 + a1
 }
@@ -321,7 +411,7 @@ impl BandedLdlt {
                 upper[i * b + k] = lower[j * b + (i + b - j)];
             }
         }
-        Ok(Self { n, b, lower, upper, d_inv })
+        Ok(Self { n, b, lower, upper, d_inv, fused: fused_multiply_add() })
     }
 
     /// Half band width of the factor.
@@ -354,7 +444,8 @@ impl BandedLdlt {
     /// (the bridge zone's solve, half band 10: 40.5 µs, 3.2 ns per row and sweep, against
     /// 65.3 µs, 5.2 ns, with the older terms summed in one tree and only the newest carried;
     /// `cargo bench --bench bridge_zone`, BENCHMARKS.md).
-    fn solve_fixed<const B: usize>(&self, x: &mut [f64]) {
+    #[inline(always)]
+    fn solve_fixed<const B: usize, const FUSED: bool>(&self, x: &mut [f64]) {
         let n = self.n;
         if n <= 2 * B {
             return self.solve_any(x);
@@ -371,9 +462,9 @@ impl BandedLdlt {
         for i in B..n {
             let row: &[f64; B] = self.lower[i * B..(i + 1) * B].try_into().expect("B entries");
             let xs: &[f64; B] = x[i - B..i].try_into().expect("B entries");
-            let mut s = x[i] - fixed_partial_dot(row, xs, 0, B - r);
+            let mut s = x[i] - fixed_partial_dot::<B, FUSED>(row, xs, 0, B - r);
             for q in (0..r).rev() {
-                s -= row[B - 1 - q] * recent[q];
+                s = madd::<FUSED>(-row[B - 1 - q], recent[q], s);
             }
             for q in (1..r).rev() {
                 recent[q] = recent[q - 1];
@@ -392,9 +483,9 @@ impl BandedLdlt {
         for i in (0..n - B).rev() {
             let row: &[f64; B] = self.upper[i * B..(i + 1) * B].try_into().expect("B entries");
             let xs: &[f64; B] = x[i + 1..i + 1 + B].try_into().expect("B entries");
-            let mut s = x[i] * self.d_inv[i] - fixed_partial_dot(row, xs, r, B);
+            let mut s = x[i] * self.d_inv[i] - fixed_partial_dot::<B, FUSED>(row, xs, r, B);
             for q in (0..r).rev() {
-                s -= row[q] * recent[q];
+                s = madd::<FUSED>(-row[q], recent[q], s);
             }
             for q in (1..r).rev() {
                 recent[q] = recent[q - 1];
@@ -402,6 +493,51 @@ impl BandedLdlt {
             recent[0] = s;
             x[i] = s;
         }
+    }
+}
+
+impl BandedLdlt {
+    /// The fixed-width sweeps with fused multiply-adds, compiled for FMA3. Called only when
+    /// [`fused_multiply_add`] has found the instruction on this CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    fn solve_fused_fma(&self, x: &mut [f64]) {
+        macro_rules! fixed {
+            ($($w:literal)*) => {
+                match self.b {
+                    $($w => self.solve_fixed::<$w, true>(x),)*
+                    _ => self.solve_any(x),
+                }
+            };
+        }
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[allow(unsafe_code)]
+    fn solve_fused(&self, x: &mut [f64]) {
+        // SAFETY: `fused` is set only where `fused_multiply_add()` detected FMA3 (and AVX2)
+        // at run time.
+        unsafe { self.solve_fused_fma(x) }
+    }
+
+    /// aarch64 has the fused multiply-add in its base instruction set.
+    #[cfg(target_arch = "aarch64")]
+    fn solve_fused(&self, x: &mut [f64]) {
+        macro_rules! fixed {
+            ($($w:literal)*) => {
+                match self.b {
+                    $($w => self.solve_fixed::<$w, true>(x),)*
+                    _ => self.solve_any(x),
+                }
+            };
+        }
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    }
+
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    fn solve_fused(&self, x: &mut [f64]) {
+        self.solve_any(x)
     }
 }
 
@@ -414,10 +550,13 @@ impl LinearSolver for BandedLdlt {
         // The common half band widths get a kernel with the width known at compile time:
         // the per-row work is only b multiply-adds, so loop and bounds-check overhead would
         // otherwise cost as much as the arithmetic (measured: BENCHMARKS.md, "banded solve").
+        if self.fused {
+            return self.solve_fused(x);
+        }
         macro_rules! fixed {
             ($($w:literal)*) => {
                 match self.b {
-                    $($w => self.solve_fixed::<$w>(x),)*
+                    $($w => self.solve_fixed::<$w, false>(x),)*
                     _ => self.solve_any(x),
                 }
             };
@@ -526,6 +665,41 @@ mod tests {
                 let err = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
                 assert!(err < 1e-12, "{} n={n} b={b} err={err}", s.name());
             }
+        }
+    }
+
+    #[test]
+    fn fused_and_separate_sweeps_agree_at_every_width() {
+        // The two arithmetic paths of the banded solve and of the paired product: the same
+        // sums in the same order, rounded once or twice per multiply-add, so they agree to
+        // a few units of round-off (the systems are well conditioned: |x| ≈ 1).
+        for b in 1..=18 {
+            let n = 40 + 7 * b;
+            let a = spd(n, b);
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut rhs = vec![0.0; n];
+            mul_vec(&a, &x, &mut rhs);
+            let mut f = BandedLdlt::new(&a).unwrap();
+            let mut plain = rhs.clone();
+            f.fused = false;
+            f.solve_in_place(&mut plain);
+            let mut fused = rhs.clone();
+            f.fused = fused_multiply_add();
+            f.solve_in_place(&mut fused);
+            for (y, label) in [(&plain, "separate"), (&fused, "fused")] {
+                let err = x.iter().zip(y).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-13, "{label} b={b} err={err}");
+            }
+            let gap = plain.iter().zip(&fused).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(gap < 1e-14, "b={b}: the paths differ by {gap}");
+            let c = spd(n, b / 2);
+            let pair = SymmetricPair::new(&a, &c).unwrap();
+            let xz: Vec<[f64; 2]> = x.iter().map(|&v| [v, 1.0 - v]).collect();
+            let (mut y1, mut y2) = (vec![0.5; n], vec![0.5; n]);
+            pair.sub_mul_pairs_with::<false>(&xz, &mut y1);
+            pair.sub_mul_pairs(&xz, &mut y2);
+            let gap = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(gap < 1e-13, "b={b}: the products differ by {gap}");
         }
     }
 
