@@ -141,6 +141,12 @@ enum Command {
         /// Stop after this many generations in this invocation (the checkpoint stays).
         #[arg(long, value_name = "N")]
         stop_after: Option<usize>,
+        /// The search's budget: passages in all (`--budget 480`) or wall time for this
+        /// invocation (`--budget 50min`, `3000s`, `1.5h`). No generation begins that would
+        /// pass it; the results are then written for the designs evaluated (resume with a
+        /// larger budget to go on). The final runs of the initial and chosen designs come after it.
+        #[arg(long, value_name = "PASSAGES|TIME", value_parser = optimise::Budget::parse)]
+        budget: Option<optimise::Budget>,
         /// Override a key (`--set KEY=VALUE`) or start from a controlling function in a CSV
         /// file (`--set gamma=compromise-gamma.csv`), as for `simulate`.
         #[arg(long = "set", value_name = "KEY=VALUE|NAME=FILE")]
@@ -234,7 +240,7 @@ fn main() -> ExitCode {
         }
         Command::Static { file, out, set, quiet } => static_state(&file, &out, &set, quiet),
         Command::Plot { dir, vehicle } => plot_dir(&dir, vehicle.as_deref()),
-        Command::Optimise { file, out, resume, force, stop_after, set, jobs, quiet } => (|| {
+        Command::Optimise { file, out, resume, force, stop_after, budget, set, jobs, quiet } => (|| {
             let _lock = lock_out(&out, &file, &set)?;
             optimise::prepare_study_dir(&out, resume, force).map_err(|e| vec![Report::msg(e)])?;
             let s = load(&file, &set)?;
@@ -242,7 +248,7 @@ fn main() -> ExitCode {
                 vec![Report::msg(format!("{}: no [optimise] section: nothing to optimise", file.display()))]
             })?;
             let provenance = btcs::output::Provenance { scenario: &s, source: Some(&file), overrides: &set };
-            let how = optimise::Invocation { resume, stop_after, jobs, quiet, provenance };
+            let how = optimise::Invocation { resume, stop_after, budget, jobs, quiet, provenance };
             match spread(jobs) {
                 #[cfg(feature = "mpi")]
                 Spread::Ranks(m) => {

@@ -795,6 +795,41 @@ fn optimise_writes_its_outputs_and_a_resumed_run_ends_identically() {
 }
 
 #[test]
+fn a_passage_budget_ends_the_search_and_writes_its_results() {
+    // Population 6, one passage per design: 13 passages allow the initial population and
+    // one generation (12), not a second (18).
+    let dir = scratch("budget");
+    let file = dir.join("study.toml");
+    std::fs::write(&file, TINY_STUDY).unwrap();
+    let out = dir.join("out");
+    let o =
+        btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--budget", "13", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(history.lines().count(), 1 + 2, "{history}");
+    assert!(out.join("pareto.csv").exists() && out.join("compromise/summary.json").exists());
+    // Resumed with a larger budget, it goes on to the generations the study asks for.
+    let o = btcs(&[
+        "optimise",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        "--budget",
+        "100",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(history.lines().count(), 1 + 4, "{history}");
+    for bad in ["0", "ten", "0.0min", "3days"] {
+        let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--budget", bad]);
+        let said = unwrapped(&o.stderr);
+        assert!(!o.status.success() && said.contains("--budget"), "{bad}: {said}");
+    }
+}
+
+#[test]
 fn pattern_search_refines_the_nsga2_compromise() {
     let dir = scratch("pattern");
     let file = dir.join("study.toml");

@@ -212,8 +212,11 @@ pub enum StudyEnd {
     Finished,
     /// The search converged before.
     Converged,
-    /// Stopped early (by `stop_after`, a budget or an observer); resumable.
+    /// Stopped early (by `stop_after` or an observer); resumable.
     Stopped,
+    /// The budget (evaluations or wall time) does not allow another round: the state is the
+    /// result for that budget; resumable with a larger one.
+    Budget,
 }
 
 /// The study loop over a problem, an evaluator, observers and a checkpoint.
@@ -225,6 +228,7 @@ pub struct Study<'a> {
     rounds: usize,
     stop_after: Option<usize>,
     budget: Option<usize>,
+    wall: Option<std::time::Duration>,
 }
 
 impl<'a> Study<'a> {
@@ -238,6 +242,7 @@ impl<'a> Study<'a> {
             rounds: 1,
             stop_after: None,
             budget: None,
+            wall: None,
         }
     }
     /// Rounds in all, the initial one included (a resumed study counts those done).
@@ -260,15 +265,41 @@ impl<'a> Study<'a> {
         self.stop_after = rounds;
         self
     }
-    /// Stops once this many evaluations in all have been made (checked after each round).
+    /// At most this many evaluations in all: a round is not begun once they are made, nor
+    /// when the last round's size would take the count past them (rounds after the first
+    /// are as large as or smaller than it for every algorithm here).
     pub fn budget(mut self, evaluations: Option<usize>) -> Self {
         self.budget = evaluations;
         self
+    }
+    /// At most this much wall time for this run: a round is not begun when the longest
+    /// round of this run would end past it. The first round of a run always runs.
+    pub fn wall_budget(mut self, wall: Option<std::time::Duration>) -> Self {
+        self.wall = wall;
+        self
+    }
+
+    /// Whether the budget forbids the next round, given this run's elapsed time, its
+    /// longest round and the size of the last one.
+    fn out_of_budget(
+        &self,
+        state: &StudyState,
+        elapsed: std::time::Duration,
+        longest: Option<std::time::Duration>,
+        last_n: Option<usize>,
+    ) -> bool {
+        let evaluations = self
+            .budget
+            .is_some_and(|b| state.evaluations >= b || last_n.is_some_and(|n| state.evaluations + n > b));
+        let wall = self.wall.is_some_and(|w| longest.is_some_and(|r| elapsed + r > w));
+        evaluations || wall
     }
 
     /// Runs rounds until every round is done, the search converges or something stops it.
     pub fn run(mut self, state: &mut StudyState) -> Result<StudyEnd, StudyError> {
         let mut this_run = 0;
+        let started = std::time::Instant::now();
+        let (mut longest, mut last_n) = (None::<std::time::Duration>, None::<usize>);
         loop {
             if state.converged {
                 return Ok(StudyEnd::Converged);
@@ -276,11 +307,13 @@ impl<'a> Study<'a> {
             if state.optimizer.rounds() >= self.rounds {
                 return Ok(StudyEnd::Finished);
             }
-            if self.stop_after.is_some_and(|k| this_run >= k)
-                || self.budget.is_some_and(|b| state.evaluations >= b)
-            {
+            if self.stop_after.is_some_and(|k| this_run >= k) {
                 return Ok(StudyEnd::Stopped);
             }
+            if self.out_of_budget(state, started.elapsed(), longest, last_n) {
+                return Ok(StudyEnd::Budget);
+            }
+            let round_start = std::time::Instant::now();
             for o in &self.observers {
                 o.begin_round(state);
             }
@@ -306,6 +339,8 @@ impl<'a> Study<'a> {
             state.optimizer.tell(self.problem, designs, scored(self.problem, outcomes));
             state.evaluations += n;
             this_run += 1;
+            last_n = Some(n);
+            longest = longest.max(Some(round_start.elapsed()));
             if state.reference.is_none() && self.problem.objectives().len() == 2 {
                 state.reference = Some(reference_point(&state.members(), 2));
             }

@@ -173,7 +173,16 @@ fn an_observer_or_a_budget_stops_the_study_resumably() {
     let end = Study::new(&problem, &Threads).rounds(10).observe(&mut log).run(&mut state).unwrap();
     assert_eq!((end, state.evaluations), (StudyEnd::Stopped, 4));
     let end = Study::new(&problem, &Threads).rounds(10).budget(Some(4)).run(&mut state).unwrap();
-    assert_eq!((end, state.evaluations), (StudyEnd::Stopped, 4));
+    assert_eq!((end, state.evaluations), (StudyEnd::Budget, 4));
+    // Rounds of 2: a budget of 5 allows one more (6 would pass it), then stops.
+    let mut fresh = StudyState::new(0, Box::new(Mock::default()));
+    let end = Study::new(&problem, &Threads).rounds(10).budget(Some(5)).run(&mut fresh).unwrap();
+    assert_eq!((end, fresh.evaluations), (StudyEnd::Budget, 4));
+    // A wall budget shorter than a round: the first round runs, no second one begins.
+    let mut timed = StudyState::new(0, Box::new(Mock::default()));
+    let wall = Some(std::time::Duration::from_nanos(1));
+    let end = Study::new(&problem, &Threads).rounds(10).wall_budget(wall).run(&mut timed).unwrap();
+    assert_eq!((end, timed.evaluations), (StudyEnd::Budget, 2));
     let end = Study::new(&problem, &Threads).rounds(10).run(&mut state).unwrap();
     assert_eq!((end, state.evaluations), (StudyEnd::Converged, 6));
 }

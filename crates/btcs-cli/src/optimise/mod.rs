@@ -91,6 +91,42 @@ pub fn prepare_study_dir(out: &Path, resume: bool, force: bool) -> Result<(), St
         .map_err(|e| format!("--out {}: cannot remove the earlier study: {e}", out.display()))
 }
 
+/// A study's budget: passages in all (every load case of every design is one passage) or
+/// wall time for this invocation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Budget {
+    /// Passages in all, over every invocation of the study.
+    Passages(usize),
+    /// Wall time of this invocation's search.
+    Wall(std::time::Duration),
+}
+
+impl Budget {
+    /// `480` (passages), `3000s`, `50min`, `1.5h`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        if let Ok(n) = t.parse::<usize>() {
+            return if n > 0 {
+                Ok(Budget::Passages(n))
+            } else {
+                Err("a budget of 0 passages allows nothing".into())
+            };
+        }
+        let units = [("min", 60.0), ("h", 3600.0), ("s", 1.0)];
+        for (unit, seconds) in units {
+            if let Some(number) = t.strip_suffix(unit) {
+                return match number.trim().parse::<f64>() {
+                    Ok(v) if v.is_finite() && v > 0.0 && v * seconds < 1e9 => {
+                        Ok(Budget::Wall(std::time::Duration::from_secs_f64(v * seconds)))
+                    }
+                    _ => Err(format!("`{text}`: expected a positive number before `{unit}`")),
+                };
+            }
+        }
+        Err(format!("`{text}`: expected passages (`480`) or a wall time (`3000s`, `50min`, `1.5h`)"))
+    }
+}
+
 /// How one invocation of a study runs.
 pub struct Invocation<'a> {
     /// Continue from `DIR/checkpoint.json`.
@@ -98,6 +134,8 @@ pub struct Invocation<'a> {
     /// Stop after that many generations in this invocation (what a kill does, tidily),
     /// leaving the checkpoint.
     pub stop_after: Option<usize>,
+    /// The search's budget, if any.
+    pub budget: Option<Budget>,
     /// Worker threads (0: one per core).
     pub jobs: usize,
     /// No progress bar or closing line.
@@ -176,7 +214,7 @@ pub fn optimise_with(
     how: &Invocation,
     evaluator: &dyn Evaluator,
 ) -> Result<(), String> {
-    let Invocation { resume, stop_after, jobs: _, quiet, ref provenance } = *how;
+    let Invocation { resume, stop_after, budget, jobs: _, quiet, ref provenance } = *how;
     let problem = ScenarioProblem::new(scenario, spec);
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     // A study directory is a btcs output: later runs may replace it (out_dir.rs).
@@ -207,9 +245,18 @@ pub fn optimise_with(
         history: out.join("history.csv"),
         quiet,
     };
+    // A design costs one passage per load case (each realisation is a case).
+    let passages_per_design = problem.cases_for(&problem.design_of(scenario)).len().max(1);
+    let (evaluations, wall) = match budget {
+        Some(Budget::Passages(p)) => (Some(p / passages_per_design), None),
+        Some(Budget::Wall(w)) => (None, Some(w)),
+        None => (None, None),
+    };
     let end = Study::new(&problem, evaluator)
         .rounds(total_rounds)
         .stop_after(stop_after)
+        .budget(evaluations)
+        .wall_budget(wall)
         .checkpoint(&checkpoint)
         .observe(&mut watch)
         .run(&mut state)
@@ -220,6 +267,15 @@ pub fn optimise_with(
             eprintln!("stopped after generation {}; continue with --resume", state.optimizer.generation());
         }
         return Ok(());
+    }
+    if end == StudyEnd::Budget && !quiet {
+        eprintln!(
+            "the budget ends the search after generation {} ({} designs, {} passages); \
+             results for them follow (--resume with a larger --budget goes on)",
+            state.optimizer.generation(),
+            state.evaluations,
+            state.evaluations * passages_per_design
+        );
     }
     finish(scenario, spec, &problem, &state, out, quiet)
 }
