@@ -497,20 +497,28 @@ impl BandedLdlt {
 }
 
 impl BandedLdlt {
-    /// The fixed-width sweeps with fused multiply-adds, compiled for FMA3. Called only when
-    /// [`fused_multiply_add`] has found the instruction on this CPU.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "fma")]
-    fn solve_fused_fma(&self, x: &mut [f64]) {
+    /// The sweeps with the band width known at compile time for the common widths: the
+    /// per-row work is only b multiply-adds, so loop and bounds-check overhead would
+    /// otherwise cost as much as the arithmetic (measured: BENCHMARKS.md, "banded solve").
+    #[inline(always)]
+    fn solve_dispatch<const FUSED: bool>(&self, x: &mut [f64]) {
         macro_rules! fixed {
             ($($w:literal)*) => {
                 match self.b {
-                    $($w => self.solve_fixed::<$w, true>(x),)*
+                    $($w => self.solve_fixed::<$w, FUSED>(x),)*
                     _ => self.solve_any(x),
                 }
             };
         }
         fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    }
+
+    /// The fixed-width sweeps with fused multiply-adds, compiled for FMA3. Called only when
+    /// [`fused_multiply_add`] has found the instruction on this CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    fn solve_fused_fma(&self, x: &mut [f64]) {
+        self.solve_dispatch::<true>(x)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -524,20 +532,12 @@ impl BandedLdlt {
     /// aarch64 has the fused multiply-add in its base instruction set.
     #[cfg(target_arch = "aarch64")]
     fn solve_fused(&self, x: &mut [f64]) {
-        macro_rules! fixed {
-            ($($w:literal)*) => {
-                match self.b {
-                    $($w => self.solve_fixed::<$w, true>(x),)*
-                    _ => self.solve_any(x),
-                }
-            };
-        }
-        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+        self.solve_dispatch::<true>(x)
     }
 
     #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
     fn solve_fused(&self, x: &mut [f64]) {
-        self.solve_any(x)
+        self.solve_dispatch::<false>(x)
     }
 }
 
@@ -547,21 +547,7 @@ impl LinearSolver for BandedLdlt {
     }
 
     fn solve_in_place(&mut self, x: &mut [f64]) {
-        // The common half band widths get a kernel with the width known at compile time:
-        // the per-row work is only b multiply-adds, so loop and bounds-check overhead would
-        // otherwise cost as much as the arithmetic (measured: BENCHMARKS.md, "banded solve").
-        if self.fused {
-            return self.solve_fused(x);
-        }
-        macro_rules! fixed {
-            ($($w:literal)*) => {
-                match self.b {
-                    $($w => self.solve_fixed::<$w, false>(x),)*
-                    _ => self.solve_any(x),
-                }
-            };
-        }
-        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+        if self.fused { self.solve_fused(x) } else { self.solve_dispatch::<false>(x) }
     }
 
     fn name(&self) -> &'static str {
