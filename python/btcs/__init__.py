@@ -191,18 +191,23 @@ def optimise(
     resume: bool = False,
     force: bool = False,
     stop_after: Optional[int] = None,
+    budget: Optional[Union[int, str]] = None,
     jobs: int = 0,
     progress: bool = False,
 ) -> Tables:
     """``btcs optimise``: the scenario's ``[optimise]`` study, resumable in ``out``
     (``resume=True`` continues from its checkpoint; ``force=True`` replaces an earlier study
-    there; ``stop_after`` generations in this call). Returns the tables (``"pareto"``,
+    there; ``stop_after`` generations in this call; ``budget`` as ``--budget``: passages in
+    all, ``640``, or wall time of this call, ``"50min"``). Returns the tables (``"pareto"``,
     ``"history"``, ``"compromise"``, …); without ``out`` the study runs in a temporary
     directory that is removed after its tables are read."""
     kind, text, name = _source(scenario)
     path, tmp = _study_dir(out)
     try:
-        _btcs.optimise(kind, text, name, _overrides(set), os.fspath(path), resume, force, stop_after, jobs, not progress)
+        spent = None if budget is None else str(budget)
+        _btcs.optimise(
+            kind, text, name, _overrides(set), os.fspath(path), resume, force, stop_after, spent, jobs, not progress
+        )
         return Tables(path, keep=tmp is None)
     finally:
         if tmp is not None:

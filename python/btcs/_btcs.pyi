@@ -43,6 +43,7 @@ def optimise(
     resume: bool = False,
     force: bool = False,
     stop_after: Optional[int] = None,
+    budget: Optional[str] = None,
     jobs: int = 0,
     quiet: bool = True,
 ) -> None: ...

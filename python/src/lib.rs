@@ -395,7 +395,7 @@ fn montecarlo(
 
 /// `btcs optimise`: the scenario's `[optimise]` study, into `out` (resumable there).
 #[pyfunction]
-#[pyo3(signature = (kind, text, name, overrides, out, resume=false, force=false, stop_after=None, jobs=0, quiet=true))]
+#[pyo3(signature = (kind, text, name, overrides, out, resume=false, force=false, stop_after=None, budget=None, jobs=0, quiet=true))]
 #[allow(clippy::too_many_arguments)]
 fn optimise(
     py: Python<'_>,
@@ -407,9 +407,14 @@ fn optimise(
     resume: bool,
     force: bool,
     stop_after: Option<usize>,
+    budget: Option<String>,
     jobs: usize,
     quiet: bool,
 ) -> PyResult<()> {
+    let budget = budget
+        .map(|b| btcs_cli::optimise::Budget::parse(&b))
+        .transpose()
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("budget: {e}")))?;
     let src = source(kind, text, name)?;
     let _lock = lock(&src, &overrides, &out)?;
     btcs_cli::optimise::prepare_study_dir(&out, resume, force)
@@ -426,7 +431,7 @@ fn optimise(
         ));
     };
     let provenance = btcs::output::Provenance { scenario: &s, source: src.file(), overrides: &overrides };
-    let how = btcs_cli::optimise::Invocation { resume, stop_after, jobs, quiet, provenance };
+    let how = btcs_cli::optimise::Invocation { resume, stop_after, budget, jobs, quiet, provenance };
     py.detach(|| btcs_cli::optimise::optimise(&s, &spec, &out, &how)).map_err(|e| {
         raise(py, "RunError", (format!("{}: {e}", src.name()), None::<f64>, None::<usize>, None::<String>))
     })

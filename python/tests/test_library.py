@@ -78,6 +78,15 @@ def test_optimise_returns_the_command_lines_tables(tmp_path):
         btcs.optimise(PAD_STUDY, out=tmp_path / "py", set=SMALL_STUDY)
 
 
+def test_optimise_respects_a_passage_budget(tmp_path):
+    # Population 4 over two load cases: 8 passages a generation, so 12 allow the first only;
+    # the results are then written for its designs.
+    tables = btcs.optimise(PAD_STUDY, out=tmp_path / "b", set=SMALL_STUDY, budget=12)
+    assert len(tables["history"]) == 1 and len(tables["pareto"]) > 0
+    with pytest.raises(ValueError, match="budget"):
+        btcs.optimise(PAD_STUDY, out=tmp_path / "c", set=SMALL_STUDY, budget="ten")
+
+
 def exact_csv_numeric(path):
     """pareto.csv's numeric columns (its `feasible` column is true/false)."""
     lines = path.read_text().splitlines()
