@@ -22,12 +22,23 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 R_LIM = 23_814.0
-SPEED = 111.111  # m/s, the study's
-# Car 2's wheels at t = 0 (leading wheel of the train at 200 m; cars 25 m apart; bogies
-# 17.375 m, axles 2.5 m): x = x0 + v t.
-CAR2_X0 = [175.0, 172.5, 157.625, 155.125]
-WINDOW = (0.225, 2.168)  # s: car 2 inside the zone 200 ... 396 m
-ZONE = (200.0, 396.0)
+# Car 2's wheels behind the train's leading wheel, m: cars 25 m apart, bogies 17.375 m,
+# axles 2.5 m (the library's `perspective` and `crh` trains alike).
+CAR2_OFFSETS = [25.0, 27.5, 42.375, 44.875]
+# Set from the study's scenario as run (`input/scenario-as-run.json`) by `load_layout`.
+SPEED = math.nan
+CAR2_X0 = []
+WINDOW = (math.nan, math.nan)
+
+
+def load_layout(out: Path):
+    """Speed, car 2's wheel positions at t = 0 and the window of its criteria, as the study ran."""
+    global SPEED, CAR2_X0, WINDOW
+    s = json.load(open(out / "input" / "scenario-as-run.json"))
+    SPEED = s["speed"]
+    CAR2_X0 = [s["train"]["start"] - o for o in CAR2_OFFSETS]
+    rmin = next(c for c in s["criteria"] if c["type"] == "min-contact-force")
+    WINDOW = tuple(rmin["window"])
 
 
 def histories(run: Path):
@@ -149,6 +160,7 @@ def table(out: Path):
 def main():
     out, figs = Path(sys.argv[1]), Path(sys.argv[2])
     figs.mkdir(parents=True, exist_ok=True)
+    load_layout(out)
     case = out / "cases" / "perspective.r1"
     hi, hc = histories(case / "initial"), histories(case / "compromise")
     si, sc = summary(case / "initial"), summary(case / "compromise")
