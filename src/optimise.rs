@@ -15,7 +15,7 @@ use btcs_opt::{Constraint, DesignVariable, Domain, Evaluation, EvaluationError, 
 use crate::scenario::Scenario;
 use crate::study::parse_variable;
 pub use crate::study::{
-    Aggregate, LoadCase, ObjectiveSpec, OptimiseSpec, SenseSpec, StudyContext, TOTAL_VARIATION,
+    Aggregate, LoadCase, ObjectiveSpec, OptimiseSpec, Screening, SenseSpec, StudyContext, TOTAL_VARIATION,
 };
 
 /// A scenario bound to its study.
@@ -129,6 +129,43 @@ impl ScenarioProblem {
     /// The check cases' scenarios for `design` (see [`OptimiseSpec::checks`]).
     pub fn checks_for(&self, design: &[f64]) -> Vec<(String, Scenario)> {
         apply_cases(&self.scenario_for(design), &self.spec.checks, "check")
+    }
+
+    /// The cheaper problem a screening study searches on (`[optimise.screening]`): the same
+    /// design variables, objectives and constraints, its passages on the coarser time step and
+    /// rail mesh, each load case cut to its first realisations; `None` without screening.
+    pub fn screening(&self) -> Option<ScenarioProblem> {
+        let screening = self.spec.screening.as_ref()?;
+        let mut base = self.base.clone();
+        if let Some(dt) = screening.time_step {
+            base.analysis.time_step = dt;
+        }
+        if let (Some(h), Some(track)) = (screening.rail_element_length, base.track.as_mut()) {
+            track.rail_element_length = h;
+        }
+        let mut spec = self.spec.clone();
+        spec.screening = None;
+        if let Some(k) = screening.realisations {
+            for case in &mut spec.cases {
+                case.realisations = case.realisations.map(|r| r.min(k));
+            }
+        }
+        Some(ScenarioProblem {
+            base,
+            spec,
+            variables: self.variables.clone(),
+            slots: self.slots.clone(),
+            objectives: self.objectives.clone(),
+            constraints: self.constraints.clone(),
+        })
+    }
+
+    /// Passages one evaluation runs (one per load case; each realisation is a case).
+    pub fn passages_per_design(&self) -> usize {
+        if self.spec.cases.is_empty() {
+            return 1;
+        }
+        self.spec.cases.iter().map(|c| c.realisations.unwrap_or(1)).sum()
     }
 
     /// Σ|vₖ₊₁ − vₖ| over each optimised function's knot values with `design` applied.

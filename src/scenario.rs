@@ -303,6 +303,8 @@ impl Scenario {
                 criteria: self.criteria.iter().map(|c| c.name()).collect(),
                 has_train: self.train.is_some(),
                 has_random_profile: self.contact.irregularity.seed().is_some(),
+                time_step: self.analysis.time_step,
+                rail_element_length: self.track.as_ref().map(|t| t.rail_element_length),
             };
             v.extend(o.validate(&context, &root.key("optimise")));
         }

@@ -18,6 +18,10 @@ pub struct StudyContext<'a> {
     /// Whether its irregularity is random (drawn with a seed), for load cases that stand
     /// for several realisations.
     pub has_random_profile: bool,
+    /// Its time step, s, which a screening model may coarsen but not refine.
+    pub time_step: f64,
+    /// Its largest rail element, m (`None` without a track), likewise.
+    pub rail_element_length: Option<f64>,
 }
 
 /// The pseudo-criterion of smoothness.
@@ -81,7 +85,45 @@ pub struct OptimiseSpec {
     #[serde(default = "default_simplest_within")]
     #[schemars(extend("minimum" = 0))]
     pub simplest_within: f64,
+    /// Multi-fidelity screening: the search runs on a cheaper model (a coarser time step and
+    /// rail mesh, fewer realisations), and only its final front is run again on the model as
+    /// written, whose results the outputs report. Default none: every passage on the full model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub screening: Option<Screening>,
 }
+
+/// The cheaper model a study searches on (`[optimise.screening]`); each entry left out keeps
+/// the full model's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Screening {
+    /// Time step of the search's passages, s: at least `[analysis] time_step`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub time_step: Option<f64>,
+    /// Largest rail element of the search's passages, m: at least `[track]
+    /// rail_element_length` (a discrete bed keeps a node at every sleeper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("exclusiveMinimum" = 0))]
+    pub rail_element_length: Option<f64>,
+    /// At most this many realisations of each load case in the search (its first ones, same
+    /// seeds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("minimum" = 1))]
+    pub realisations: Option<usize>,
+    /// Designs of the search's final first front run again on the full model (default 8);
+    /// a larger front gives this many, spread along its first objective.
+    #[serde(default = "default_reevaluate")]
+    #[schemars(extend("minimum" = 1))]
+    pub reevaluate: usize,
+}
+
+fn default_reevaluate() -> usize {
+    8
+}
+
+/// Most designs a screening study may run again on the full model.
+pub const MAX_REEVALUATE: usize = 1_000;
 
 fn default_simplest_within() -> f64 {
     0.02
@@ -293,6 +335,9 @@ impl OptimiseSpec {
                 }
             }
         }
+        if let Some(screening) = &self.screening {
+            v.extend(screening.validate(scenario, &path.key("screening")));
+        }
         for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
             let mut seen = Vec::new();
             for (i, c) in cases.iter().enumerate() {
@@ -323,6 +368,54 @@ impl OptimiseSpec {
                     }
                 }
             }
+        }
+        v
+    }
+}
+
+impl Screening {
+    /// Checks against the full model: a screening model is coarser, never finer, and it must
+    /// differ from the full model in something.
+    fn validate(&self, scenario: &StudyContext, path: &KeyPath) -> Vec<Issue> {
+        let mut v = Vec::new();
+        if let Some(dt) = self.time_step
+            && !(dt.is_finite() && dt >= scenario.time_step)
+        {
+            v.push(Issue::new(
+                path.key("time_step"),
+                format!(
+                    "a screening time step must be at least the full model's {:e} s, found {dt:e}",
+                    scenario.time_step
+                ),
+            ));
+        }
+        if let Some(h) = self.rail_element_length {
+            match scenario.rail_element_length {
+                None => v.push(Issue::new(
+                    path.key("rail_element_length"),
+                    "the scenario has no [track] whose rail mesh could be coarsened",
+                )),
+                Some(full) if !(h.is_finite() && h >= full) => v.push(Issue::new(
+                    path.key("rail_element_length"),
+                    format!("a screening rail element must be at least the full model's {full} m, found {h}"),
+                )),
+                Some(_) => {}
+            }
+        }
+        if self.realisations == Some(0) {
+            v.push(Issue::new(path.key("realisations"), "at least 1 realisation per load case"));
+        }
+        if self.reevaluate == 0 || self.reevaluate > MAX_REEVALUATE {
+            v.push(Issue::new(
+                path.key("reevaluate"),
+                format!("expected 1 … {MAX_REEVALUATE} designs to run again, found {}", self.reevaluate),
+            ));
+        }
+        if self.time_step.is_none() && self.rail_element_length.is_none() && self.realisations.is_none() {
+            v.push(Issue::new(
+                path.clone(),
+                "a screening model needs a coarser time_step, rail_element_length or fewer realisations",
+            ));
         }
         v
     }

@@ -84,3 +84,33 @@ fn robust_keys_are_checked() {
         btcs::diagnostics::parse(&smooth, "r.toml", btcs::diagnostics::Format::Toml).unwrap_err().to_string();
     assert!(err.contains("realisations need a random rail profile"), "{err}");
 }
+
+#[test]
+fn a_screening_problem_is_the_study_on_its_cheaper_model() {
+    let s = study("[{ name = \"rough\", seed = 4, realisations = 3 }, { name = \"smooth\" }]", "");
+    let mut spec = s.optimise.clone().unwrap();
+    spec.screening = Some(btcs::optimise::Screening {
+        time_step: Some(4e-4),
+        rail_element_length: None,
+        realisations: Some(2),
+        reevaluate: 8,
+    });
+    let problem = ScenarioProblem::new(&s, &spec);
+    let design = problem.design_of(&s);
+    assert_eq!(problem.passages_per_design(), problem.cases_for(&design).len());
+    assert_eq!(problem.passages_per_design(), 4);
+    let cheap = problem.screening().expect("a screening model");
+    assert!(cheap.screening().is_none(), "the cheap model is not screened again");
+    let cases = cheap.cases_for(&design);
+    let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
+    assert_eq!(names, ["rough.r1", "rough.r2", "smooth"], "the first realisations, same seeds");
+    assert_eq!(cases[1].1.contact.irregularity.seed(), Some(5));
+    assert_eq!(cheap.passages_per_design(), 3);
+    assert!(cases.iter().all(|(_, c)| c.analysis.time_step == 4e-4));
+    assert!(problem.cases_for(&design).iter().all(|(_, c)| c.analysis.time_step == s.analysis.time_step));
+    // Same variables, objectives and constraints: a design means the same on both.
+    assert_eq!(cheap.variables(), problem.variables());
+    assert_eq!(cheap.objectives(), problem.objectives());
+    assert_eq!(cheap.constraints(), problem.constraints());
+    assert_eq!(cheap.scenario_for(&design).controls, problem.scenario_for(&design).controls);
+}

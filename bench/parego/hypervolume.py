@@ -11,7 +11,6 @@ import json
 import os
 import sys
 
-out = sys.argv[1]
 PASSAGES_PER_DESIGN = 2  # the bundled study's two load cases
 
 
@@ -44,52 +43,74 @@ def hypervolume(points, ref):
     return total
 
 
-# The studies run: every OUT/<name>-rounds directory (nsga2, parego, and nsga2-10x when
-# budget.sh ran NSGA-II with ten times the passages).
-names = sorted(os.path.basename(d)[: -len("-rounds")] for d in glob.glob(os.path.join(out, "*-rounds")))
-LABELS = {"nsga2": "NSGA-II", "parego": "ParEGO", "nsga2-10x": "NSGA-II, 10× the passages"}
-runs = {}
-for alg in names:
-    files = sorted(glob.glob(os.path.join(out, alg + "-rounds", "*.json")), key=lambda p: int(os.path.basename(p)[:-5]))
-    seen, series = [], []
-    for f in files:
-        ev, ms = members(f)
-        seen.extend(p for p, v in ms if v == 0.0 and all(x == x and abs(x) != float("inf") for x in p))
-        series.append((ev, list(seen)))
-    runs[alg] = series
-every = [p for alg in runs for p in runs[alg][-1][1]]
-ref = []
-for i in range(len(every[0])):
-    lo, hi = min(p[i] for p in every), max(p[i] for p in every)
-    ref.append(hi + 0.1 * max(hi - lo, abs(hi) * 1e-3))
-rows = []
-for alg, series in runs.items():
-    for ev, pts in series:
-        rows.append((alg, ev, ev * PASSAGES_PER_DESIGN, hypervolume(pts, ref)))
-with open(os.path.join(out, "hypervolume.csv"), "w", newline="") as fh:
-    w = csv.writer(fh)
-    w.writerow(["algorithm", "designs", "passages", "hypervolume"])
-    w.writerows(rows)
-for alg in runs:
-    last = [r for r in rows if r[0] == alg][-1]
-    print(f"{alg}: {last[1]} designs, {last[2]} passages, hypervolume {last[3]:.6g} (reference {ref})")
-try:
-    import matplotlib
+def reference(points):
+    """10 % of the spread beyond the worst value of each objective (at least 0.1 % of it)."""
+    ref = []
+    for i in range(len(points[0])):
+        lo, hi = min(p[i] for p in points), max(p[i] for p in points)
+        ref.append(hi + 0.1 * max(hi - lo, abs(hi) * 1e-3))
+    return ref
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+def feasible_points(path):
+    """The feasible, finite designs of a checkpoint (minimisation form)."""
+    return [p for p, v in members(path)[1] if v == 0.0 and all(x == x and abs(x) != float("inf") for x in p)]
+
+
+def runs_of(out):
+    """Per study of OUT (every OUT/<name>-rounds directory): (evaluations, feasible designs so far) per round."""
+    names = sorted(os.path.basename(d)[: -len("-rounds")] for d in glob.glob(os.path.join(out, "*-rounds")))
+    runs = {}
+    for alg in names:
+        files = sorted(glob.glob(os.path.join(out, alg + "-rounds", "*.json")), key=lambda p: int(os.path.basename(p)[:-5]))
+        seen, series = [], []
+        for f in files:
+            ev, ms = members(f)
+            seen.extend(p for p, v in ms if v == 0.0 and all(x == x and abs(x) != float("inf") for x in p))
+            series.append((ev, list(seen)))
+        runs[alg] = series
+    return runs
+
+
+def main(out):
+    # The studies run: every OUT/<name>-rounds directory (nsga2, parego, and nsga2-10x when
+    # budget.sh ran NSGA-II with ten times the passages).
+    LABELS = {"nsga2": "NSGA-II", "parego": "ParEGO", "nsga2-10x": "NSGA-II, 10× the passages"}
+    runs = runs_of(out)
+    every = [p for alg in runs for p in runs[alg][-1][1]]
+    ref = reference(every)
+    rows = []
+    for alg, series in runs.items():
+        for ev, pts in series:
+            rows.append((alg, ev, ev * PASSAGES_PER_DESIGN, hypervolume(pts, ref)))
+    with open(os.path.join(out, "hypervolume.csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["algorithm", "designs", "passages", "hypervolume"])
+        w.writerows(rows)
     for alg in runs:
-        label = LABELS.get(alg, alg)
-        r = [x for x in rows if x[0] == alg]
-        ax.plot([x[2] for x in r], [x[3] for x in r], marker="o", label=label)
-    ax.set_xlabel("passages")
-    ax.set_ylabel("hypervolume of the feasible designs found")
-    ax.set_title("Bundled study (bridge-zone-optimise): equal passage budgets")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "hypervolume.png"), dpi=110)
-except ImportError:
-    print("matplotlib not found: no figure")
+        last = [r for r in rows if r[0] == alg][-1]
+        print(f"{alg}: {last[1]} designs, {last[2]} passages, hypervolume {last[3]:.6g} (reference {ref})")
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for alg in runs:
+            label = LABELS.get(alg, alg)
+            r = [x for x in rows if x[0] == alg]
+            ax.plot([x[2] for x in r], [x[3] for x in r], marker="o", label=label)
+        ax.set_xlabel("passages")
+        ax.set_ylabel("hypervolume of the feasible designs found")
+        ax.set_title("Bundled study (bridge-zone-optimise): equal passage budgets")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "hypervolume.png"), dpi=110)
+    except ImportError:
+        print("matplotlib not found: no figure")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -830,6 +830,79 @@ fn a_passage_budget_ends_the_search_and_writes_its_results() {
 }
 
 #[test]
+fn a_screened_search_reports_its_front_on_the_full_model() {
+    // The search on Δt = 5e-4 s and one rail element per 0.6 m; three designs of its front
+    // run again on the model as written (Δt = 2e-4 s, 0.3 m).
+    let dir = scratch("screening");
+    let file = dir.join("study.toml");
+    let study = format!(
+        "{TINY_STUDY}[optimise.screening]\ntime_step = 5e-4\nrail_element_length = 0.6\nreevaluate = 3\n"
+    );
+    std::fs::write(&file, &study).unwrap();
+    let out = dir.join("out");
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(history.lines().count(), 1 + 4, "the whole search ran: {history}");
+    let table = |name: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let t = std::fs::read_to_string(out.join(name)).unwrap();
+        let mut lines = t.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
+        let header = lines.next().unwrap();
+        (header, lines.collect())
+    };
+    let (sh, screened) = table("screening.csv");
+    assert!((1..=3).contains(&screened.len()), "{screened:?}");
+    let col = |h: &[String], n: &str| h.iter().position(|c| c == n).unwrap_or_else(|| panic!("{n} in {h:?}"));
+    let num = |r: &[String], k: usize| r[k].parse::<f64>().unwrap();
+    // The cheap model's values are not the full model's.
+    let (d21s, d21f) = (col(&sh, "d21_screened"), col(&sh, "d21_full"));
+    for r in &screened {
+        let (a, b) = (num(r, d21s), num(r, d21f));
+        assert!((a - b).abs() > 1e-9 * b.abs(), "screened {a} = full {b}");
+    }
+    // The Pareto set holds only designs run again, with their full values.
+    let (ph, pareto) = table("pareto.csv");
+    assert!(!pareto.is_empty());
+    for p in &pareto {
+        let row = screened.iter().find(|r| r[..3] == p[..3]).expect("a design of screening.csv");
+        assert_eq!(num(p, col(&ph, "d21")), num(row, d21f));
+    }
+    // The compromise's run on the scenario as written gives the values the Pareto set holds.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compromise/summary.json")).unwrap()).unwrap();
+    let ran = summary["criteria"]["d21"]["value"].as_f64().unwrap();
+    let compromise = std::fs::read_to_string(out.join("compromise-gamma.csv")).unwrap();
+    let gamma: Vec<f64> = compromise.lines().map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    let row = pareto
+        .iter()
+        .find(|p| (0..3).all(|k| (num(p, k) - gamma[k]).abs() <= 1e-12 * gamma[k].abs()))
+        .expect("the compromise in pareto.csv");
+    assert!(
+        (num(row, col(&ph, "d21")) - ran).abs() <= 1e-12 * ran.abs(),
+        "{} against {ran}",
+        row[col(&ph, "d21")]
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("Screening: the search ran on a cheaper model (Δt = 5e-4 s"), "{report}");
+    // Resumed when finished, the front is run again with the same result.
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(table("pareto.csv").1, pareto);
+    // A screening model finer than the full one, or equal to it, is refused before any run.
+    for (bad, key) in [
+        ("time_step = 1e-4", "optimise.screening.time_step"),
+        ("rail_element_length = 0.1", "optimise.screening.rail_element_length"),
+        ("reevaluate = 0", "optimise.screening.reevaluate"),
+        ("reevaluate = 3", "optimise.screening"),
+    ] {
+        std::fs::write(&file, format!("{TINY_STUDY}[optimise.screening]\n{bad}\n")).unwrap();
+        let o = btcs(&["check", file.to_str().unwrap()]);
+        let said = unwrapped(&o.stderr);
+        assert!(!o.status.success() && said.contains(key), "{bad}: {said}");
+    }
+}
+
+#[test]
 fn pattern_search_refines_the_nsga2_compromise() {
     let dir = scratch("pattern");
     let file = dir.join("study.toml");

@@ -12,7 +12,8 @@
 //! as plugins ([`search`]: NSGA-II with constrained domination, [`nsga2`], on [`pareto`]'s
 //! sorting, crowding and hypervolume; compass search, [`pattern`]; ParEGO on Gaussian-process
 //! models, [`parego`] on [`gp`], for studies of few, costly designs), the choice of designs
-//! from a final population ([`select`]), a serialisable generator ([`rng`]) and standard test
+//! from a final population ([`select`]), multi-fidelity screening ([`screening`]: a search on a
+//! cheap model, its front run again on the full one), a serialisable generator ([`rng`]) and standard test
 //! problems ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
 //! in the layer that binds a scenario to a [`Problem`].
 
@@ -27,6 +28,7 @@ pub mod parego;
 pub mod pareto;
 pub mod pattern;
 pub mod rng;
+pub mod screening;
 pub mod search;
 pub mod select;
 pub mod study;

@@ -13,7 +13,8 @@ use super::*;
 pub(super) fn figures(
     out: &Path,
     problem: &ScenarioProblem,
-    opt: &dyn Search,
+    members: &[&Member],
+    screened: bool,
     chosen: &Member,
     history: &[HistoryRow],
     units: &[(String, String)],
@@ -22,9 +23,8 @@ pub(super) fn figures(
     let obj = problem.objectives();
     if obj.len() >= 2 {
         let sign = |k: usize| if obj[k].sense == Sense::Maximise { -1.0 } else { 1.0 };
-        let pts: Vec<(f64, f64, bool, bool)> = opt
-            .members()
-            .into_iter()
+        let pts: Vec<(f64, f64, bool, bool)> = members
+            .iter()
             .map(|m| (sign(0) * m.minimised[0], sign(1) * m.minimised[1], feasible(m), m.rank == 0))
             .filter(|p| p.0.is_finite() && p.1.is_finite())
             .collect();
@@ -44,7 +44,9 @@ pub(super) fn figures(
             &obj[0].name,
             &obj[1].name,
         )?;
-        made.push(("pareto.png".into(), format!("Final population in ({}, {}): first front feasible (blue), other feasible (grey), infeasible (red), the compromise (black ring).", obj[0].name, obj[1].name)));
+        let what =
+            if screened { "The screened front run again on the full model" } else { "Final population" };
+        made.push(("pareto.png".into(), format!("{what} in ({}, {}): first front feasible (blue), other feasible (grey), infeasible (red), the compromise (black ring).", obj[0].name, obj[1].name)));
     }
     let size = (900, 260 * (obj.len() + problem.constraints().len() + 1) as u32);
     let (png, svg) = (out.join("history.png"), out.join("history.svg"));

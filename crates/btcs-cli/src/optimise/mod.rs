@@ -216,6 +216,9 @@ pub fn optimise_with(
 ) -> Result<(), String> {
     let Invocation { resume, stop_after, budget, jobs: _, quiet, ref provenance } = *how;
     let problem = ScenarioProblem::new(scenario, spec);
+    // With screening the search runs on the cheaper model, and its front on this one after it.
+    let screening = problem.screening();
+    let search_problem = screening.as_ref().unwrap_or(&problem);
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     // A study directory is a btcs output: later runs may replace it (out_dir.rs).
     std::fs::write(
@@ -227,7 +230,7 @@ pub fn optimise_with(
     provenance.write(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let checkpoint = FileCheckpoint::new(out.join("checkpoint.json"));
     let mut state = if resume {
-        checkpoint.resume(digest(scenario), &problem).map_err(|e| format!("--resume: {e}"))?
+        checkpoint.resume(digest(scenario), search_problem).map_err(|e| format!("--resume: {e}"))?
     } else {
         let settings = SearchSettings {
             population: spec.population,
@@ -241,18 +244,18 @@ pub fn optimise_with(
     let total_rounds = spec.generations + 1;
     let mut watch = Watch {
         progress: StudyProgress::new(quiet, total_rounds, state.optimizer.rounds(), state.evaluations),
-        problem: &problem,
+        problem: search_problem,
         history: out.join("history.csv"),
         quiet,
     };
-    // A design costs one passage per load case (each realisation is a case).
-    let passages_per_design = problem.cases_for(&problem.design_of(scenario)).len().max(1);
+    // A design costs one passage per load case (each realisation is a case) of the model searched.
+    let passages_per_design = search_problem.passages_per_design();
     let (evaluations, wall) = match budget {
         Some(Budget::Passages(p)) => (Some(p / passages_per_design), None),
         Some(Budget::Wall(w)) => (None, Some(w)),
         None => (None, None),
     };
-    let end = Study::new(&problem, evaluator)
+    let end = Study::new(search_problem, evaluator)
         .rounds(total_rounds)
         .stop_after(stop_after)
         .budget(evaluations)
@@ -277,5 +280,59 @@ pub fn optimise_with(
             state.evaluations * passages_per_design
         );
     }
-    finish(scenario, spec, &problem, &state, out, quiet)
+    let finalists = match &screening {
+        None => Finalists { members: Vec::new(), screened: None },
+        Some(_) => rerun_front(spec, &problem, &state, evaluator, quiet)?,
+    };
+    finish(scenario, spec, &problem, &state, &finalists, out, quiet)
+}
+
+/// The designs the outputs describe: the search's own; or, after a screened search, its
+/// front run again on the full model (`members`, ranked among themselves) beside the same
+/// designs as screened.
+pub(super) struct Finalists {
+    members: Vec<btcs::opt::nsga2::Member>,
+    screened: Option<Vec<btcs::opt::nsga2::Member>>,
+}
+
+impl Finalists {
+    fn members<'a>(&'a self, search: &'a dyn Search) -> Vec<&'a btcs::opt::nsga2::Member> {
+        match self.screened {
+            None => search.members(),
+            Some(_) => self.members.iter().collect(),
+        }
+    }
+}
+
+/// The screened search's first front run again on the full model `problem`. Not
+/// checkpointed: a run killed here repeats these passages on `--resume` (the search itself
+/// is not repeated), with the same result.
+fn rerun_front(
+    spec: &OptimiseSpec,
+    problem: &ScenarioProblem,
+    state: &StudyState,
+    evaluator: &dyn Evaluator,
+    quiet: bool,
+) -> Result<Finalists, String> {
+    let n = spec.screening.as_ref().map_or(0, |s| s.reevaluate);
+    let picked = btcs::opt::screening::candidates(&state.optimizer.members(), n);
+    if !quiet {
+        eprintln!(
+            "btcs: screening done; {} design(s) of its front run again on the full model ({} passages)",
+            picked.len(),
+            picked.len() * problem.passages_per_design()
+        );
+    }
+    let progress = StudyProgress::stage(quiet, "the screened front on the full model");
+    let (members, failures) =
+        btcs::opt::screening::reevaluate(problem, evaluator, &picked, &|k, n| progress.evaluated(k, n));
+    progress.bar.finish_and_clear();
+    if !quiet {
+        for (design, e) in &failures {
+            eprintln!(
+                "btcs: warning: a design of the screened front failed on the full model ({design:?}): {e}"
+            );
+        }
+    }
+    Ok(Finalists { members, screened: Some(picked.into_iter().cloned().collect()) })
 }

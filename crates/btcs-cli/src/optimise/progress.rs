@@ -22,6 +22,8 @@ pub(super) struct StudyProgress {
     before: AtomicUsize,
     this_run: AtomicUsize,
     last_line: Mutex<Instant>,
+    /// What the plain lines name instead of the generation (a stage after the search).
+    stage: Option<&'static str>,
 }
 
 impl StudyProgress {
@@ -47,7 +49,14 @@ impl StudyProgress {
             before: AtomicUsize::new(evaluations),
             this_run: AtomicUsize::new(0),
             last_line: Mutex::new(now),
+            stage: None,
         }
+    }
+
+    /// Progress of one batch after the search, its plain lines naming `stage` (e.g. the
+    /// screened front run again on the full model).
+    pub(super) fn stage(quiet: bool, stage: &'static str) -> Self {
+        Self { stage: Some(stage), ..Self::new(quiet, 1, 0, 0) }
     }
 
     pub(super) fn begin_round(&self, rounds_done: usize) {
@@ -71,10 +80,12 @@ impl StudyProgress {
         let made = self.this_run.load(Ordering::Relaxed) + k;
         let elapsed = self.started.elapsed().as_secs_f64();
         let left = elapsed / made.max(1) as f64 * (total - before - k) as f64;
+        let at = match self.stage {
+            Some(stage) => stage.to_string(),
+            None => format!("generation {}/{}", round, self.total_rounds - 1),
+        };
         eprintln!(
-            "btcs: generation {}/{}: evaluation {k}/{n} ({} in all), {elapsed:.0} s elapsed, about {left:.0} s left",
-            round,
-            self.total_rounds - 1,
+            "btcs: {at}: evaluation {k}/{n} ({} in all), {elapsed:.0} s elapsed, about {left:.0} s left",
             before + k
         );
     }

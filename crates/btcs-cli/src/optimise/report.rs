@@ -21,6 +21,7 @@ pub(super) fn finish(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
     state: &StudyState,
+    finalists: &Finalists,
     out: &Path,
     quiet: bool,
 ) -> Result<(), String> {
@@ -35,8 +36,8 @@ pub(super) fn finish(
     }
     let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
     std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
-    if let Err(e) =
-        write_results(scenario, spec, problem, state, &stage).and_then(|()| publish(&stage, out, state))
+    if let Err(e) = write_results(scenario, spec, problem, state, finalists, &stage)
+        .and_then(|()| publish(&stage, out, state))
     {
         let _ = std::fs::remove_dir_all(&stage);
         return Err(e);
@@ -104,9 +105,11 @@ pub(super) fn write_results(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
     state: &StudyState,
+    finalists: &Finalists,
     stage: &Path,
 ) -> Result<(), String> {
     let opt: &dyn Search = state.optimizer.as_ref();
+    let members = finalists.members(opt);
     // pareto.csv: the first front, feasible or not.
     let header: Vec<String> = problem
         .variables()
@@ -116,7 +119,7 @@ pub(super) fn write_results(
         .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
         .chain(["violation".to_string(), "feasible".to_string()])
         .collect();
-    let mut front: Vec<&Member> = opt.members().into_iter().filter(|m| m.rank == 0).collect();
+    let mut front: Vec<&Member> = members.iter().copied().filter(|m| m.rank == 0).collect();
     front.sort_by(|a, b| a.minimised[0].total_cmp(&b.minimised[0]));
     let n_con = problem.constraints().len();
     let csv = btcs::table::to_string(|t| {
@@ -136,7 +139,12 @@ pub(super) fn write_results(
     })
     .map_err(|e| format!("pareto.csv: {e}"))?;
     write_atomically(&stage.join("pareto.csv"), &csv)?;
-    let members = opt.members();
+    if let Some(screened) = &finalists.screened {
+        write_atomically(
+            &stage.join("screening.csv"),
+            &screening_csv(problem, screened, &finalists.members)?,
+        )?;
+    }
     let chosen = compromise(&members).ok_or("the study has no designs")?;
     // The compromise's controlling functions: x, value per knot.
     let best = problem.scenario_for(&chosen.design);
@@ -176,7 +184,8 @@ pub(super) fn write_results(
     crate::plot::register_font();
     let units: Vec<(String, String)> =
         runs[0].1.criteria.iter().map(|c| (c.name.clone(), c.unit.clone())).collect();
-    let figs = figures(stage, problem, opt, chosen, &state.history, &units)?;
+    let figs =
+        figures(stage, problem, &members, finalists.screened.is_some(), chosen, &state.history, &units)?;
     // report.md
     let mut r = format!("# Optimisation: {}\n\n", scenario.title);
     let _ = writeln!(
@@ -188,6 +197,9 @@ pub(super) fn write_results(
         front.len(),
         front.iter().filter(|m| feasible(m)).count()
     );
+    if let (Some(screened), Some(screening)) = (&finalists.screened, &spec.screening) {
+        screening_paragraph(&mut r, scenario, screening, problem, screened, &finalists.members);
+    }
     let _ = writeln!(
         r,
         "## Compromise design (nearest to the ideal point of the feasible front)\n\nCriteria of the scenario as written (its own train, speed and irregularity) for the initial and the compromise design; the search used the worst value over the load cases (`pareto.csv`).\n\n| criterion | initial | compromise | unit |\n|---|---:|---:|---|"
@@ -339,4 +351,92 @@ pub(super) fn design_list(problem: &ScenarioProblem, design: &[f64]) -> String {
         .map(|(v, d)| format!("{} = {v:.4}", d.name))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `screening.csv`: every design run again on the full model, its screened and full values
+/// side by side (`NAME_screened`, `NAME_full` per objective and constraint, then both verdicts).
+fn screening_csv(problem: &ScenarioProblem, screened: &[Member], full: &[Member]) -> Result<String, String> {
+    let mut header: Vec<String> = problem.variables().iter().map(|v| v.name.clone()).collect();
+    let names: Vec<String> = problem
+        .objectives()
+        .iter()
+        .map(|o| o.name.clone())
+        .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
+        .collect();
+    for n in &names {
+        header.push(format!("{n}_screened"));
+        header.push(format!("{n}_full"));
+    }
+    header.extend(["feasible_screened".to_string(), "feasible_full".into(), "first_front_full".into()]);
+    let n_con = problem.constraints().len();
+    let values = |m: &Member| -> Vec<f64> {
+        let constraints = (0..n_con).map(|k| m.evaluation.constraints.get(k).copied().unwrap_or(f64::NAN));
+        m.evaluation.objectives.iter().copied().chain(constraints).collect()
+    };
+    btcs::table::to_string(|t| {
+        t.row(&header)?;
+        for (s, f) in screened.iter().zip(full) {
+            for v in &s.design {
+                t.cell(v)?;
+            }
+            for (a, b) in values(s).into_iter().zip(values(f)) {
+                t.cell(a)?;
+                t.cell(b)?;
+            }
+            t.cell(feasible(s))?;
+            t.cell(feasible(f))?;
+            t.cell(f.rank == 0)?;
+            t.end_row()?;
+        }
+        Ok(())
+    })
+    .map_err(|e| format!("screening.csv: {e}"))
+}
+
+/// The report's account of a screened search: the cheap model, and how its verdicts held on
+/// the full one.
+fn screening_paragraph(
+    r: &mut String,
+    scenario: &btcs::Scenario,
+    screening: &btcs::optimise::Screening,
+    problem: &ScenarioProblem,
+    screened: &[Member],
+    full: &[Member],
+) {
+    let mut model = Vec::new();
+    if let Some(dt) = screening.time_step {
+        model.push(format!("Δt = {dt:e} s (full: {:e} s)", scenario.analysis.time_step));
+    }
+    if let (Some(h), Some(track)) = (screening.rail_element_length, &scenario.track) {
+        model.push(format!("rail elements ≤ {h} m (full: {} m)", track.rail_element_length));
+    }
+    if let Some(k) = screening.realisations {
+        model.push(format!("at most {k} realisation(s) per load case"));
+    }
+    let kept = screened.iter().zip(full).filter(|(s, f)| feasible(s) && feasible(f)).count();
+    let worst_change = |k: usize| {
+        screened
+            .iter()
+            .zip(full)
+            .map(|(s, f)| {
+                let (a, b) = (s.evaluation.objectives[k], f.evaluation.objectives[k]);
+                if b != 0.0 { ((a - b) / b).abs() } else { (a - b).abs() }
+            })
+            .fold(0.0f64, |m, x| if x.is_nan() { f64::INFINITY } else { m.max(x) })
+    };
+    let changes: Vec<String> = problem
+        .objectives()
+        .iter()
+        .enumerate()
+        .map(|(k, o)| format!("{} {:.2} %", o.name, 100.0 * worst_change(k)))
+        .collect();
+    let _ = writeln!(
+        r,
+        "Screening: the search ran on a cheaper model ({}, {} passage(s) a design); its first front's {} design(s) were run again on the full model, and only the full model's values are reported (`pareto.csv`; both side by side in `screening.csv`; `history.csv` and its figure follow the search on the cheaper model). Feasible on both models: {kept} of {} screened-feasible; the largest change of an objective from the cheap to the full model: {}.\n",
+        model.join(", "),
+        problem.screening().map_or(0, |p| p.passages_per_design()),
+        screened.len(),
+        screened.iter().filter(|m| feasible(m)).count(),
+        changes.join(", ")
+    );
 }
