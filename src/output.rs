@@ -4,7 +4,8 @@
 //!   step; numbers in Rust's shortest round-trip form.
 //! * `summary.json` — `{"title", "probes": {NAME: {"max", "min", "t_max", "t_min", "rms",
 //!   "unit"}}, "criteria": {NAME: {"value", "unit", "type", "channels" (what it read),
-//!   "window" ([t_from, t_to] s, when it reads part of the run), "cutoff_hz" (when it
+//!   "window" ([t_from, t_to] s, when it reads part of the run), "channel_windows" ({CHANNEL:
+//!   [t_from, t_to]}, each channel's own with `window = "each-in-zone"`), "cutoff_hz" (when it
 //!   low-pass filters)}}, "constraints": {NAME: {"criterion",
 //!   "value", "unit", "kind" ("lower"/"upper"), "limit", "margin" (≥ 0 when satisfied),
 //!   "pass"}}, "feasible" (every constraint passes), "envelopes": {NAME: {"unit", "points",
@@ -121,6 +122,17 @@ pub fn summary(outcome: &Outcome, title: &str) -> Value {
         }
         if let Some(f) = c.basis.cutoff {
             entry["cutoff_hz"] = json!(f);
+        }
+        if !c.basis.channel_windows.is_empty() {
+            // Each channel's own window (`window = "each-in-zone"`), by channel name.
+            let each: Map<String, Value> = c
+                .basis
+                .channels
+                .iter()
+                .zip(&c.basis.channel_windows)
+                .filter_map(|(n, w)| w.map(|w| (n.clone(), json!(w))))
+                .collect();
+            entry["channel_windows"] = Value::Object(each);
         }
         criteria.insert(c.name.clone(), entry);
         for check in c.limits.check(c.value) {

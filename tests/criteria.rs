@@ -274,3 +274,100 @@ fn a_non_finite_criterion_is_an_error_not_a_null() {
     let err = btcs::simulate(&s).expect_err("NaN must not pass").to_string();
     assert!(err.contains("criterion `ratio` is NaN: not a finite number"), "{err}");
 }
+
+/// The coach of [`car_run`] over three 20 m zones (the zone of interest 20 … 40 m), its
+/// leading wheel at 25 m: wheel 1 starts inside and leaves, wheel 4 enters late. The dip lies
+/// at 12 m, on the left zone: the rear bogie's wheels cross it before they enter.
+fn zone_run() -> btcs::Outcome {
+    let text = r#"speed = 70.0
+        gravity = 9.81
+        [track]
+        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
+        rail_element_length = 0.3
+        sleeper_mass = 125.0
+        ballast_mass = 531.4
+        pad = { type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }
+        ballast = { type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }
+        subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
+        [[zones]]
+        name = "left"
+        length = 20.0
+        [[zones]]
+        name = "middle"
+        length = 20.0
+        [[zones]]
+        name = "right"
+        length = 20.0
+        [[vehicles]]
+        name = "coach"
+        start = 25.0
+        vehicle = { type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }
+        [contact]
+        irregularity = { type = "dip", depth = 1.5e-3, length = 1.0, start = 12.0 }
+        [[criteria]]
+        type = "min-contact-force"
+        [[criteria]]
+        type = "min-contact-force"
+        window = "each-in-zone"
+        name = "R_min.in-zone"
+        [[criteria]]
+        type = "max-body-acceleration"
+        window = "each-in-zone"
+        name = "W_max.in-zone"
+        [[criteria]]
+        type = "bed-load-under-wheels"
+        vehicle = "coach"
+        statistic = "max"
+        window = "each-in-zone"
+        name = "bed.max.in-zone"
+        [analysis]
+        time_step = 1e-4
+        duration = 0.3"#;
+    btcs::simulate(&parse(text)).unwrap()
+}
+
+#[test]
+fn each_wheel_is_judged_while_it_is_inside_the_zone() {
+    let o = zone_run();
+    let r = &o.response;
+    let v = 70.0;
+    // Wheels 2.5 m apart in a bogie, bogies 17.375 m apart: x at t = 0 behind the leading 25 m.
+    let x0 = [25.0, 22.5, 25.0 - 17.375, 25.0 - 19.875];
+    let own = |x: f64| [((20.0 - x) / v).max(0.0), ((40.0 - x) / v).max(0.0)];
+    let mut least = f64::INFINITY;
+    let mut bed = f64::NEG_INFINITY;
+    for (j, &x) in x0.iter().enumerate() {
+        for (what, c) in [("contact", &mut least), ("bed-load", &mut bed)] {
+            let ch = r.channel(&format!("coach.wheel{}.{what}", j + 1)).unwrap();
+            let [a, b] = ch.inside.expect("a wheel's time in the zone");
+            let [ea, eb] = own(x);
+            assert!(
+                (a - ea).abs() < 1e-12 && (b - eb).abs() < 1e-12,
+                "wheel {}: [{a}, {b}] against [{ea}, {eb}]",
+                j + 1
+            );
+            let read = r.time.iter().zip(&ch.values).filter(|(t, _)| **t >= a && **t <= b).map(|(_, f)| *f);
+            *c = if what == "contact" { read.fold(*c, f64::min) } else { read.fold(*c, f64::max) };
+        }
+    }
+    assert_eq!(criterion(&o, "R_min.in-zone"), least);
+    assert_eq!(criterion(&o, "bed.max.in-zone"), bed);
+    // The body is judged while its car is in the zone: from wheel 1 (inside at t = 0) to
+    // wheel 4 leaving at 0.498 s, after the run: every sample.
+    let body = r.channel("coach.body.acceleration").unwrap();
+    assert_eq!(body.inside, Some([0.0, (40.0 - x0[3]) / v]));
+    let w = ["coach.body.acceleration", "coach.body.acceleration.front", "coach.body.acceleration.rear"]
+        .iter()
+        .flat_map(|n| r.channel(n).unwrap().values.iter().map(|x| x.abs()))
+        .fold(0.0, f64::max);
+    assert_eq!(criterion(&o, "W_max.in-zone"), w);
+    // Wheels 3 and 4 cross the dip at 0.06–0.11 s and enter at 0.18 and 0.21 s: their
+    // forces on the left zone are not read, though the whole-car passage window holds them.
+    assert!(criterion(&o, "R_min") < least - 1e3, "the dip's unloading, outside the zone, is left out");
+    println!("R_min over the passage {:.0} N, each wheel in the zone {least:.0} N", criterion(&o, "R_min"));
+    // summary.json says which window each channel was read over, for the figures.
+    let summary = btcs::output::summary(&o, "zone");
+    let each = &summary["criteria"]["R_min.in-zone"]["channel_windows"];
+    assert_eq!(each["coach.wheel4.contact"][0].as_f64().unwrap(), own(x0[3])[0]);
+    assert!(summary["criteria"]["R_min"].get("channel_windows").is_none());
+}

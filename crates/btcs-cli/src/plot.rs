@@ -49,6 +49,15 @@ fn window_of(entry: &Value) -> Option<(f64, f64)> {
     Some((entry["window"][0].as_f64()?, entry["window"][1].as_f64()?))
 }
 
+/// The window a criterion entry read `channel` over, s: its own where the channels' differ
+/// (`"each-in-zone"`: `channel_windows`), else the entry's.
+fn channel_window_of(entry: &Value, channel: &str) -> Option<(f64, f64)> {
+    match entry.get("channel_windows").and_then(|w| w.get(channel)) {
+        Some(w) => Some((w[0].as_f64()?, w[1].as_f64()?)),
+        None => window_of(entry),
+    }
+}
+
 /// A history drawn against `points[i]` (recorded at `time[i]`) in `color`, split at a
 /// criterion's time window: what the criterion read in colour, the parts before and after it
 /// in grey, so the figure shows which samples the value was taken from.
@@ -460,7 +469,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
             let reader = reader_of(data, "min-contact-force", channel);
             r_min = r_min.or(reader);
             let label = format!("wheel {}", j + 1);
-            let window = reader.and_then(|r| window_of(r.1));
+            let window = reader.and_then(|r| channel_window_of(r.1, channel));
             forces.extend(split_at_window(
                 label,
                 &data.time,
@@ -481,7 +490,11 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
                         LIMIT_RED,
                     ));
                 }
-                if let Some((t0, t1)) = window_of(entry) {
+                if entry.get("channel_windows").is_some() {
+                    read = format!(
+                        " Coloured: the samples {criterion} reads, each wheel while it is inside the zone; grey: outside."
+                    );
+                } else if let Some((t0, t1)) = window_of(entry) {
                     read = format!(
                         " Coloured: the samples {criterion} reads (t in [{t0:.3}, {t1:.3}] s); grey: outside its window."
                     );
@@ -557,7 +570,7 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
                     });
                 }
                 _ => {
-                    let window = w_max.and_then(|r| window_of(r.1));
+                    let window = w_max.and_then(|r| channel_window_of(r.1, n));
                     acc.extend(split_at_window(
                         label,
                         &data.time,
@@ -577,7 +590,11 @@ pub fn plot_run(data: &RunData, dir: &Path, vehicle: Option<&str>) -> Result<Vec
                     acc.push(horizontal(&format!("±W_lim = {w} m/s²"), w, span, LIMIT_RED));
                     acc.push(Series { label: String::new(), ..horizontal("", -w, span, LIMIT_RED) });
                 }
-                if let Some((t0, t1)) = window_of(entry) {
+                if entry.get("channel_windows").is_some() {
+                    read = format!(
+                        " Coloured: what {criterion} reads, each body while its car is inside the zone; grey: outside."
+                    );
+                } else if let Some((t0, t1)) = window_of(entry) {
                     read = format!(
                         " Coloured: what {criterion} reads (t in [{t0:.3}, {t1:.3}] s, between the grey verticals); grey: outside its window."
                     );

@@ -73,6 +73,11 @@ pub struct Basis {
     pub window: Option<[f64; 2]>,
     /// Low-pass cutoff applied to the channels before the value was taken, Hz.
     pub cutoff: Option<f64>,
+    /// Per channel (in the order of `channels`), the window it was read over, where the
+    /// channels' windows differ (`window = "each-in-zone"`); empty when every channel was
+    /// read over `window`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub channel_windows: Vec<Option<[f64; 2]>>,
 }
 
 impl Basis {
@@ -124,6 +129,7 @@ pub trait Criterion: Debug + DynClone + Send + Sync {
             channels: self.reads(&KeyPath::root()).into_iter().map(|(_, p)| p).collect(),
             window: Basis::window_of(self.span(), response),
             cutoff: None,
+            channel_windows: Vec::new(),
         }
     }
     /// The inequality limits that make this criterion a constraint. Default: none.
@@ -213,7 +219,7 @@ pub mod keys;
 pub mod passage;
 pub mod signal;
 
-pub use keys::Keys;
+pub use keys::{Keys, Window};
 
 dyn_clone::clone_trait_object!(Criterion);
 btcs_model::plugin_slot_schema!(crate::Criterion, kind::CRITERION, "Criterion");
@@ -311,7 +317,7 @@ impl Criterion for ProbeStatistic {
             probe: self.probe.clone(),
             known: response.channels.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
         })?;
-        let s = match self.keys.window {
+        let s = match self.keys.times() {
             None => statistics(&response.time, &c.values),
             Some([a, b]) => {
                 let (time, values): (Vec<f64>, Vec<f64>) = response
@@ -348,6 +354,7 @@ impl Criterion for ProbeStatistic {
         if self.probe.is_empty() {
             v.push(Issue::new(path.key("probe"), "name the probe to read"));
         }
+        self.keys.refuse_each_in_zone(path, "a scenario probe stands still", &mut v);
         v
     }
 }
@@ -376,6 +383,7 @@ mod tests {
                 kind: btcs_model::ChannelKind::Probe,
                 unit: "m",
                 values: vec![0.0, -3.0, 4.0, 1.0],
+                inside: None,
             }],
         };
         let s = statistics(&r.time, &r.channels[0].values).unwrap();

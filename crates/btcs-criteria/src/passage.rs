@@ -14,6 +14,7 @@ use btcs_model::registry::kind;
 use btcs_model::response::{BodyPosition, Channel, ChannelKind, Response};
 use serde::{Deserialize, Serialize};
 
+use crate::keys::Window;
 pub use crate::signal::{en1990_cutoff, low_pass};
 use crate::{Basis, Criterion, CriterionError, Keys, Limits, Span};
 
@@ -32,14 +33,37 @@ fn missing(criterion: &str, what: &str, response: &Response) -> CriterionError {
     }
 }
 
-/// Samples of `c` inside the time window: the criterion's own, else the passage window of the
-/// response (the train inside the zone of interest), else all of them.
+/// Samples of `c` inside the time window: the criterion's own (for `"each-in-zone"`, the
+/// channel's time in the zone), else the passage window of the response (the train inside the
+/// zone of interest), else all of them.
 fn windowed<'r>(
     response: &'r Response,
     c: &'r Channel,
-    window: Option<[f64; 2]>,
+    window: Option<Window>,
 ) -> impl Iterator<Item = f64> + 'r {
-    within(response, &c.values, window.or(response.window))
+    within(response, &c.values, Window::of(window, c, response))
+}
+
+/// What a criterion of moving points (wheels, car bodies) read: `channels` over its span's
+/// window, and with `"each-in-zone"` each over its own.
+fn moving_basis<'r>(
+    channels: impl Iterator<Item = &'r Channel>,
+    keys: &Keys,
+    span: Span,
+    response: &Response,
+) -> Basis {
+    let list: Vec<&Channel> = channels.collect();
+    let each = matches!(keys.window, Some(Window::EachInZone(_)));
+    Basis {
+        channels: list.iter().map(|c| c.name.clone()).collect(),
+        window: Basis::window_of(span, response),
+        cutoff: None,
+        channel_windows: if each {
+            list.iter().map(|c| Window::of(keys.window, c, response)).collect()
+        } else {
+            Vec::new()
+        },
+    }
 }
 
 /// Values of `values` (one per sample of `response.time`) inside `window`; all of them
@@ -149,7 +173,7 @@ impl Criterion for BedIntegral {
         p.measure = Some(self.measure);
         p.target = self.target;
         p.zone = self.zone;
-        p.window = self.keys.window;
+        p.window = self.keys.times();
         vec![p]
     }
     fn limits(&self) -> Limits {
@@ -164,6 +188,7 @@ impl Criterion for BedIntegral {
             channels: vec![self.probe_name()],
             window: Basis::window_of(self.span(), response),
             cutoff: None,
+            channel_windows: Vec::new(),
         }
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
@@ -172,6 +197,7 @@ impl Criterion for BedIntegral {
             v.push(Issue::new(path.key("target"), "d23 (`deviation`) needs the target load Q, N/m"));
         }
         v.extend(self.keys.validate(path));
+        self.keys.refuse_each_in_zone(path, "a bed integral is taken over the zone and the passage", &mut v);
         v
     }
 }
@@ -231,11 +257,7 @@ impl Criterion for MinContactForce {
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, self.vehicle.as_deref(), self.wheel, WheelQuantity::Contact);
-        Basis {
-            channels: channels.map(|c| c.name.clone()).collect(),
-            window: Basis::window_of(self.span(), response),
-            cutoff: None,
-        }
+        moving_basis(channels, &self.keys, self.span(), response)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -296,11 +318,7 @@ impl Criterion for WheelUnloading {
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, self.vehicle.as_deref(), None, WheelQuantity::Contact);
-        Basis {
-            channels: channels.map(|c| c.name.clone()).collect(),
-            window: Basis::window_of(self.span(), response),
-            cutoff: None,
-        }
+        moving_basis(channels, &self.keys, self.span(), response)
     }
     fn limits(&self) -> Limits {
         self.keys.limits_or(Limits::default())
@@ -359,11 +377,7 @@ impl Criterion for MaxBodyAcceleration {
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = body_channels(response, self.vehicle.as_deref(), self.centre_only);
-        Basis {
-            channels: channels.map(|c| c.name.clone()).collect(),
-            window: Basis::window_of(self.span(), response),
-            cutoff: None,
-        }
+        moving_basis(channels, &self.keys, self.span(), response)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -450,11 +464,7 @@ impl Criterion for BedLoadUnderWheels {
     }
     fn basis(&self, response: &Response) -> Basis {
         let channels = wheel_channels(response, Some(&self.vehicle), None, WheelQuantity::BedLoad);
-        Basis {
-            channels: channels.map(|c| c.name.clone()).collect(),
-            window: Basis::window_of(self.span(), response),
-            cutoff: None,
-        }
+        moving_basis(channels, &self.keys, self.span(), response)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
         let mut v = Vec::new();
@@ -512,7 +522,7 @@ impl Criterion for DeckAcceleration {
             // The whole record is filtered, then the window read: its edges are not those of
             // a shorter signal.
             let filtered = low_pass(&c.values, cutoff, fs);
-            peak = within(response, &filtered, self.keys.window).fold(peak, |m, x| m.max(x.abs()));
+            peak = within(response, &filtered, self.keys.times()).fold(peak, |m, x| m.max(x.abs()));
         }
         Ok(peak)
     }
@@ -525,8 +535,9 @@ impl Criterion for DeckAcceleration {
     fn basis(&self, response: &Response) -> Basis {
         Basis {
             channels: self.probes.clone(),
-            window: self.keys.window,
+            window: self.keys.times(),
             cutoff: Some(self.cutoff.unwrap_or_else(|| en1990_cutoff(&response.bridge_frequencies))),
+            channel_windows: Vec::new(),
         }
     }
     fn limits(&self) -> Limits {
@@ -540,6 +551,7 @@ impl Criterion for DeckAcceleration {
         if self.probes.is_empty() {
             v.push(Issue::new(path.key("probes"), "name the deck acceleration probes"));
         }
+        self.keys.refuse_each_in_zone(path, "the deck's probes stand still", &mut v);
         v
     }
 }
@@ -587,7 +599,7 @@ impl Criterion for DynamicAmplification {
         let d = response.channel(&dn).ok_or_else(|| missing(&self.name(), &dn, response))?;
         let s = response.channel(&sn).ok_or_else(|| missing(&self.name(), &sn, response))?;
         let w0 = *d.values.first().ok_or_else(|| CriterionError::Empty(self.name()))?;
-        let window = self.keys.window;
+        let window = self.keys.times();
         let dynamic = within(response, &d.values, window).fold(0.0f64, |m, w| m.max((w - w0).abs()));
         let stat = within(response, &s.values, window).fold(0.0f64, |m, w| m.max(w.abs()));
         if stat == 0.0 {
@@ -600,13 +612,15 @@ impl Criterion for DynamicAmplification {
     }
     fn basis(&self, _response: &Response) -> Basis {
         let (dn, sn) = self.probe_names();
-        Basis { channels: vec![dn, sn], window: self.keys.window, cutoff: None }
+        Basis { channels: vec![dn, sn], window: self.keys.times(), cutoff: None, channel_windows: Vec::new() }
     }
     fn span(&self) -> Span {
         self.keys.span_or(Span::Run)
     }
     fn validate(&self, path: &KeyPath) -> Vec<Issue> {
-        self.keys.validate(path)
+        let mut v = self.keys.validate(path);
+        self.keys.refuse_each_in_zone(path, "a deflection probe stands still", &mut v);
+        v
     }
     fn probes(&self) -> Vec<ProbeSpec> {
         let (dn, sn) = self.probe_names();
@@ -648,6 +662,7 @@ mod tests {
                     kind: ChannelKind::Probe,
                     unit: "m",
                     values: values.clone(),
+                    inside: None,
                 })
                 .collect(),
         }
@@ -674,6 +689,70 @@ mod tests {
         assert_eq!(whole.limits(), Limits { lower: None, upper: Some(DECK_LIMIT) });
         let direct = DeckAcceleration { keys: Keys { upper: Some(5.0), ..Keys::default() }, ..whole };
         assert_eq!(direct.limits().upper, Some(5.0));
+    }
+
+    #[test]
+    fn each_in_zone_reads_every_wheel_and_body_over_its_own_time_in_the_zone() {
+        // Samples at t = 0 … 9 s. Two wheels of car1: wheel 1 inside over [2, 5] s, wheel 2
+        // over [4, 7] s; the train's passage [2, 7] s. Each wheel dips outside its own window
+        // but inside the passage: wheel 1 to 1 kN at t = 6, wheel 2 to 2 kN at t = 3.
+        let time: Vec<f64> = (0..10).map(f64::from).collect();
+        let mut f1 = vec![50e3; 10];
+        f1[6] = 1e3;
+        f1[3] = 30e3; // wheel 1's least force inside its own window
+        let mut f2 = vec![50e3; 10];
+        f2[3] = 2e3;
+        f2[5] = 40e3; // wheel 2's
+        let wheel = |j: usize, values: Vec<f64>, inside: [f64; 2]| Channel {
+            name: format!("car1.wheel{j}.contact"),
+            kind: ChannelKind::WheelContact { vehicle: "car1".into(), wheel: j },
+            unit: "N",
+            values,
+            inside: Some(inside),
+        };
+        let body = |values: Vec<f64>, inside: Option<[f64; 2]>| Channel {
+            name: "car1.body.acceleration".into(),
+            kind: ChannelKind::BodyAcceleration {
+                vehicle: "car1".into(),
+                point: btcs_model::response::BodyPoint { body: None, at: BodyPosition::Centre },
+            },
+            unit: "m/s^2",
+            values,
+            inside,
+        };
+        let mut a = vec![0.1; 10];
+        a[1] = 0.9; // before the car enters
+        a[4] = 0.3;
+        let r = Response {
+            time,
+            channels: vec![
+                wheel(1, f1, [2.0, 5.0]),
+                wheel(2, f2, [4.0, 7.0]),
+                body(a.clone(), Some([2.0, 7.0])),
+            ],
+            window: Some([2.0, 7.0]),
+            bridge_frequencies: vec![],
+        };
+        let passage = MinContactForce { vehicle: None, wheel: None, keys: Keys::default() };
+        let each = MinContactForce { keys: Keys::each_in_zone(), ..passage.clone() };
+        assert_eq!(passage.evaluate(&r).unwrap(), 1e3, "the passage window holds both dips");
+        assert_eq!(each.evaluate(&r).unwrap(), 30e3, "each wheel over its own window");
+        let basis = each.basis(&r);
+        assert_eq!(basis.channel_windows, vec![Some([2.0, 5.0]), Some([4.0, 7.0])]);
+        assert!(passage.basis(&r).channel_windows.is_empty());
+        let w = MaxBodyAcceleration { vehicle: None, centre_only: true, keys: Keys::each_in_zone() };
+        assert_eq!(w.evaluate(&r).unwrap(), 0.3);
+        // A channel without a time in the zone reads the passage.
+        let mut still = r.clone();
+        still.channels[2] = body(a, None);
+        still.window = Some([0.0, 9.0]);
+        assert_eq!(w.evaluate(&still).unwrap(), 0.9);
+        // Refused where it means nothing: fixed points.
+        let deck =
+            DeckAcceleration { probes: vec!["deck_a".into()], cutoff: None, keys: Keys::each_in_zone() };
+        let issues = deck.validate(&KeyPath::root());
+        assert!(issues.iter().any(|i| i.to_string().contains("each-in-zone")), "{issues:?}");
+        assert!(each.validate(&KeyPath::root()).is_empty());
     }
 
     #[test]

@@ -297,7 +297,8 @@ impl ModelSpec<'_> {
             .collect();
         loads.extend(train_loads);
         let mut probes = self.scenario_probes(&structure, &loads, &mut issues);
-        probes.extend(vehicle_probes(&structure, self.wheel_states));
+        let zone = self.default_zone();
+        probes.extend(vehicle_probes(&structure, self.wheel_states, zone));
         let envelopes = self.compiled_envelopes(&structure, &mut issues);
         if !issues.is_empty() {
             return Err(ModelError::Invalid(issues));
@@ -633,12 +634,26 @@ fn static_influence(
         quantity: Quantity::StaticDisplacement,
         kind: ProbeKind::StaticInfluence { line, axles },
         channel: crate::response::ChannelKind::Probe,
+        inside: None,
     })
 }
 
+/// When a point moving at `speed` that stands between `last` and `lead` (m) at t = 0 — one
+/// wheel (`last = lead`), or the wheels of one car — is inside `zone`: from the leading point
+/// reaching `zone[0]` to the last one leaving `zone[1]`, s (clamped at 0); `None` for a point
+/// at rest.
+fn inside_window(lead: f64, last: f64, speed: f64, zone: [f64; 2]) -> Option<[f64; 2]> {
+    (speed > 0.0).then(|| [((zone[0] - lead) / speed).max(0.0), ((zone[1] - last) / speed).max(0.0)])
+}
+
 /// The channels every vehicle records: each wheel's contact force and the rail-bed load under
-/// it (the top layer's support nearest to the wheel), and each body point's acceleration.
-fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<CompiledProbe> {
+/// it (the top layer's support nearest to the wheel), and each body point's acceleration; with
+/// a zone of interest, each says when its wheel (for a body, its car) is inside it.
+fn vehicle_probes(
+    structure: &StructuralModel,
+    wheel_states: bool,
+    zone: Option<[f64; 2]>,
+) -> Vec<CompiledProbe> {
     let mut probes = Vec::new();
     let cs = &structure.connections;
     let top = cs.top_layer();
@@ -649,20 +664,27 @@ fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<Compil
         s
     });
     for (vi, veh) in structure.vehicles.iter().enumerate() {
+        // Offsets are behind the leading wheel (0 for it).
+        let rearmost = veh.wheels.iter().map(|w| w.1).fold(0.0, f64::max);
+        let car_inside = zone.and_then(|z| inside_window(veh.start, veh.start - rearmost, veh.speed, z));
         for (j, &(dof, offset)) in veh.wheels.iter().enumerate() {
             use crate::response::ChannelKind;
+            let x = veh.start - offset;
+            let inside = zone.and_then(|z| inside_window(x, x, veh.speed, z));
             let contact = ChannelKind::WheelContact { vehicle: veh.name.clone(), wheel: j + 1 };
             probes.push(CompiledProbe {
                 name: contact.name().unwrap_or_default(),
                 quantity: crate::probe::Quantity::ContactForce,
                 kind: crate::probe::ProbeKind::Contact { vehicle: vi, wheel: j },
                 channel: contact,
+                inside,
             });
             if !supports.is_empty() {
                 let bed = ChannelKind::WheelBedLoad { vehicle: veh.name.clone(), wheel: j + 1 };
                 probes.push(CompiledProbe {
                     name: bed.name().unwrap_or_default(),
                     channel: bed,
+                    inside,
                     quantity: crate::probe::Quantity::BedForce,
                     kind: crate::probe::ProbeKind::MovingBedForce {
                         x0: veh.start - offset,
@@ -690,6 +712,7 @@ fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<Compil
                         channel,
                         quantity,
                         kind: crate::probe::ProbeKind::Linear { field, terms: vec![(dof, 1.0)] },
+                        inside,
                     });
                 }
             }
@@ -705,6 +728,7 @@ fn vehicle_probes(structure: &StructuralModel, wheel_states: bool) -> Vec<Compil
                     field: crate::probe::StateField::Acceleration,
                     terms: terms.clone(),
                 },
+                inside: car_inside,
             });
         }
     }

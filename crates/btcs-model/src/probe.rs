@@ -219,6 +219,9 @@ pub struct CompiledProbe {
     /// What its channel records (a scenario probe, or a wheel's or body's channel the model
     /// adds).
     pub(crate) channel: crate::response::ChannelKind,
+    /// When the recorded point is inside the zone of interest, s (a wheel; for a body, its
+    /// car); `None` for a point at rest.
+    pub(crate) inside: Option<[f64; 2]>,
 }
 
 impl CompiledProbe {
@@ -251,6 +254,7 @@ impl CompiledProbe {
             quantity: spec.quantity,
             kind,
             channel: crate::response::ChannelKind::Probe,
+            inside: None,
         })
     }
 

@@ -172,6 +172,11 @@ pub struct Channel {
     pub unit: &'static str,
     /// One value per recorded time.
     pub values: Vec<f64>,
+    /// When the recorded point is inside the zone of interest, s: a wheel's own passage
+    /// (from reaching the zone's start to leaving its end), a body's that of its car's
+    /// wheels; `None` for a point at rest or without a zone. Criteria with
+    /// `window = "each-in-zone"` read each channel over its own.
+    pub inside: Option<[f64; 2]>,
 }
 
 /// Time histories of every probe of a run.
@@ -221,6 +226,7 @@ impl ProbeRecorder {
                 kind: p.channel.clone(),
                 unit: p.quantity.unit(),
                 values: Vec::with_capacity(records),
+                inside: p.inside,
             })
             .collect();
         let energy = vec![(f64::NAN, 0.0, 0.0); probes.len()];
