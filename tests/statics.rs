@@ -162,3 +162,34 @@ fn the_static_run_directory_holds_its_tables() {
     assert_eq!(rows, 1 + out.profile.beams.iter().map(|b| b.x.len()).sum::<usize>());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_sleeper_the_tangent_nearly_loses_is_set_down_not_thrown_away() {
+    // A design of the full study (γ at 23 knots, δ, α per span) whose plain Newton iteration
+    // diverged: at its sixth iterate a sleeper near x = 283.3 m had lifted off pad and
+    // ballast, K's reference stiffness and the open connections' −k_ref cancelled to
+    // round-off, and the step threw it 4e10 m (VALIDATION.md, "Static equilibrium"). The
+    // guarded step redoes it on the reference stiffness; equilibrium follows.
+    let mut s = parse(include_str!("../examples/paper/full-study.toml"));
+    let free = [
+        1.2, 1.8, 0.6, 0.5, 0.7, 0.5, 0.3, 0.5, 2.5, 1.4, 0.8, 1.6, 1.8, 1.8, 0.3, 0.4, 1.2, 0.3, 1.4, 0.4,
+        1.8,
+    ];
+    use btcs::model::controls::ControlFunction;
+    let gamma = s.controls.slot(ControlFunction::Gamma).as_mut().unwrap();
+    gamma.values[1..22].copy_from_slice(&free);
+    let delta = s.controls.slot(ControlFunction::Delta).as_mut().unwrap();
+    delta.values[1..4].copy_from_slice(&[0.6282855452491306, 0.603498435561597, 0.6297450909092227]);
+    let alpha = s.controls.slot(ControlFunction::Alpha).as_mut().unwrap();
+    alpha.values.copy_from_slice(&[1.017845748514115, 0.9231157367888669, 1.0460473605821536]);
+    let out = btcs::statics::static_analysis(&s).unwrap();
+    // The pads carry the rail (60.64 kg/m over 600 m) and the standing train, whose wheels
+    // carry its weight.
+    let wheels: f64 = out.profile.wheels.iter().map(|w| w.force).sum();
+    let rail = 9.81 * 60.64 * 600.0;
+    let pad = out.profile.layer_totals().iter().find(|t| t.0 == "pad").unwrap().1;
+    let largest = out.profile.beams.iter().flat_map(|b| &b.displacement).fold(0.0f64, |m, w| m.max(w.abs()));
+    println!("pads {pad:.6e} N, wheels + rail {:.6e} N; largest deflection {largest:.3e} m", wheels + rail);
+    common::check_error("pads carry the rail and the train", (pad - wheels - rail).abs() / pad, 1e-6, 1e-8);
+    assert!(largest < 0.1, "a settled track, not a thrown sleeper: {largest} m");
+}

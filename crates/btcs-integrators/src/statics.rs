@@ -17,6 +17,13 @@ use crate::system::{MAX_POINT_TERMS, PointConstraints, SecondOrderSystem};
 /// or when the largest out-of-balance force is below `1e-8` of the largest load.
 /// Failing both, the error gives the last correction and the largest residual force and its
 /// place.
+///
+/// A tangent that has nearly lost a body (a sleeper lifted off both pad and ballast: K's
+/// reference stiffness and the open connections' −k_ref cancel to round-off, not to the exact
+/// zero a factorisation refuses) throws that body kilometres away. Such a step — one that
+/// raises the out-of-balance force more than [`BLOW_UP`] times — is taken again on the
+/// reference stiffness (every connection closed, as in the first iteration), which sets the
+/// body down on its supports; the next iteration resumes Newton's method from there.
 pub fn static_equilibrium(
     system: &dyn SecondOrderSystem,
     t0: f64,
@@ -43,19 +50,39 @@ pub fn static_equilibrium(
     const PATIENCE: usize = 20;
     /// The out-of-balance force, as a share of the largest load, that is equilibrium.
     const BALANCE: f64 = 1e-8;
+    /// A Newton step raising the out-of-balance force by more than this factor is redone on
+    /// the reference stiffness: measured on a γ, δ, α design of the full study whose plain
+    /// iteration diverged, the step raised it 10¹⁵-fold; a converging iteration lowers it.
+    const BLOW_UP: f64 = 1e3;
     let load = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let (mut correction, mut largest, mut previous) = (f64::NAN, f64::NAN, f64::INFINITY);
     let mut residual = (0.0f64, 0usize);
-    for iteration in 0..ITERATIONS {
+    // The out-of-balance force f − K u − g(u, 0) at `u`, and its largest entry with its DOF.
+    let out_of_balance = |u: &[f64]| {
         let mut r = f.clone();
-        mul_vec_add(system.stiffness(), &u, -1.0, &mut r);
+        mul_vec_add(system.stiffness(), u, -1.0, &mut r);
         if let Some(nonlinear) = system.nonlinear() {
             let mut g = vec![0.0; n];
-            nonlinear.add_nonlinear_forces(t0, &u, &zero, &mut g);
+            nonlinear.add_nonlinear_forces(t0, u, &zero, &mut g);
             r.iter_mut().zip(&g).for_each(|(ri, gi)| *ri -= gi);
         }
-        residual =
+        let largest =
             r.iter().enumerate().fold((0.0, 0), |m, (i, x)| if x.abs() > m.0 { (x.abs(), i) } else { m });
+        (r, largest)
+    };
+    let reference = |k_entries: &[(usize, usize, f64)]| -> Result<_, IntegrationError> {
+        let mut start = Vec::new();
+        if let Some(nonlinear) = system.nonlinear() {
+            nonlinear.static_start_tangent(t0, &mut start);
+        }
+        let mut only_start = k_entries.to_vec();
+        only_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
+        factorise(&sparse_from_triplets(n, &only_start)?, solver)
+            .map_err(|e| IntegrationError::Static(StaticFailure::Mechanism(e)))
+    };
+    for iteration in 0..ITERATIONS {
+        let (mut r, at_u) = out_of_balance(&u);
+        residual = at_u;
         // In balance to a hundred-millionth of the load: converged, even where a nearly free
         // part (a rail lifted off a tensionless bed) still moves by round-off and kinks.
         if iteration >= PATIENCE && system.nonlinear().is_some() && residual.0 <= BALANCE * load {
@@ -84,16 +111,23 @@ pub fn static_equilibrium(
                 }
                 let mut with_start = kt.clone();
                 with_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
-                let mut only_start = k_entries.clone();
-                only_start.extend(start.iter().map(|&(i, j, dk, _)| (i, j, dk)));
                 match factorise(&sparse_from_triplets(n, &with_start)?, solver) {
                     Ok(s) => s,
-                    Err(_) => factorise(&sparse_from_triplets(n, &only_start)?, solver)
-                        .map_err(|e| IntegrationError::Static(StaticFailure::Mechanism(e)))?,
+                    Err(_) => reference(&k_entries)?,
                 }
             }
         };
+        let rhs = r.clone();
         s.solve_in_place(&mut r);
+        if iteration > 0 && system.nonlinear().is_some() && residual.0 > BALANCE * load {
+            let trial: Vec<f64> = u.iter().zip(&r).map(|(ui, di)| ui + di).collect();
+            let after = out_of_balance(&trial).1.0;
+            // NaN counts as a blow-up.
+            if after.is_nan() || after > BLOW_UP * residual.0 {
+                r.copy_from_slice(&rhs);
+                reference(&k_entries)?.solve_in_place(&mut r);
+            }
+        }
         let mut du_max = 0.0f64;
         for (ui, di) in u.iter_mut().zip(&r) {
             *ui += di;
