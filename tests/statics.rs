@@ -189,7 +189,11 @@ fn a_sleeper_the_tangent_nearly_loses_is_set_down_not_thrown_away() {
     let rail = 9.81 * 60.64 * 600.0;
     let pad = out.profile.layer_totals().iter().find(|t| t.0 == "pad").unwrap().1;
     let largest = out.profile.beams.iter().flat_map(|b| &b.displacement).fold(0.0f64, |m, w| m.max(w.abs()));
-    println!("pads {pad:.6e} N, wheels + rail {:.6e} N; largest deflection {largest:.3e} m", wheels + rail);
-    common::check_error("pads carry the rail and the train", (pad - wheels - rail).abs() / pad, 1e-6, 1e-8);
+    println!(
+        "pads {pad:.6e} N, wheels + rail {:.6e} N ({:.1e}); largest deflection {largest:.3e} m",
+        wheels + rail,
+        (pad - wheels - rail).abs() / pad
+    );
+    common::check_error("pads carry the rail and the train", (pad - wheels - rail).abs() / pad, 1e-6, 1e-12);
     assert!(largest < 0.1, "a settled track, not a thrown sleeper: {largest} m");
 }
