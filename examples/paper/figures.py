@@ -28,17 +28,14 @@ CAR2_OFFSETS = [25.0, 27.5, 42.375, 44.875]
 # Set from the study's scenario as run (`input/scenario-as-run.json`) by `load_layout`.
 SPEED = math.nan
 CAR2_X0 = []
-WINDOW = (math.nan, math.nan)
 
 
 def load_layout(out: Path):
-    """Speed, car 2's wheel positions at t = 0 and the window of its criteria, as the study ran."""
-    global SPEED, CAR2_X0, WINDOW
+    """Speed and car 2's wheel positions at t = 0, as the study ran."""
+    global SPEED, CAR2_X0
     s = json.load(open(out / "input" / "scenario-as-run.json"))
     SPEED = s["speed"]
     CAR2_X0 = [s["train"]["start"] - o for o in CAR2_OFFSETS]
-    rmin = next(c for c in s["criteria"] if c["type"] == "min-contact-force")
-    WINDOW = tuple(rmin["window"])
 
 
 def histories(run: Path):
@@ -56,14 +53,18 @@ def value(s, name):
     return s["criteria"][name]["value"]
 
 
-def in_window(h):
+def in_window(h, s, j):
+    """The samples car 2's bed-load criteria read of wheel j (0-based): its own time in the zone
+    (`channel_windows`, window = "each-in-zone"), else the criterion's window."""
+    c = s["criteria"]["car2.bed-load.std"]
+    w = c.get("channel_windows", {}).get(f"car2.wheel{j + 1}.bed-load", c.get("window"))
     t = h["t"]
-    return (t >= WINDOW[0]) & (t <= WINDOW[1])
+    return (t >= w[0]) & (t <= w[1])
 
 
-def wheel_plot(ax, h, title):
-    m = in_window(h)
+def wheel_plot(ax, h, s, title):
     for j in range(4):
+        m = in_window(h, s, j)
         x = CAR2_X0[j] + SPEED * h["t"][m]
         ax.plot(x, h[f"car2.wheel{j + 1}.contact"][m] / 1e3, lw=0.7, label=f"wheel {j + 1}")
     ax.axhline(R_LIM / 1e3, color="k", ls="--", lw=0.8, label="R_lim = 23.814 kN")
@@ -74,8 +75,8 @@ def wheel_plot(ax, h, title):
 
 
 def bed_plot(ax, h, s, title):
-    m = in_window(h)
     for j in range(4):
+        m = in_window(h, s, j)
         x = CAR2_X0[j] + SPEED * h["t"][m]
         ax.plot(x, h[f"car2.wheel{j + 1}.bed-load"][m] / 1e3, lw=0.6)
     mean, std, mx = (value(s, f"car2.bed-load.{k}") / 1e3 for k in ("mean", "std", "max"))
@@ -166,10 +167,10 @@ def main():
     si, sc = summary(case / "initial"), summary(case / "compromise")
 
     # Fig. 3: one wheel before and after: the wheel of car 2 with the least force before.
-    j = min(range(4), key=lambda k: hi[f"car2.wheel{k + 1}.contact"][in_window(hi)].min())
+    j = min(range(4), key=lambda k: hi[f"car2.wheel{k + 1}.contact"][in_window(hi, si, k)].min())
     fig, ax = plt.subplots(figsize=(7, 3))
-    for h, label in ((hi, "initial design"), (hc, "compromise")):
-        m = in_window(h)
+    for h, s, label in ((hi, si, "initial design"), (hc, sc, "compromise")):
+        m = in_window(h, s, j)
         ax.plot(CAR2_X0[j] + SPEED * h["t"][m], h[f"car2.wheel{j + 1}.contact"][m] / 1e3, lw=0.7, label=label)
     ax.axhline(R_LIM / 1e3, color="k", ls="--", lw=0.8, label="R_lim")
     ax.set_xlabel("wheel position x, m")
@@ -179,9 +180,9 @@ def main():
     fig.tight_layout()
     fig.savefig(figs / "fig03.png", dpi=120)
 
-    for name, h, label in (("fig04", hi, "before"), ("fig05", hc, "after")):
+    for name, h, s, label in (("fig04", hi, si, "before"), ("fig05", hc, sc, "after")):
         fig, ax = plt.subplots(figsize=(7, 3))
-        wheel_plot(ax, h, f"Fig. {name[-1]}: the four wheels of car 2 {label} optimisation (perspective, r1)")
+        wheel_plot(ax, h, s, f"Fig. {name[-1]}: the four wheels of car 2 {label} optimisation (perspective, r1)")
         fig.tight_layout()
         fig.savefig(figs / f"{name}.png", dpi=120)
 
@@ -199,7 +200,9 @@ def main():
     ax2 = ax.twinx()
     ax2.plot(ev, d, "s-", color="C1", label="best feasible d23")
     ax2.set_ylabel("d23, N² s/m")
-    ax.set_title("Fig. 6: R_min and the criterion D (d23) over the search", fontsize=9)
+    # A screened study's history is the search on its cheaper model (`screening.csv`).
+    cheap = " (the search, on the screening model)" if (out / "screening.csv").exists() else ""
+    ax.set_title(f"Fig. 6: R_min and the criterion D (d23) over the search{cheap}", fontsize=9)
     handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
     ax.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="center right")
     fig.tight_layout()
