@@ -21,7 +21,7 @@ use crate::system::{MAX_POINT_TERMS, PointConstraints, SecondOrderSystem};
 /// A tangent that has nearly lost a body (a sleeper lifted off both pad and ballast: K's
 /// reference stiffness and the open connections' −k_ref cancel to round-off, not to the exact
 /// zero a factorisation refuses) throws that body kilometres away. Such a step — one that
-/// raises the out-of-balance force more than [`BLOW_UP`] times — is taken again on the
+/// raises the out-of-balance force more than a thousandfold — is taken again on the
 /// reference stiffness (every connection closed, as in the first iteration), which sets the
 /// body down on its supports; the next iteration resumes Newton's method from there.
 pub fn static_equilibrium(
