@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::parse;
+use common::{Edit, parse};
 
 /// CHN60 rail, EI = 6.624e6 N m².
 const EI: f64 = 2.059e11 * 3.217e-5;
@@ -112,8 +112,7 @@ fn discrete_bed_integrals_approach_the_smeared_bed() {
 
 /// A 10-DOF ICE3 coach over a 60 m discrete track with an irregular rail, with the passage
 /// criteria.
-fn car_run() -> btcs::Outcome {
-    let text = r#"speed = 70.0
+const COACH_RUN: &str = r#"speed = 70.0
         gravity = 9.81
         [track]
         rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
@@ -149,7 +148,9 @@ fn car_run() -> btcs::Outcome {
         [analysis]
         time_step = 1e-4
         duration = 0.2"#;
-    btcs::simulate(&parse(text)).unwrap()
+
+fn car_run() -> btcs::Outcome {
+    btcs::simulate(&parse(COACH_RUN)).unwrap()
 }
 
 #[test]
@@ -279,32 +280,9 @@ fn a_non_finite_criterion_is_an_error_not_a_null() {
 /// leading wheel at 25 m: wheel 1 starts inside and leaves, wheel 4 enters late. The dip lies
 /// at 12 m, on the left zone: the rear bogie's wheels cross it before they enter.
 fn zone_run() -> btcs::Outcome {
-    let text = r#"speed = 70.0
-        gravity = 9.81
-        [track]
-        rail = { type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }
-        rail_element_length = 0.3
-        sleeper_mass = 125.0
-        ballast_mass = 531.4
-        pad = { type = "direction-dependent", stiffness = 6.5e7, damping = 7.5e4, friction = 5.0e3 }
-        ballast = { type = "tensionless", stiffness = 1.3775e8, damping = 5.88e4 }
-        subgrade = { type = "kelvin-voigt", stiffness = 7.75e7, damping = 3.115e4 }
-        [[zones]]
-        name = "left"
-        length = 20.0
-        [[zones]]
-        name = "middle"
-        length = 20.0
-        [[zones]]
-        name = "right"
-        length = 20.0
-        [[vehicles]]
-        name = "coach"
-        start = 25.0
-        vehicle = { type = "car", body_mass = 47800.0, body_pitch_inertia = 1.958e6, bogie_mass = 3500.0, bogie_pitch_inertia = 1715.0, wheelset_mass = 1800.0, primary_stiffness = 2.4e6, primary_damping = 2.0e4, secondary_stiffness = 0.7e6, secondary_damping = 4.0e4, bogie_distance = 17.375, axle_base = 2.5 }
-        [contact]
-        irregularity = { type = "dip", depth = 1.5e-3, length = 1.0, start = 12.0 }
-        [[criteria]]
+    let three_zones = "[[zones]]\n        name = \"left\"\n        length = 20.0\n        [[zones]]\n        \
+        name = \"middle\"\n        length = 20.0\n        [[zones]]\n        name = \"right\"\n        length = 20.0";
+    let criteria = r#"[[criteria]]
         type = "min-contact-force"
         [[criteria]]
         type = "min-contact-force"
@@ -320,10 +298,17 @@ fn zone_run() -> btcs::Outcome {
         statistic = "max"
         window = "each-in-zone"
         name = "bed.max.in-zone"
-        [analysis]
-        time_step = 1e-4
-        duration = 0.3"#;
-    btcs::simulate(&parse(text)).unwrap()
+        [analysis]"#;
+    let text = COACH_RUN
+        .edit("[[zones]]\n        name = \"embankment\"\n        length = 60.0", three_zones)
+        .edit("start = 40.0", "start = 25.0")
+        .edit("length = 1.0, start = 44.0", "length = 1.0, start = 12.0")
+        .edit(
+            &COACH_RUN[COACH_RUN.find("[[criteria]]").unwrap()..COACH_RUN.find("[analysis]").unwrap() + 10],
+            criteria,
+        )
+        .edit("duration = 0.2", "duration = 0.3");
+    btcs::simulate(&parse(&text)).unwrap()
 }
 
 #[test]
