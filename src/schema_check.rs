@@ -164,15 +164,35 @@ fn check_alternatives(
     out: &mut Vec<Issue>,
 ) {
     let mut best: Option<Vec<Issue>> = None;
+    // What each branch expected, where it refused the value itself (its type or constant).
+    let mut expected: Vec<Option<String>> = Vec::new();
     for b in branches {
         let mut issues = Vec::new();
         check(root, b, value, path, &mut issues);
         if issues.is_empty() {
             return;
         }
+        // A `null` branch (an optional key) is no alternative to name for a value given.
+        if resolve(root, b).get("type").and_then(Value::as_str) != Some("null") {
+            expected.push(match issues.as_slice() {
+                [i] if i.path == *path => i
+                    .message
+                    .strip_prefix("expected ")
+                    .and_then(|m| m.rsplit_once(", found "))
+                    .map(|(e, _)| e.to_string()),
+                _ => None,
+            });
+        }
         if best.as_ref().is_none_or(|x| issues.len() < x.len()) {
             best = Some(issues);
         }
+    }
+    // Each alternative refused the value's very type or name: say every one that would do
+    // (`[t_from, t_to]` or "each-in-zone"), not only the first.
+    if expected.len() > 1 && expected.iter().all(Option::is_some) {
+        let all: Vec<String> = expected.into_iter().flatten().collect();
+        out.push(Issue::new(path.clone(), format!("expected {}, found {}", all.join(" or "), found(value))));
+        return;
     }
     let consts: Vec<String> = branches
         .iter()

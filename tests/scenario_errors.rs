@@ -81,6 +81,16 @@ fn bad_enum_value_lists_the_choices() {
 }
 
 #[test]
+fn a_key_of_two_forms_names_both() {
+    // A criterion's window is `[t_from, t_to]` or "each-in-zone": a misspelt name is told both.
+    let text = format!("{FRYBA}\n[[criteria]]\ntype = \"min-contact-force\"\nwindow = \"each\"\n");
+    let d = diagnostics(&text, Format::Toml);
+    let w = d.iter().find(|d| d.key.ends_with(".window")).unwrap_or_else(|| panic!("{d:#?}"));
+    assert!(w.message.contains("[t_from, t_to]") && w.message.contains("\"each-in-zone\""), "{}", w.message);
+    assert!(w.message.contains("found string \"each\"") && !w.message.contains("nothing"), "{}", w.message);
+}
+
+#[test]
 fn inconsistencies_are_located() {
     let text = FRYBA
         .edit("x = 12.5\nquantity = \"displacement\"", "x = 40.0\nquantity = \"displacement\"")

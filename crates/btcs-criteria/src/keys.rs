@@ -22,7 +22,8 @@ pub enum Window {
     EachInZone(EachInZone),
 }
 
-/// The name of [`Window::EachInZone`] in a scenario.
+/// `"each-in-zone"`: each wheel while it is inside the zone of interest (the name of
+/// [`Window::EachInZone`] in a scenario).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum EachInZone {

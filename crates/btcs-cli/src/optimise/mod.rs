@@ -281,25 +281,30 @@ pub fn optimise_with(
         );
     }
     let finalists = match &screening {
-        None => Finalists { members: Vec::new(), screened: None },
-        Some(_) => rerun_front(spec, &problem, &state, evaluator, quiet)?,
+        None => Finalists::Search,
+        Some(cheap) => rerun_front(spec, &problem, cheap.passages_per_design(), &state, evaluator, quiet)?,
     };
     finish(scenario, spec, &problem, &state, &finalists, out, quiet)
 }
 
-/// The designs the outputs describe: the search's own; or, after a screened search, its
-/// front run again on the full model (`members`, ranked among themselves) beside the same
-/// designs as screened.
-pub(super) struct Finalists {
-    members: Vec<btcs::opt::nsga2::Member>,
-    screened: Option<Vec<btcs::opt::nsga2::Member>>,
+/// The designs the outputs describe.
+pub(super) enum Finalists {
+    /// The search's own.
+    Search,
+    /// After a screened search: its front run again on the full model (`full`, ranked among
+    /// themselves), the same designs as screened, and the passages a cheap design cost.
+    Rerun {
+        full: Vec<btcs::opt::nsga2::Member>,
+        screened: Vec<btcs::opt::nsga2::Member>,
+        cheap_passages: usize,
+    },
 }
 
 impl Finalists {
     fn members<'a>(&'a self, search: &'a dyn Search) -> Vec<&'a btcs::opt::nsga2::Member> {
-        match self.screened {
-            None => search.members(),
-            Some(_) => self.members.iter().collect(),
+        match self {
+            Finalists::Search => search.members(),
+            Finalists::Rerun { full, .. } => full.iter().collect(),
         }
     }
 }
@@ -310,6 +315,7 @@ impl Finalists {
 fn rerun_front(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
+    cheap_passages: usize,
     state: &StudyState,
     evaluator: &dyn Evaluator,
     quiet: bool,
@@ -334,5 +340,5 @@ fn rerun_front(
             );
         }
     }
-    Ok(Finalists { members, screened: Some(picked.into_iter().cloned().collect()) })
+    Ok(Finalists::Rerun { full: members, screened: picked.into_iter().cloned().collect(), cheap_passages })
 }

@@ -139,11 +139,12 @@ pub(super) fn write_results(
     })
     .map_err(|e| format!("pareto.csv: {e}"))?;
     write_atomically(&stage.join("pareto.csv"), &csv)?;
-    if let Some(screened) = &finalists.screened {
-        write_atomically(
-            &stage.join("screening.csv"),
-            &screening_csv(problem, screened, &finalists.members)?,
-        )?;
+    let rerun = match finalists {
+        Finalists::Rerun { full, screened, cheap_passages } => Some((full, screened, *cheap_passages)),
+        Finalists::Search => None,
+    };
+    if let Some((full, screened, _)) = rerun {
+        write_atomically(&stage.join("screening.csv"), &screening_csv(problem, screened, full)?)?;
     }
     let chosen = compromise(&members).ok_or("the study has no designs")?;
     // The compromise's controlling functions: x, value per knot.
@@ -184,8 +185,7 @@ pub(super) fn write_results(
     crate::plot::register_font();
     let units: Vec<(String, String)> =
         runs[0].1.criteria.iter().map(|c| (c.name.clone(), c.unit.clone())).collect();
-    let figs =
-        figures(stage, problem, &members, finalists.screened.is_some(), chosen, &state.history, &units)?;
+    let figs = figures(stage, problem, &members, rerun.is_some(), chosen, &state.history, &units)?;
     // report.md
     let mut r = format!("# Optimisation: {}\n\n", scenario.title);
     let _ = writeln!(
@@ -197,8 +197,8 @@ pub(super) fn write_results(
         front.len(),
         front.iter().filter(|m| feasible(m)).count()
     );
-    if let (Some(screened), Some(screening)) = (&finalists.screened, &spec.screening) {
-        screening_paragraph(&mut r, scenario, screening, problem, screened, &finalists.members);
+    if let (Some((full, screened, cheap_passages)), Some(screening)) = (rerun, &spec.screening) {
+        screening_paragraph(&mut r, scenario, screening, problem, cheap_passages, screened, full);
     }
     let _ = writeln!(
         r,
@@ -400,6 +400,7 @@ fn screening_paragraph(
     scenario: &btcs::Scenario,
     screening: &btcs::optimise::Screening,
     problem: &ScenarioProblem,
+    cheap_passages: usize,
     screened: &[Member],
     full: &[Member],
 ) {
@@ -434,7 +435,7 @@ fn screening_paragraph(
         r,
         "Screening: the search ran on a cheaper model ({}, {} passage(s) a design); its first front's {} design(s) were run again on the full model, and only the full model's values are reported (`pareto.csv`; both side by side in `screening.csv`; `history.csv` and its figure follow the search on the cheaper model). Feasible on both models: {kept} of {} screened-feasible; the largest change of an objective from the cheap to the full model: {}.\n",
         model.join(", "),
-        problem.screening().map_or(0, |p| p.passages_per_design()),
+        cheap_passages,
         screened.len(),
         screened.iter().filter(|m| feasible(m)).count(),
         changes.join(", ")
