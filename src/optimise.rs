@@ -15,7 +15,8 @@ use btcs_opt::{Constraint, DesignVariable, Domain, Evaluation, EvaluationError, 
 use crate::scenario::Scenario;
 use crate::study::parse_variable;
 pub use crate::study::{
-    Aggregate, LoadCase, ObjectiveSpec, OptimiseSpec, Screening, SenseSpec, StudyContext, TOTAL_VARIATION,
+    Aggregate, LoadCase, ObjectiveSpec, OptimiseSpec, Screening, SenseSpec, Simplify, StudyContext,
+    TOTAL_VARIATION,
 };
 
 /// A scenario bound to its study.
@@ -168,17 +169,59 @@ impl ScenarioProblem {
         self.spec.cases.iter().map(|c| c.realisations.unwrap_or(1)).sum()
     }
 
+    /// The optimised functions, each once, in the order of their first variable.
+    fn functions(&self) -> Vec<ControlFunction> {
+        let mut functions: Vec<ControlFunction> = Vec::new();
+        for &(f, _) in &self.slots {
+            if !functions.contains(&f) {
+                functions.push(f);
+            }
+        }
+        functions
+    }
+
     /// Σ|vₖ₊₁ − vₖ| over each optimised function's knot values with `design` applied.
     pub fn total_variation(&self, design: &[f64]) -> f64 {
         // Over every knot of each optimised function, the fixed ones included.
         let controls = self.scenario_for(design).controls;
-        let mut functions: Vec<ControlFunction> = self.slots.iter().map(|&(f, _)| f).collect();
-        functions.dedup();
+        let functions = self.functions();
         functions
             .into_iter()
             .filter_map(|f| controls.get(f))
             .map(|c| c.values.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
             .sum()
+    }
+}
+
+impl ScenarioProblem {
+    /// The design `design` smoothed to `s` ∈ [0, 1] along the total-variation path: each
+    /// optimised function's knot values (the fixed knots held) denoised with the weight
+    /// s · λ_f ([`btcs_opt::simplify::tv_denoise`]), λ_f the weight that would flatten that
+    /// function's values with nothing held, so one s smooths γ, δ and α alike whatever their
+    /// units; then every variable snapped to its domain (the catalogue's nearest grade).
+    /// s = 0 is `design` itself.
+    pub fn smoothed(&self, design: &[f64], s: f64) -> Vec<f64> {
+        use btcs_opt::simplify::{tv_denoise, tv_flattening_weight};
+        let controls = self.scenario_for(design).controls;
+        let mut out = design.to_vec();
+        let functions = self.functions();
+        for function in functions {
+            let Some(c) = controls.get(function) else { continue };
+            // Which knots are design variables, and where in the design vector.
+            let mut fixed = vec![true; c.values.len()];
+            for &(f, k) in &self.slots {
+                if f == function && k < fixed.len() {
+                    fixed[k] = false;
+                }
+            }
+            let smooth = tv_denoise(&c.values, &fixed, s * tv_flattening_weight(&c.values));
+            for (i, &(f, k)) in self.slots.iter().enumerate() {
+                if f == function {
+                    out[i] = self.variables[i].domain.nearest(smooth[k]);
+                }
+            }
+        }
+        out
     }
 }
 

@@ -90,7 +90,48 @@ pub struct OptimiseSpec {
     /// written, whose results the outputs report. Default none: every passage on the full model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub screening: Option<Screening>,
+    /// A search for a technically reasonable version of the compromise (the reference paper's
+    /// figures 10–11): designs along the total-variation smoothing path of its controlling
+    /// functions, run on the full model, the smoothest one kept whose objectives stay within
+    /// `simplest_within` of the compromise's with every constraint held. Default none: the
+    /// simplest design is chosen among the designs the search evaluated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simplify: Option<Simplify>,
 }
+
+/// The search for a simpler design near the compromise (`[optimise.simplify]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Simplify {
+    /// Rounds of designs, each narrowing the bracket on the path (default 3).
+    #[serde(default = "default_simplify_rounds")]
+    #[schemars(extend("minimum" = 1, "maximum" = 20))]
+    pub rounds: usize,
+    /// Designs per round, evaluated together (default 4; the count, not the thread count,
+    /// fixes the result).
+    #[serde(default = "default_simplify_designs")]
+    #[schemars(extend("minimum" = 1, "maximum" = 64))]
+    pub designs_per_round: usize,
+}
+
+impl Default for Simplify {
+    fn default() -> Self {
+        Self { rounds: default_simplify_rounds(), designs_per_round: default_simplify_designs() }
+    }
+}
+
+fn default_simplify_rounds() -> usize {
+    3
+}
+
+fn default_simplify_designs() -> usize {
+    4
+}
+
+/// Most rounds of the search for a simpler design.
+pub const MAX_SIMPLIFY_ROUNDS: usize = 20;
+/// Most designs per round of that search.
+pub const MAX_SIMPLIFY_DESIGNS: usize = 64;
 
 /// The cheaper model a study searches on (`[optimise.screening]`); each entry left out keeps
 /// the full model's value.
@@ -235,6 +276,7 @@ impl OptimiseSpec {
             ));
         }
         let mut controls = scenario.controls.clone();
+        let mut seen: Vec<(String, usize)> = Vec::new();
         for (i, entry) in self.variables.iter().enumerate() {
             let at = path.key("variables").index(i);
             let (name, knots) = match parse_variable(entry) {
@@ -267,6 +309,23 @@ impl OptimiseSpec {
                         ));
                     } else if knots.as_ref().is_some_and(|k| k.is_empty()) {
                         v.push(Issue::new(at, "the knot list is empty"));
+                    } else {
+                        // One design variable per knot: a knot listed twice would be two
+                        // variables of which the last one silently wins.
+                        let mut twice = None;
+                        for k in knots.clone().unwrap_or_else(|| (0..n).collect()) {
+                            if seen.contains(&(name.clone(), k)) {
+                                twice = twice.or(Some(k));
+                            } else {
+                                seen.push((name.clone(), k));
+                            }
+                        }
+                        if let Some(k) = twice {
+                            v.push(Issue::new(
+                                at,
+                                format!("knot {k} of {name} is already a design variable (listed twice)"),
+                            ));
+                        }
                     }
                 }
             }
@@ -337,6 +396,24 @@ impl OptimiseSpec {
         }
         if let Some(screening) = &self.screening {
             v.extend(screening.validate(scenario, &path.key("screening")));
+        }
+        if let Some(simplify) = &self.simplify {
+            let at = path.key("simplify");
+            if simplify.rounds == 0 || simplify.rounds > MAX_SIMPLIFY_ROUNDS {
+                v.push(Issue::new(
+                    at.key("rounds"),
+                    format!("expected 1 … {MAX_SIMPLIFY_ROUNDS} rounds, found {}", simplify.rounds),
+                ));
+            }
+            if simplify.designs_per_round == 0 || simplify.designs_per_round > MAX_SIMPLIFY_DESIGNS {
+                v.push(Issue::new(
+                    at.key("designs_per_round"),
+                    format!(
+                        "expected 1 … {MAX_SIMPLIFY_DESIGNS} designs per round, found {}",
+                        simplify.designs_per_round
+                    ),
+                ));
+            }
         }
         for (list, cases) in [("cases", &self.cases), ("checks", &self.checks)] {
             let mut seen = Vec::new();

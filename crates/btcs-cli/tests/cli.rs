@@ -888,6 +888,29 @@ fn a_screened_search_reports_its_front_on_the_full_model() {
     let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume", "-q"]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(table("pareto.csv").1, pareto);
+    // The full model's outcomes are remembered as they arrive (after-search.json), so a
+    // resumed run does not run them again: marked by hand, the file's value is the one reported.
+    let memory = out.join("after-search.json");
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&memory).unwrap()).unwrap();
+    let entries = doc["entries"].as_array_mut().unwrap();
+    assert_eq!(entries.len(), screened.len(), "one entry per design run again");
+    entries[0]["evaluation"]["objectives"][0] = serde_json::json!(123.25);
+    let marked: Vec<String> =
+        entries[0]["design"].as_array().unwrap().iter().map(|v| v.to_string()).collect();
+    std::fs::write(&memory, doc.to_string()).unwrap();
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (sh2, rows2) = table("screening.csv");
+    let row = rows2
+        .iter()
+        .find(|r| (0..3).all(|k| r[k].parse::<f64>().unwrap() == marked[k].parse::<f64>().unwrap()))
+        .expect("the marked design in screening.csv");
+    assert_eq!(num(row, col(&sh2, "d21_full")), 123.25, "the remembered outcome, not a new passage");
+    // A fresh start (--force) forgets them.
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force", "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(table("pareto.csv").1, pareto);
     // A screening model finer than the full one, or equal to it, is refused before any run.
     for (bad, key) in [
         ("time_step = 1e-4", "optimise.screening.time_step"),
@@ -896,6 +919,91 @@ fn a_screened_search_reports_its_front_on_the_full_model() {
         ("reevaluate = 3", "optimise.screening"),
     ] {
         std::fs::write(&file, format!("{TINY_STUDY}[optimise.screening]\n{bad}\n")).unwrap();
+        let o = btcs(&["check", file.to_str().unwrap()]);
+        let said = unwrapped(&o.stderr);
+        assert!(!o.status.success() && said.contains(key), "{bad}: {said}");
+    }
+}
+
+#[test]
+fn a_smoothed_compromise_is_kept_only_within_the_tolerance() {
+    // The compromise's γ smoothed along its total-variation path, each design run on the
+    // model: kept only when feasible with every objective within 30 % of the compromise's.
+    let dir = scratch("simplify");
+    let file = dir.join("study.toml");
+    let study = format!(
+        "{TINY_STUDY}simplest_within = 0.3\n[optimise.simplify]\nrounds = 2\ndesigns_per_round = 3\n"
+    );
+    std::fs::write(&file, &study).unwrap();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", a.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let read = |p: &std::path::Path| std::fs::read_to_string(p).unwrap();
+    let rows = |t: &str| -> Vec<Vec<String>> {
+        t.lines().map(|l| l.split(',').map(str::to_string).collect()).collect()
+    };
+    let table = rows(&read(&a.join("simplify.csv")));
+    let header = &table[0];
+    let col = |n: &str| header.iter().position(|c| c == n).unwrap_or_else(|| panic!("{n} in {header:?}"));
+    let trials = &table[1..];
+    assert!((1..=6).contains(&trials.len()), "{trials:?}");
+    // The compromise's objectives, from pareto.csv (the row of compromise-gamma.csv's values).
+    let gamma_of = |csv: &str| -> Vec<f64> {
+        csv.lines()
+            .filter(|l| l.starts_with("gamma,"))
+            .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+            .collect()
+    };
+    let compromise = gamma_of(&read(&a.join("compromise.csv")));
+    let pareto = rows(&read(&a.join("pareto.csv")));
+    let row = pareto[1..]
+        .iter()
+        .find(|r| (0..3).all(|k| r[k].parse::<f64>().unwrap() == compromise[k]))
+        .expect("the compromise in pareto.csv");
+    let (d21, d23) = (row[3].parse::<f64>().unwrap(), row[4].parse::<f64>().unwrap());
+    let tv = |g: &[f64]| g.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>();
+    let num = |r: &[String], n: &str| r[col(n)].parse::<f64>().unwrap();
+    let mut least = tv(&compromise);
+    for r in trials {
+        let within = num(r, "d21") <= d21 * 1.3 && num(r, "d23") <= d23 * 1.3;
+        let feasible = num(r, "violation") == 0.0;
+        assert_eq!(r[col("accepted")] == "true", within && feasible, "{r:?}");
+        let g: Vec<f64> = (0..3).map(|k| num(r, &format!("gamma[{k}]"))).collect();
+        assert!((num(r, "total_variation") - tv(&g)).abs() < 1e-12);
+        if within && feasible {
+            least = least.min(tv(&g));
+        }
+    }
+    // The simplest design is the least varied accepted one (or a simpler design of the search).
+    let simplest = gamma_of(&read(&a.join("simplest.csv")));
+    assert!(tv(&simplest) <= least + 1e-12, "{simplest:?}: {} against {least}", tv(&simplest));
+    let report = read(&a.join("report.md"));
+    assert!(report.contains("### Smoothing the compromise"), "{report}");
+    // The values recorded are the passage's own: the kept design run by `btcs simulate`.
+    if let Some(kept) = trials.iter().find(|r| {
+        let g: Vec<f64> = (0..3).map(|k| num(r, &format!("gamma[{k}]"))).collect();
+        g == simplest
+    }) {
+        let run = dir.join("kept");
+        let set = format!("gamma={}", a.join("simplest.csv").display());
+        let o =
+            btcs(&["simulate", file.to_str().unwrap(), "--set", &set, "--out", run.to_str().unwrap(), "-q"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let summary: serde_json::Value = serde_json::from_str(&read(&run.join("summary.json"))).unwrap();
+        let ran = summary["criteria"]["d21"]["value"].as_f64().unwrap();
+        assert!((ran - num(kept, "d21")).abs() <= 1e-12 * ran.abs(), "{ran} against {}", num(kept, "d21"));
+    }
+    // One thread gives the same path, bit for bit.
+    let o = btcs(&["optimise", file.to_str().unwrap(), "--out", b.to_str().unwrap(), "-q", "--jobs", "1"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(read(&a.join("simplify.csv")), read(&b.join("simplify.csv")));
+    // Rounds and batch sizes out of range are refused before any run.
+    for (bad, key) in [
+        ("rounds = 0", "optimise.simplify.rounds"),
+        ("designs_per_round = 65", "optimise.simplify.designs_per_round"),
+        ("step = 2", "optimise.simplify"),
+    ] {
+        std::fs::write(&file, format!("{TINY_STUDY}[optimise.simplify]\n{bad}\n")).unwrap();
         let o = btcs(&["check", file.to_str().unwrap()]);
         let said = unwrapped(&o.stderr);
         assert!(!o.status.success() && said.contains(key), "{bad}: {said}");

@@ -13,7 +13,9 @@
 //! sorting, crowding and hypervolume; compass search, [`pattern`]; ParEGO on Gaussian-process
 //! models, [`parego`] on [`gp`], for studies of few, costly designs), the choice of designs
 //! from a final population ([`select`]), multi-fidelity screening ([`screening`]: a search on a
-//! cheap model, its front run again on the full one), a serialisable generator ([`rng`]) and standard test
+//! cheap model, its front run again on the full one), a simpler version of the compromise
+//! ([`simplify`]), an evaluator that remembers the work after a search for `--resume`
+//! ([`remember`]), a serialisable generator ([`rng`]) and standard test
 //! problems ([`test_problems`]). The controlling functions γ(x), δ(x), α(x) become [`DesignVariable`]s
 //! in the layer that binds a scenario to a [`Problem`].
 
@@ -27,10 +29,12 @@ pub mod nsga2;
 pub mod parego;
 pub mod pareto;
 pub mod pattern;
+pub mod remember;
 pub mod rng;
 pub mod screening;
 pub mod search;
 pub mod select;
+pub mod simplify;
 pub mod study;
 pub mod test_problems;
 

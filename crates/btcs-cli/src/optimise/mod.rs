@@ -19,6 +19,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use btcs::opt::evaluator::{Evaluator, Threads};
+use btcs::opt::remember::Remembering;
 use btcs::opt::search::{self, Search, SearchSettings};
 use btcs::opt::study::{FileCheckpoint, HistoryRow, Observer, Study, StudyEnd, StudyError, StudyState};
 use btcs::opt::{Problem, select};
@@ -37,6 +38,9 @@ fn digest(s: &btcs::Scenario) -> u64 {
     let text = serde_json::to_string(s).unwrap_or_default();
     text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
+
+/// The file of the evaluations after the search (a screened front's, the smoothing path's).
+const AFTER_SEARCH: &str = "after-search.json";
 
 /// Writes `text` to `path` through a temporary file and a rename.
 fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
@@ -280,11 +284,72 @@ pub fn optimise_with(
             state.evaluations * passages_per_design
         );
     }
+    // What follows the search runs on the full model through an evaluator that remembers each
+    // outcome in `after-search.json`, so that `--resume` after a kill here repeats none of it.
+    let after = Remembering::open(evaluator, out.join(AFTER_SEARCH), digest(scenario), resume);
     let finalists = match &screening {
         None => Finalists::Search,
-        Some(cheap) => rerun_front(spec, &problem, cheap.passages_per_design(), &state, evaluator, quiet)?,
+        Some(cheap) => rerun_front(spec, &problem, cheap.passages_per_design(), &state, &after, quiet)?,
     };
-    finish(scenario, spec, &problem, &state, &finalists, out, quiet)
+    let simplified = simplify_compromise(spec, &problem, &state, &finalists, &after, quiet);
+    if let (Some(e), false) = (after.write_error.lock().ok().and_then(|e| e.clone()), quiet) {
+        eprintln!(
+            "btcs: warning: the evaluations after the search could not be remembered for --resume: {e}"
+        );
+    }
+    finish(scenario, spec, &problem, &state, &finalists, simplified.as_ref(), out, quiet)
+}
+
+/// With `[optimise.simplify]`: designs along the smoothing path of the compromise's
+/// controlling functions, run on the full model (`btcs_opt::simplify`); `None` without the
+/// table or without a feasible compromise (no design can then be acceptable). Its designs
+/// follow from the checkpoint, so `--resume` asks for the same ones and `evaluator` (which
+/// remembers) answers those already run.
+fn simplify_compromise(
+    spec: &OptimiseSpec,
+    problem: &ScenarioProblem,
+    state: &StudyState,
+    finalists: &Finalists,
+    evaluator: &dyn Evaluator,
+    quiet: bool,
+) -> Option<btcs::opt::simplify::Simplified> {
+    let how = spec.simplify.as_ref()?;
+    let members = finalists.members(state.optimizer.as_ref());
+    let chosen = select::compromise(&members).filter(|m| feasible(m))?;
+    if !quiet {
+        eprintln!(
+            "btcs: smoothing the compromise's functions: at most {} rounds of {} designs ({} passages each)",
+            how.rounds,
+            how.designs_per_round,
+            problem.passages_per_design()
+        );
+    }
+    let progress = StudyProgress::stage(quiet, "simpler designs near the compromise");
+    let settings = btcs::opt::simplify::SimplifySettings {
+        rounds: how.rounds,
+        per_round: how.designs_per_round,
+        within: spec.simplest_within,
+    };
+    let found = btcs::opt::simplify::simplify(
+        problem,
+        evaluator,
+        chosen,
+        &|s| problem.smoothed(&chosen.design, s),
+        &|d| problem.total_variation(d),
+        settings,
+        &|k, n| progress.evaluated(k, n),
+    );
+    progress.bar.finish_and_clear();
+    if !quiet {
+        for t in found.trials.iter().filter(|t| t.failure.is_some()) {
+            eprintln!(
+                "btcs: warning: a smoothed design (s = {:.4}) could not be evaluated: {}",
+                t.s,
+                t.failure.as_deref().unwrap_or_default()
+            );
+        }
+    }
+    Some(found)
 }
 
 /// The designs the outputs describe.
@@ -309,9 +374,9 @@ impl Finalists {
     }
 }
 
-/// The screened search's first front run again on the full model `problem`. Not
-/// checkpointed: a run killed here repeats these passages on `--resume` (the search itself
-/// is not repeated), with the same result.
+/// The screened search's first front run again on the full model `problem`; after a kill
+/// here `--resume` asks for the same designs, and `evaluator` (which remembers) answers those
+/// already run.
 fn rerun_front(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,

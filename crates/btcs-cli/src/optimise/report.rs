@@ -11,6 +11,7 @@ use btcs::optimise::{OptimiseSpec, ScenarioProblem};
 use super::figures::figures;
 use btcs::model::controls::ControlFunction;
 use btcs::opt::select::{compromise, simplest};
+use btcs::opt::simplify::Simplified;
 
 use super::*;
 
@@ -22,6 +23,7 @@ pub(super) fn finish(
     problem: &ScenarioProblem,
     state: &StudyState,
     finalists: &Finalists,
+    simplified: Option<&Simplified>,
     out: &Path,
     quiet: bool,
 ) -> Result<(), String> {
@@ -36,7 +38,7 @@ pub(super) fn finish(
     }
     let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
     std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
-    if let Err(e) = write_results(scenario, spec, problem, state, finalists, &stage)
+    if let Err(e) = write_results(scenario, spec, problem, state, finalists, simplified, &stage)
         .and_then(|()| publish(&stage, out, state))
     {
         let _ = std::fs::remove_dir_all(&stage);
@@ -106,6 +108,7 @@ pub(super) fn write_results(
     problem: &ScenarioProblem,
     state: &StudyState,
     finalists: &Finalists,
+    simplified: Option<&Simplified>,
     stage: &Path,
 ) -> Result<(), String> {
     let opt: &dyn Search = state.optimizer.as_ref();
@@ -218,7 +221,13 @@ pub(super) fn write_results(
         "Controlling functions of the compromise (`compromise.csv`): {}.\n",
         design_list(problem, &chosen.design)
     );
-    let simple = simplest(&members, chosen, spec.simplest_within, &|d| problem.total_variation(d));
+    // Among the search's designs and, with [optimise.simplify], those of the smoothing path
+    // (the same rule accepts both: feasible, every objective within the tolerance).
+    let mut candidates = members.clone();
+    if let Some(found) = simplified {
+        candidates.extend(found.trials.iter().map(|t| &t.member));
+    }
+    let simple = simplest(&candidates, chosen, spec.simplest_within, &|d| problem.total_variation(d));
     let _ = writeln!(
         r,
         "Simplest design within {:.0} % of the compromise in every objective (least total variation of the knot values: {:.4} against the compromise's {:.4}; `simplest.csv`): {}.\n",
@@ -227,6 +236,10 @@ pub(super) fn write_results(
         problem.total_variation(&chosen.design),
         design_list(problem, &simple.design)
     );
+    if let Some(found) = simplified {
+        write_atomically(&stage.join("simplify.csv"), &simplify_csv(problem, found)?)?;
+        simplify_paragraph(&mut r, problem, spec, chosen, simple, found);
+    }
     write_atomically(
         &stage.join("simplest.csv"),
         &functions_csv(&problem.scenario_for(&simple.design), None),
@@ -440,4 +453,78 @@ fn screening_paragraph(
         screened.iter().filter(|m| feasible(m)).count(),
         changes.join(", ")
     );
+}
+
+/// `simplify.csv`: every design of the smoothing path, with s, its total variation, values,
+/// and whether it was accepted.
+fn simplify_csv(problem: &ScenarioProblem, found: &Simplified) -> Result<String, String> {
+    let header: Vec<String> = ["s".to_string(), "total_variation".into()]
+        .into_iter()
+        .chain(problem.variables().iter().map(|v| v.name.clone()))
+        .chain(problem.objectives().iter().map(|o| o.name.clone()))
+        .chain(problem.constraints().iter().map(|c| format!("constraint_{}", c.name)))
+        .chain(["violation".to_string(), "accepted".into(), "failure".into()])
+        .collect();
+    let n_con = problem.constraints().len();
+    btcs::table::to_string(|t| {
+        t.row(&header)?;
+        for trial in &found.trials {
+            let m = &trial.member;
+            t.cell(trial.s)?;
+            t.cell(trial.complexity)?;
+            let constraints =
+                (0..n_con).map(|k| m.evaluation.constraints.get(k).copied().unwrap_or(f64::NAN));
+            for v in m.design.iter().chain(&m.evaluation.objectives).copied().chain(constraints) {
+                t.cell(v)?;
+            }
+            t.cell(m.violation)?;
+            t.cell(trial.accepted)?;
+            t.cell(trial.failure.as_deref().unwrap_or(""))?;
+            t.end_row()?;
+        }
+        Ok(())
+    })
+    .map_err(|e| format!("simplify.csv: {e}"))
+}
+
+/// The report's account of the smoothing path: what was tried, what was kept.
+fn simplify_paragraph(
+    r: &mut String,
+    problem: &ScenarioProblem,
+    spec: &OptimiseSpec,
+    chosen: &Member,
+    simple: &Member,
+    found: &Simplified,
+) {
+    let accepted = found.trials.iter().filter(|t| t.accepted).count();
+    let _ = writeln!(
+        r,
+        "### Smoothing the compromise (`[optimise.simplify]`, `simplify.csv`)\n\n{} designs along the total-variation path of the compromise's functions (s = 0 the compromise, s = 1 each function flattened as far as its fixed knots allow, values snapped to their catalogue) were run on the full model; {accepted} kept every constraint and every objective within {:.0} % of the compromise's.\n\n| s | total variation | {} | feasible | accepted |\n|---:|---:|{}---|---|",
+        found.trials.len(),
+        100.0 * spec.simplest_within,
+        problem.objectives().iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(" | "),
+        "---:|".repeat(problem.objectives().len()),
+    );
+    let row = |r: &mut String, s: &str, m: &Member, accepted: &str| {
+        let values: Vec<String> = m.evaluation.objectives.iter().map(|v| format!("{v:.5e}")).collect();
+        let _ = writeln!(
+            r,
+            "| {s} | {:.4} | {} | {} | {accepted} |",
+            problem.total_variation(&m.design),
+            values.join(" | "),
+            if feasible(m) { "yes" } else { "no" }
+        );
+    };
+    row(r, "0 (compromise)", chosen, "–");
+    for t in &found.trials {
+        let mark = if std::ptr::eq(&t.member, simple) {
+            "**kept**"
+        } else if t.accepted {
+            "yes"
+        } else {
+            "no"
+        };
+        row(r, &format!("{:.4}", t.s), &t.member, mark);
+    }
+    let _ = writeln!(r);
 }
