@@ -110,9 +110,15 @@ def total_variation(points):
     return sum(abs(b - a) for a, b in zip(v, v[1:]))
 
 
-def gamma_plot(ax, points, title):
+def gamma_plot(ax, points, title, behind=None):
+    if behind is not None:
+        # The compromise, faint, behind the design it was smoothed from.
+        bx, bv = zip(*behind)
+        ax.plot(bx, bv, "o-", ms=2, color="0.75", lw=0.8, label="compromise")
     x, v = zip(*points)
-    ax.plot(x, v, "o-", ms=3)
+    ax.plot(x, v, "o-", ms=3, label="this design" if behind is not None else None)
+    if behind is not None:
+        ax.legend(fontsize=7, loc="upper right")
     ax.axhline(1.0, color="0.6", lw=0.6)
     for edge in (250.0, 282.0, 314.0, 346.0):
         ax.axvline(edge, color="0.8", lw=0.6)
@@ -221,12 +227,12 @@ def main():
 
     functions = compromise_rows(out)
     simplest = function_rows(out / "simplest.csv")
-    for name, points, label in (
-        ("fig10", functions["gamma"], "Fig. 10: γ(x) of the compromise"),
-        ("fig11", simplest["gamma"], "Fig. 11: γ(x) of the simplest design within 2 %"),
+    for name, points, label, behind in (
+        ("fig10", functions["gamma"], "Fig. 10: γ(x) of the compromise", None),
+        ("fig11", simplest["gamma"], "Fig. 11: γ(x) of the simplest design within 2 %", functions["gamma"]),
     ):
         fig, ax = plt.subplots(figsize=(7, 2.8))
-        gamma_plot(ax, points, label)
+        gamma_plot(ax, points, label, behind)
         fig.tight_layout()
         fig.savefig(figs / f"{name}.png", dpi=120)
 

@@ -167,11 +167,12 @@ fn genes_of(variables: &[DesignVariable], design: &[f64]) -> Vec<f64> {
 /// round-off for the knot counts of a controlling function (tens to a few hundred).
 pub fn tv_denoise(values: &[f64], fixed: &[bool], lambda: f64) -> Vec<f64> {
     let n = values.len();
-    assert_eq!(fixed.len(), n, "one flag per value");
-    if n < 2 || !(lambda > 0.0) {
+    // λ ≤ 0 or NaN: nothing to smooth.
+    if n < 2 || lambda.is_nan() || lambda <= 0.0 {
         return values.to_vec();
     }
-    let c: Vec<f64> = fixed.iter().map(|&f| if f { 0.0 } else { 1.0 }).collect();
+    // A value without a flag is free.
+    let c: Vec<f64> = (0..n).map(|i| if fixed.get(i) == Some(&true) { 0.0 } else { 1.0 }).collect();
     let dv: Vec<f64> = values.windows(2).map(|w| w[1] - w[0]).collect();
     // Row j of A = D C Dᵀ: A_jj = c_j + c_{j+1}, A_{j,j±1} = −c (the shared value's weight).
     let mut p = vec![0.0; n - 1];

@@ -297,7 +297,14 @@ pub fn optimise_with(
             "btcs: warning: the evaluations after the search could not be remembered for --resume: {e}"
         );
     }
-    finish(scenario, spec, &problem, &state, &finalists, simplified.as_ref(), out, quiet)
+    finish(scenario, spec, &problem, &state, &AfterSearch { finalists, simplified }, out, quiet)
+}
+
+/// What the outputs describe after the search: its finalists, and the smoothing path of the
+/// compromise when the study asks for one.
+pub(super) struct AfterSearch {
+    finalists: Finalists,
+    simplified: Option<btcs::opt::simplify::Simplified>,
 }
 
 /// With `[optimise.simplify]`: designs along the smoothing path of the compromise's

@@ -22,8 +22,7 @@ pub(super) fn finish(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
     state: &StudyState,
-    finalists: &Finalists,
-    simplified: Option<&Simplified>,
+    after: &AfterSearch,
     out: &Path,
     quiet: bool,
 ) -> Result<(), String> {
@@ -38,7 +37,7 @@ pub(super) fn finish(
     }
     let stage = out.join(format!("{STAGE_PREFIX}{}", std::process::id()));
     std::fs::create_dir(&stage).map_err(|e| format!("{}: {e}", stage.display()))?;
-    if let Err(e) = write_results(scenario, spec, problem, state, finalists, simplified, &stage)
+    if let Err(e) = write_results(scenario, spec, problem, state, after, &stage)
         .and_then(|()| publish(&stage, out, state))
     {
         let _ = std::fs::remove_dir_all(&stage);
@@ -107,10 +106,10 @@ pub(super) fn write_results(
     spec: &OptimiseSpec,
     problem: &ScenarioProblem,
     state: &StudyState,
-    finalists: &Finalists,
-    simplified: Option<&Simplified>,
+    after: &AfterSearch,
     stage: &Path,
 ) -> Result<(), String> {
+    let (finalists, simplified) = (&after.finalists, after.simplified.as_ref());
     let opt: &dyn Search = state.optimizer.as_ref();
     let members = finalists.members(opt);
     // pareto.csv: the first front, feasible or not.
