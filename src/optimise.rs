@@ -236,11 +236,19 @@ impl Problem for ScenarioProblem {
         &self.constraints
     }
     fn evaluate(&self, design: &[f64]) -> Result<Evaluation, EvaluationError> {
-        let mut per_case: Vec<Vec<crate::pipeline::CriterionValue>> = Vec::new();
-        for (name, s) in self.cases_for(design) {
-            let o = crate::simulate(&s).map_err(|e| EvaluationError(format!("{name}: {e}")))?;
-            per_case.push(o.criteria);
-        }
+        // The load cases in parallel on the current rayon pool, collected in their order: a
+        // design alone (a screened front of one, a round of the smoothing path smaller than
+        // the pool) keeps every core busy, and the result is the same on any thread count.
+        // A failure is the first failing case in their order, whichever failed first in time.
+        use rayon::prelude::*;
+        let outcomes: Vec<Result<Vec<crate::pipeline::CriterionValue>, EvaluationError>> = self
+            .cases_for(design)
+            .into_par_iter()
+            .map(|(name, s)| {
+                crate::simulate(&s).map(|o| o.criteria).map_err(|e| EvaluationError(format!("{name}: {e}")))
+            })
+            .collect();
+        let per_case = outcomes.into_iter().collect::<Result<Vec<_>, _>>()?;
         let value = |case: &[crate::pipeline::CriterionValue], name: &str| {
             case.iter().find(|c| c.name == name).map_or(f64::NAN, |c| c.value)
         };

@@ -498,7 +498,7 @@ fn simplify_paragraph(
     let accepted = found.trials.iter().filter(|t| t.accepted).count();
     let _ = writeln!(
         r,
-        "### Smoothing the compromise (`[optimise.simplify]`, `simplify.csv`)\n\n{} designs along the total-variation path of the compromise's functions (s = 0 the compromise, s = 1 each function flattened as far as its fixed knots allow, values snapped to their catalogue) were run on the full model; {accepted} kept every constraint and every objective within {:.0} % of the compromise's.\n\n| s | total variation | {} | feasible | accepted |\n|---:|---:|{}---|---|",
+        "### Smoothing the compromise (`[optimise.simplify]`, `simplify.csv`)\n\n{} designs along the total-variation path of the compromise's functions (s = 0 the compromise; at s = 1 the weight that would flatten each function were none of its knots fixed; values snapped to their catalogue or bounds) were run on the full model; {accepted} kept every constraint and every objective within {:.0} % of the compromise's.\n\n| s | total variation | {} | feasible | accepted |\n|---:|---:|{}---|---|",
         found.trials.len(),
         100.0 * spec.simplest_within,
         problem.objectives().iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(" | "),
