@@ -162,27 +162,40 @@ pub(super) fn write_results(
         }
     }
     // Before and after: the scenario as written and the compromise, each with its figures;
-    // then the same pair for every check case.
-    let mut runs = Vec::new();
-    for (dir, s) in [("initial", scenario.clone()), ("compromise", best)] {
-        runs.push((dir.to_string(), full_run(&s, &stage.join(dir))?));
-    }
-    // Every load case that is not the scenario as written, and every check case.
+    // then the same pair for every load case that is not the scenario as written, and for
+    // every check case. All of them in parallel on the pool, each into its own directory,
+    // collected in this order (a failure: the first in it).
     let initial = problem.design_of(scenario);
-    let mut pairs = Vec::new();
+    let mut jobs: Vec<(std::path::PathBuf, btcs::Scenario)> =
+        vec![(stage.join("initial"), scenario.clone()), (stage.join("compromise"), best)];
+    let mut names = Vec::new();
     for (kind, before, after) in [
         ("cases", problem.distinct_cases_for(&initial), problem.distinct_cases_for(&chosen.design)),
         ("checks", problem.checks_for(&initial), problem.checks_for(&chosen.design)),
     ] {
-        for ((name, b), (_, a)) in before.iter().zip(&after) {
-            let dir = stage.join(kind).join(name);
-            pairs.push((
-                kind,
-                name.clone(),
-                full_run(b, &dir.join("initial"))?,
-                full_run(a, &dir.join("compromise"))?,
-            ));
+        for ((name, b), (_, a)) in before.into_iter().zip(after) {
+            let dir = stage.join(kind).join(&name);
+            jobs.push((dir.join("initial"), b));
+            jobs.push((dir.join("compromise"), a));
+            names.push((kind, name));
         }
+    }
+    let outcomes: Vec<Result<btcs::Outcome, String>> = {
+        use rayon::prelude::*;
+        jobs.par_iter().map(|(dir, s)| full_run(s, dir)).collect()
+    };
+    let mut outcomes = outcomes.into_iter().collect::<Result<Vec<_>, _>>()?.into_iter();
+    let mut runs = Vec::new();
+    for dir in ["initial", "compromise"] {
+        runs.push((dir.to_string(), outcomes.next().ok_or("a final run is missing")?));
+    }
+    let mut pairs = Vec::new();
+    for (kind, name) in names {
+        let (before, after) = (outcomes.next(), outcomes.next());
+        let (Some(before), Some(after)) = (before, after) else {
+            return Err("a final run is missing".into());
+        };
+        pairs.push((kind, name, before, after));
     }
     crate::plot::register_font();
     let units: Vec<(String, String)> =
