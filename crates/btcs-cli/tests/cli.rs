@@ -24,6 +24,14 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Writes `study` to `file` and asserts that `btcs check` refuses it naming `key`.
+fn refused_by_check(file: &Path, study: &str, key: &str) {
+    std::fs::write(file, study).unwrap();
+    let o = btcs(&["check", file.to_str().unwrap()]);
+    let said = unwrapped(&o.stderr);
+    assert!(!o.status.success() && said.contains(key), "{key}: {said}");
+}
+
 fn text(o: &[u8]) -> String {
     String::from_utf8_lossy(o).into_owned()
 }
@@ -918,10 +926,7 @@ fn a_screened_search_reports_its_front_on_the_full_model() {
         ("reevaluate = 0", "optimise.screening.reevaluate"),
         ("reevaluate = 3", "optimise.screening"),
     ] {
-        std::fs::write(&file, format!("{TINY_STUDY}[optimise.screening]\n{bad}\n")).unwrap();
-        let o = btcs(&["check", file.to_str().unwrap()]);
-        let said = unwrapped(&o.stderr);
-        assert!(!o.status.success() && said.contains(key), "{bad}: {said}");
+        refused_by_check(&file, &format!("{TINY_STUDY}[optimise.screening]\n{bad}\n"), key);
     }
 }
 
@@ -1003,10 +1008,7 @@ fn a_smoothed_compromise_is_kept_only_within_the_tolerance() {
         ("designs_per_round = 65", "optimise.simplify.designs_per_round"),
         ("step = 2", "optimise.simplify"),
     ] {
-        std::fs::write(&file, format!("{TINY_STUDY}[optimise.simplify]\n{bad}\n")).unwrap();
-        let o = btcs(&["check", file.to_str().unwrap()]);
-        let said = unwrapped(&o.stderr);
-        assert!(!o.status.success() && said.contains(key), "{bad}: {said}");
+        refused_by_check(&file, &format!("{TINY_STUDY}[optimise.simplify]\n{bad}\n"), key);
     }
 }
 

@@ -89,19 +89,19 @@ pub fn simplify(
     let n = settings.per_round.max(1);
     let mut lo = 0.0;
     for round in 0..settings.rounds {
-        // The nearest rejected s above the largest accepted one; 1 while untried.
+        // The nearest rejected s above the largest accepted one (none while s = 1 is untried,
+        // or once it is accepted).
         let rejected_above =
             trials.iter().filter(|t| !t.accepted && t.s > lo).map(|t| t.s).fold(f64::NAN, f64::min);
-        let (points, hi): (Vec<f64>, f64) = if rejected_above.is_nan() {
+        let points: Vec<f64> = if rejected_above.is_nan() {
             if round > 0 {
                 break; // s = 1 was accepted: nothing smoother on this path.
             }
-            ((1..=n).map(|i| lo + (1.0 - lo) * i as f64 / n as f64).collect(), 1.0)
+            (1..=n).map(|i| i as f64 / n as f64).collect()
         } else {
             let hi = rejected_above;
-            ((1..=n).map(|i| lo + (hi - lo) * i as f64 / (n + 1) as f64).collect(), hi)
+            (1..=n).map(|i| lo + (hi - lo) * i as f64 / (n + 1) as f64).collect()
         };
-        debug_assert!(hi > lo);
         // Designs the path gives again (snapping to catalogue values makes plateaus) are not
         // evaluated again.
         let mut fresh: Vec<(f64, Vec<f64>)> = Vec::new();
