@@ -10,7 +10,7 @@ mod common;
 use std::hint::black_box;
 
 use btcs::integrators::{ImplicitScheme, Integrator, Newmark, State, StepOptions};
-use btcs::model::linalg::{SolverChoice, factorise};
+use btcs::model::linalg::{BandedLdlt, LinearSolver, SolverChoice, factorise};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn linear_zone() -> btcs::Scenario {
@@ -47,6 +47,16 @@ fn bench(c: &mut Criterion) {
                 solver.solve_in_place(black_box(&mut rhs))
             })
         });
+        if choice == SolverChoice::Banded {
+            // The same factor swept one row per link: the same-run baseline of the pairs.
+            let mut one_row = BandedLdlt::new(&eff).unwrap().with_row_pairs(false);
+            g.bench_function(BenchmarkId::new("solve_only", "banded-one-row"), |b| {
+                b.iter(|| {
+                    rhs.copy_from_slice(&fresh);
+                    one_row.solve_in_place(black_box(&mut rhs))
+                })
+            });
+        }
         let options = StepOptions { solver: choice, ..StepOptions::default() };
         let mut stepper =
             Newmark::average_acceleration().prepare(&model, dt, 0.0, State::at_rest(n), &options).unwrap();

@@ -131,6 +131,14 @@ fn compare(c: &mut Criterion, group: &str, text: &str) {
             full.solve_in_place(black_box(&mut rhs))
         })
     });
+    // The same factor swept one row per link: the same-run baseline of the paired sweeps.
+    let mut one_row = BandedLdlt::new(&eff).unwrap().with_row_pairs(false);
+    g.bench_function("solve_full_one_row", |b| {
+        b.iter(|| {
+            rhs.copy_from_slice(&fresh);
+            one_row.solve_in_place(black_box(&mut rhs))
+        })
+    });
     g.bench_function("solve_sleepers_condensed", |b| {
         b.iter(|| {
             rhs.copy_from_slice(&fresh);

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use btcs::integrators::{ImplicitScheme, Integrator, Newmark, State, StepOptions};
-use btcs::model::linalg::{SolverChoice, factorise};
+use btcs::model::linalg::{BandedLdlt, LinearSolver, SolverChoice, factorise};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn scenario(elements: usize) -> btcs::Scenario {
@@ -53,6 +53,16 @@ fn bench(c: &mut Criterion) {
                     solver.solve_in_place(black_box(&mut rhs));
                 })
             });
+            if choice == SolverChoice::Banded {
+                // The same factor swept one row per link: the same-run baseline of the pairs.
+                let mut one_row = BandedLdlt::new(&eff).unwrap().with_row_pairs(false);
+                g.bench_function(BenchmarkId::new("solve_only", format!("{label}-one-row")), |b| {
+                    b.iter(|| {
+                        rhs.copy_from_slice(&fresh);
+                        one_row.solve_in_place(black_box(&mut rhs));
+                    })
+                });
+            }
         }
     }
     g.finish();

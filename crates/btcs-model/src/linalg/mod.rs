@@ -24,6 +24,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
 
+mod pairs;
+use pairs::{PairSweeps, Run};
+
 /// Compressed-column sparse matrix with `usize` indices; symmetric matrices hold both triangles.
 pub type SparseMatrix = SparseColMat<usize, f64>;
 
@@ -281,7 +284,13 @@ pub struct BandedLdlt {
     d_inv: Vec<f64>,
     /// Sweeps with fused multiply-adds ([`fused_multiply_add`]).
     fused: bool,
+    /// The coefficients of the sweeps two rows per link (`pairs.rs`), for the widths with a
+    /// fixed kernel and enough rows; `None`: one row per link.
+    pairs: Option<PairSweeps>,
 }
+
+/// The widest band with a kernel of its own width ([`BandedLdlt::solve_dispatch`]).
+const MAX_FIXED: usize = 16;
 
 /// How many of the newest unknowns a fixed-width sweep keeps in registers (see
 /// [`BandedLdlt::solve_fixed`]).
@@ -411,7 +420,19 @@ impl BandedLdlt {
                 upper[i * b + k] = lower[j * b + (i + b - j)];
             }
         }
-        Ok(Self { n, b, lower, upper, d_inv, fused: fused_multiply_add() })
+        let pairs = (b <= MAX_FIXED && n > 2 * b + 2).then(|| PairSweeps::new(n, b, &lower, &upper));
+        Ok(Self { n, b, lower, upper, d_inv, fused: fused_multiply_add(), pairs })
+    }
+
+    /// The sweeps two rows per link (`true`, the default where the band has a fixed-width
+    /// kernel) or one row per link: the two agree to round-off; for comparisons and tests.
+    pub fn with_row_pairs(mut self, on: bool) -> Self {
+        self.pairs = if on && self.b <= MAX_FIXED && self.n > 2 * self.b + 2 {
+            Some(PairSweeps::new(self.n, self.b, &self.lower, &self.upper))
+        } else {
+            None
+        };
+        self
     }
 
     /// Half band width of the factor.
@@ -497,6 +518,138 @@ impl BandedLdlt {
 }
 
 impl BandedLdlt {
+    /// [`Self::solve_fixed`] two rows per link (`pairs.rs`): the rows before the first pair
+    /// and after the last one at a time, every run of pairs with the kernel of its width.
+    /// Inlined into the copy compiled for fused multiply-adds (elsewhere `mul_add` would be
+    /// a library call).
+    #[inline(always)]
+    fn solve_pairs<const FUSED: bool>(&self, pairs: &PairSweeps, x: &mut [f64]) {
+        let (n, b) = (self.n, self.b);
+        let x = &mut x[..n];
+        macro_rules! by_width {
+            ($kernel:ident, $run:expr, $($w:literal)*) => {
+                match $run.width {
+                    $($w => $kernel::<$w, FUSED>(b, &self.d_inv, pairs, $run, x),)*
+                    w => unreachable!("a run of width {w} in a band of {b}"),
+                }
+            };
+        }
+        for i in 0..b {
+            x[i] -= band_dot(&self.lower[i * b + (b - i)..(i + 1) * b], &x[..i]);
+        }
+        for run in &pairs.fwd_runs {
+            by_width!(forward_run, run, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+        }
+        if (n - b) % 2 == 1 {
+            let i = n - 1;
+            x[i] -= band_dot(&self.lower[i * b..(i + 1) * b], &x[i - b..i]);
+        }
+        for i in (n - b..n).rev() {
+            let m = n - 1 - i;
+            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * b..i * b + m], &x[i + 1..]);
+        }
+        for run in &pairs.bwd_runs {
+            by_width!(backward_run, run, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+        }
+        if (n - b) % 2 == 1 {
+            x[0] = x[0] * self.d_inv[0] - band_dot(&self.upper[..b], &x[1..1 + b]);
+        }
+    }
+}
+
+/// The forward pairs of one run, `W` unknowns back: each pair one sum of `W` two-lane
+/// multiply-adds, the older unknowns from memory first, then the newest `NEWEST`, carried in
+/// registers (never reloaded from a store just made), oldest first.
+#[inline(always)]
+fn forward_run<const W: usize, const FUSED: bool>(
+    b: usize,
+    _d_inv: &[f64],
+    pairs: &PairSweeps,
+    run: &Run,
+    x: &mut [f64],
+) {
+    let r = NEWEST.min(W);
+    // `recent[q]` = x[i − 1 − q].
+    let mut recent = [0.0f64; NEWEST];
+    let i0 = b + 2 * run.first;
+    for (q, v) in recent.iter_mut().enumerate().take(r) {
+        *v = x[i0 - 1 - q];
+    }
+    for p in run.first..run.end {
+        let i = b + 2 * p;
+        let o = run.offset + (p - run.first) * W;
+        let c: &[[f64; 2]; W] = pairs.fwd[o..o + W].try_into().expect("W pairs");
+        let xs: &[f64; W] = x[i - W..i].try_into().expect("W entries");
+        let r0 = x[i];
+        let mut s = [r0, madd::<FUSED>(-pairs.fwd_l[p], r0, x[i + 1])];
+        for k in 0..W - r {
+            s = madd2::<FUSED>(c[k], xs[k], s);
+        }
+        for q in (0..r).rev() {
+            s = madd2::<FUSED>(c[W - 1 - q], recent[q], s);
+        }
+        shift_two(&mut recent, r, s[1], s[0]);
+        x[i] = s[0];
+        x[i + 1] = s[1];
+    }
+}
+
+/// The backward pairs of one run, `W` unknowns ahead, mirrored from [`forward_run`].
+#[inline(always)]
+fn backward_run<const W: usize, const FUSED: bool>(
+    b: usize,
+    d_inv: &[f64],
+    pairs: &PairSweeps,
+    run: &Run,
+    x: &mut [f64],
+) {
+    let n = x.len();
+    let r = NEWEST.min(W);
+    // `recent[q]` = x[i + 1 + q].
+    let mut recent = [0.0f64; NEWEST];
+    let i0 = n - b - 1 - 2 * run.first;
+    for (q, v) in recent.iter_mut().enumerate().take(r) {
+        *v = x[i0 + 1 + q];
+    }
+    for p in run.first..run.end {
+        let i = n - b - 1 - 2 * p;
+        let o = run.offset + (p - run.first) * W;
+        let e: &[[f64; 2]; W] = pairs.bwd[o..o + W].try_into().expect("W pairs");
+        let xs: &[f64; W] = x[i + 1..i + 1 + W].try_into().expect("W entries");
+        let y0 = x[i] * d_inv[i];
+        let mut s = [y0, madd::<FUSED>(-pairs.bwd_u[p], y0, x[i - 1] * d_inv[i - 1])];
+        for k in (r..W).rev() {
+            s = madd2::<FUSED>(e[k], xs[k], s);
+        }
+        for q in (0..r).rev() {
+            s = madd2::<FUSED>(e[q], recent[q], s);
+        }
+        shift_two(&mut recent, r, s[1], s[0]);
+        x[i] = s[0];
+        x[i - 1] = s[1];
+    }
+}
+
+/// `s − c·x` in both lanes (a pair's two rows), fused when `FUSED`.
+#[inline(always)]
+fn madd2<const FUSED: bool>(c: [f64; 2], x: f64, s: [f64; 2]) -> [f64; 2] {
+    [madd::<FUSED>(-c[0], x, s[0]), madd::<FUSED>(-c[1], x, s[1])]
+}
+
+/// The register window of the newest unknowns after a pair: `newest` first, then `next`,
+/// then what was there, moved on by two.
+#[inline(always)]
+fn shift_two(recent: &mut [f64; NEWEST], r: usize, newest: f64, next: f64) {
+    for q in (2..r).rev() {
+        recent[q] = recent[q - 2];
+    }
+    if r >= 2 {
+        recent[1] = next;
+    }
+    recent[0] = newest;
+}
+
+impl BandedLdlt {
     /// The sweeps with the band width known at compile time for the common widths: the
     /// per-row work is only b multiply-adds, so loop and bounds-check overhead would
     /// otherwise cost as much as the arithmetic (measured: BENCHMARKS.md, "banded solve").
@@ -504,13 +657,15 @@ impl BandedLdlt {
     fn solve_dispatch<const FUSED: bool>(&self, x: &mut [f64]) {
         macro_rules! fixed {
             ($($w:literal)*) => {
-                match self.b {
-                    $($w => self.solve_fixed::<$w, FUSED>(x),)*
+                match (self.b, &self.pairs) {
+                    (_, Some(p)) => self.solve_pairs::<FUSED>(p, x),
+                    $(($w, None) => self.solve_fixed::<$w, FUSED>(x),)*
                     _ => self.solve_any(x),
                 }
             };
         }
         fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+        // (the list ends at MAX_FIXED)
     }
 
     /// The fixed-width sweeps with fused multiply-adds, compiled for FMA3. Called only when
@@ -686,6 +841,85 @@ mod tests {
             pair.sub_mul_pairs(&xz, &mut y2);
             let gap = y1.iter().zip(&y2).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
             assert!(gap < 1e-13, "b={b}: the products differ by {gap}");
+        }
+    }
+
+    #[test]
+    fn paired_and_single_row_sweeps_agree() {
+        // Every fixed width, an even and an odd count of paired rows, and sizes just above
+        // and below where the pairs begin (n > 2b + 2).
+        for b in 1..=MAX_FIXED + 1 {
+            for n in [2 * b + 2, 2 * b + 3, 2 * b + 4, 40 + 7 * b, 41 + 7 * b] {
+                let a = spd(n, b);
+                let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+                let mut rhs = vec![0.0; n];
+                mul_vec(&a, &x, &mut rhs);
+                let single = BandedLdlt::new(&a).unwrap().with_row_pairs(false);
+                let paired = BandedLdlt::new(&a).unwrap().with_row_pairs(true);
+                assert_eq!(paired.pairs.is_some(), b <= MAX_FIXED && n > 2 * b + 2);
+                for fused in [false, fused_multiply_add()] {
+                    let (mut s, mut p) = (single.clone(), paired.clone());
+                    s.fused = fused;
+                    p.fused = fused;
+                    let (mut ys, mut yp) = (rhs.clone(), rhs.clone());
+                    s.solve_in_place(&mut ys);
+                    p.solve_in_place(&mut yp);
+                    let err = x.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                    assert!(err < 1e-13, "b={b} n={n} fused={fused}: error {err}");
+                    let gap = ys.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                    assert!(gap < 1e-14, "b={b} n={n} fused={fused}: the sweeps differ by {gap}");
+                }
+            }
+        }
+    }
+
+    /// A matrix whose rows reach back `narrow` entries, except a stretch in the middle (a
+    /// bridge deck) that reaches `wide`, and one row that reaches the whole band.
+    fn variable_band(n: usize, narrow: usize, wide: usize) -> SparseMatrix {
+        let mut e = Vec::new();
+        for i in 0..n {
+            let reach = if (n / 3..n / 2).contains(&i) {
+                wide
+            } else if i == n - 7 {
+                wide + 2
+            } else {
+                narrow
+            };
+            e.push((i, i, 4.0 + reach as f64 * 2.0 + (i % 3) as f64));
+            for k in 1..=reach.min(i) {
+                let v = -1.0 / (k as f64 + (i % 5) as f64);
+                e.push((i, i - k, v));
+                e.push((i - k, i, v));
+            }
+        }
+        sparse_from_triplets(n, &e).unwrap()
+    }
+
+    #[test]
+    fn runs_of_pairs_follow_the_local_band() {
+        for (n, narrow, wide) in [(400, 2, 9), (401, 3, 10), (999, 5, 12), (300, 1, 4), (257, 4, 4)] {
+            let a = variable_band(n, narrow, wide);
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+            let mut rhs = vec![0.0; n];
+            mul_vec(&a, &x, &mut rhs);
+            let single = BandedLdlt::new(&a).unwrap().with_row_pairs(false);
+            let paired = BandedLdlt::new(&a).unwrap();
+            let pairs = paired.pairs.as_ref().expect("paired sweeps");
+            // The narrow stretches are swept narrower than the band.
+            assert!(pairs.fwd_runs.iter().any(|r| r.width < paired.half_bandwidth()) || narrow == wide);
+            assert!(pairs.fwd_runs.iter().chain(&pairs.bwd_runs).all(|r| r.width <= paired.half_bandwidth()));
+            for fused in [false, fused_multiply_add()] {
+                let (mut s, mut p) = (single.clone(), paired.clone());
+                s.fused = fused;
+                p.fused = fused;
+                let (mut ys, mut yp) = (rhs.clone(), rhs.clone());
+                s.solve_in_place(&mut ys);
+                p.solve_in_place(&mut yp);
+                let err = x.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-13, "n={n} {narrow}/{wide} fused={fused}: error {err}");
+                let gap = ys.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                assert!(gap < 1e-14, "n={n} {narrow}/{wide} fused={fused}: the sweeps differ by {gap}");
+            }
         }
     }
 
