@@ -777,9 +777,11 @@ impl LinearSolver for SparseCholesky {
 mod tests {
     use super::*;
 
-    fn spd(n: usize, b: usize) -> SparseMatrix {
+    /// Symmetric, diagonally dominant: row i couples the `reach(i)` rows before it.
+    fn spd_reaching(n: usize, reach: impl Fn(usize) -> usize) -> SparseMatrix {
         let mut e = Vec::new();
         for i in 0..n {
+            let b = reach(i);
             e.push((i, i, 4.0 + b as f64 * 2.0 + (i % 3) as f64));
             for k in 1..=b.min(i) {
                 let v = -1.0 / (k as f64 + (i % 5) as f64);
@@ -788,6 +790,10 @@ mod tests {
             }
         }
         sparse_from_triplets(n, &e).unwrap()
+    }
+
+    fn spd(n: usize, b: usize) -> SparseMatrix {
+        spd_reaching(n, |_| b)
     }
 
     #[test]
@@ -876,23 +882,15 @@ mod tests {
     /// A matrix whose rows reach back `narrow` entries, except a stretch in the middle (a
     /// bridge deck) that reaches `wide`, and one row that reaches the whole band.
     fn variable_band(n: usize, narrow: usize, wide: usize) -> SparseMatrix {
-        let mut e = Vec::new();
-        for i in 0..n {
-            let reach = if (n / 3..n / 2).contains(&i) {
+        spd_reaching(n, |i| {
+            if (n / 3..n / 2).contains(&i) {
                 wide
             } else if i == n - 7 {
                 wide + 2
             } else {
                 narrow
-            };
-            e.push((i, i, 4.0 + reach as f64 * 2.0 + (i % 3) as f64));
-            for k in 1..=reach.min(i) {
-                let v = -1.0 / (k as f64 + (i % 5) as f64);
-                e.push((i, i - k, v));
-                e.push((i - k, i, v));
             }
-        }
-        sparse_from_triplets(n, &e).unwrap()
+        })
     }
 
     #[test]
