@@ -850,6 +850,23 @@ mod tests {
         }
     }
 
+    /// Both factors solve `rhs` to the unit-size solution `x` within 1e-13 and agree with each
+    /// other within 1e-14, with and without fused multiply-adds.
+    fn sweeps_agree(single: &BandedLdlt, paired: &BandedLdlt, x: &[f64], rhs: &[f64], label: &str) {
+        for fused in [false, fused_multiply_add()] {
+            let (mut s, mut p) = (single.clone(), paired.clone());
+            s.fused = fused;
+            p.fused = fused;
+            let (mut ys, mut yp) = (rhs.to_vec(), rhs.to_vec());
+            s.solve_in_place(&mut ys);
+            p.solve_in_place(&mut yp);
+            let err = x.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-13, "{label} fused={fused}: error {err}");
+            let gap = ys.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+            assert!(gap < 1e-14, "{label} fused={fused}: the sweeps differ by {gap}");
+        }
+    }
+
     #[test]
     fn paired_and_single_row_sweeps_agree() {
         // Every fixed width, an even and an odd count of paired rows, and sizes just above
@@ -863,18 +880,7 @@ mod tests {
                 let single = BandedLdlt::new(&a).unwrap().with_row_pairs(false);
                 let paired = BandedLdlt::new(&a).unwrap().with_row_pairs(true);
                 assert_eq!(paired.pairs.is_some(), b <= MAX_FIXED && n > 2 * b + 2);
-                for fused in [false, fused_multiply_add()] {
-                    let (mut s, mut p) = (single.clone(), paired.clone());
-                    s.fused = fused;
-                    p.fused = fused;
-                    let (mut ys, mut yp) = (rhs.clone(), rhs.clone());
-                    s.solve_in_place(&mut ys);
-                    p.solve_in_place(&mut yp);
-                    let err = x.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-                    assert!(err < 1e-13, "b={b} n={n} fused={fused}: error {err}");
-                    let gap = ys.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-                    assert!(gap < 1e-14, "b={b} n={n} fused={fused}: the sweeps differ by {gap}");
-                }
+                sweeps_agree(&single, &paired, &x, &rhs, &format!("b={b} n={n}"));
             }
         }
     }
@@ -906,18 +912,7 @@ mod tests {
             // The narrow stretches are swept narrower than the band.
             assert!(pairs.fwd_runs.iter().any(|r| r.width < paired.half_bandwidth()) || narrow == wide);
             assert!(pairs.fwd_runs.iter().chain(&pairs.bwd_runs).all(|r| r.width <= paired.half_bandwidth()));
-            for fused in [false, fused_multiply_add()] {
-                let (mut s, mut p) = (single.clone(), paired.clone());
-                s.fused = fused;
-                p.fused = fused;
-                let (mut ys, mut yp) = (rhs.clone(), rhs.clone());
-                s.solve_in_place(&mut ys);
-                p.solve_in_place(&mut yp);
-                let err = x.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-                assert!(err < 1e-13, "n={n} {narrow}/{wide} fused={fused}: error {err}");
-                let gap = ys.iter().zip(&yp).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-                assert!(gap < 1e-14, "n={n} {narrow}/{wide} fused={fused}: the sweeps differ by {gap}");
-            }
+            sweeps_agree(&single, &paired, &x, &rhs, &format!("n={n} {narrow}/{wide}"));
         }
     }
 
