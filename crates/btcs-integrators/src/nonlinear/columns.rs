@@ -11,7 +11,7 @@
 //! [`BUDGET_VALUES`]); entries beyond the support are taken as zero, an approximation the
 //! active-set solver's final check against the true state would catch.
 
-use btcs_model::linalg::{LinearSolver, SparseMatrix, entries};
+use btcs_model::linalg::{self, LinearSolver, SparseMatrix, entries};
 
 /// Relative size below which a column's far entries are dropped: five orders below the
 /// nonlinear tolerance's default (1e-6), so the check at the true state never sees it, and
@@ -139,15 +139,6 @@ impl Columns {
     pub(crate) fn dot(&self, k: usize, x: &[f64]) -> f64 {
         let s = self.spans[k];
         let col = &self.values[s.start..s.start + (s.hi - s.lo)];
-        let xs = &x[s.lo..s.hi];
-        let mut acc = [0.0f64; 4];
-        let (cc, xc) = (col.chunks_exact(4), xs.chunks_exact(4));
-        let tail: f64 = cc.remainder().iter().zip(xc.remainder()).map(|(a, b)| a * b).sum();
-        for (a, b) in cc.zip(xc) {
-            for l in 0..4 {
-                acc[l] += a[l] * b[l];
-            }
-        }
-        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+        linalg::dot(col, &x[s.lo..s.hi])
     }
 }

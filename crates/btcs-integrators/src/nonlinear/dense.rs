@@ -1,6 +1,8 @@
 //! Dense LU with partial pivoting for the small problems of the nonlinear solvers (a
 //! cluster's Jacobian, the contacts' Newton matrix): tens of unknowns, row-major, in place.
 
+use btcs_model::linalg::dot;
+
 /// LU factorisation with partial pivoting of the row-major m × m `a`, in place (L below the
 /// diagonal, unit diagonal implied; U on and above); the row swaps in `piv`. Returns `false`
 /// for a singular matrix.
@@ -54,20 +56,6 @@ pub(crate) fn lu_apply(a: &[f64], piv: &[usize], b: &mut [f64], m: usize) {
         let s = dot(&a[k * m + k + 1..(k + 1) * m], &b[k + 1..]);
         b[k] = (b[k] - s) / a[k * m + k];
     }
-}
-
-/// `Σ x[k]·y[k]` over four accumulators (equal lengths), so that the sum vectorises.
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
-    for (a, b) in xc.zip(yc) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 #[cfg(test)]

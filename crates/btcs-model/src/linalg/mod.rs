@@ -355,15 +355,17 @@ fn fixed_partial_dot<const B: usize, const FUSED: bool>(
     a0 + a1
 }
 
-/// `Σ row[k]·x[k]` over four accumulators (the two slices have the same length).
+/// `Σ x[k]·y[k]` over four accumulators, so that the sum vectorises; the slices have the
+/// same length. The one short dot product of the solvers: the band rows' sweeps here, the
+/// clusters' dense LU and the compliance columns of the integrators.
 #[inline]
-fn band_dot(row: &[f64], x: &[f64]) -> f64 {
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
-    let (rc, xc) = (row.chunks_exact(4), x.chunks_exact(4));
-    let tail: f64 = rc.remainder().iter().zip(xc.remainder()).map(|(r, x)| r * x).sum();
-    for (r, x) in rc.zip(xc) {
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
+    for (a, b) in xc.zip(yc) {
         for l in 0..4 {
-            acc[l] += r[l] * x[l];
+            acc[l] += a[l] * b[l];
         }
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
@@ -446,11 +448,11 @@ impl BandedLdlt {
         let (n, b) = (self.n, self.b);
         for i in 0..n {
             let j0 = i.saturating_sub(b);
-            x[i] -= band_dot(&self.lower[i * b + (j0 + b - i)..(i + 1) * b], &x[j0..i]);
+            x[i] -= dot(&self.lower[i * b + (j0 + b - i)..(i + 1) * b], &x[j0..i]);
         }
         for i in (0..n).rev() {
             let m = b.min(n - 1 - i);
-            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * b..i * b + m], &x[i + 1..i + 1 + m]);
+            x[i] = x[i] * self.d_inv[i] - dot(&self.upper[i * b..i * b + m], &x[i + 1..i + 1 + m]);
         }
     }
 
@@ -473,7 +475,7 @@ impl BandedLdlt {
         }
         let r = NEWEST.min(B);
         for i in 0..B {
-            x[i] -= band_dot(&self.lower[i * B + (B - i)..(i + 1) * B], &x[..i]);
+            x[i] -= dot(&self.lower[i * B + (B - i)..(i + 1) * B], &x[..i]);
         }
         // `recent[q]` = x[i − 1 − q].
         let mut recent = [0.0f64; NEWEST];
@@ -495,7 +497,7 @@ impl BandedLdlt {
         }
         for i in (n - B..n).rev() {
             let m = n - 1 - i;
-            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * B..i * B + m], &x[i + 1..]);
+            x[i] = x[i] * self.d_inv[i] - dot(&self.upper[i * B..i * B + m], &x[i + 1..]);
         }
         // Mirrored: `upper` row i multiplies x[i+1..i+1+B], its first entry the newest.
         for (q, v) in recent.iter_mut().enumerate().take(r) {
@@ -535,24 +537,24 @@ impl BandedLdlt {
             };
         }
         for i in 0..b {
-            x[i] -= band_dot(&self.lower[i * b + (b - i)..(i + 1) * b], &x[..i]);
+            x[i] -= dot(&self.lower[i * b + (b - i)..(i + 1) * b], &x[..i]);
         }
         for run in &pairs.fwd_runs {
             by_width!(forward_run, run, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
         }
         if (n - b) % 2 == 1 {
             let i = n - 1;
-            x[i] -= band_dot(&self.lower[i * b..(i + 1) * b], &x[i - b..i]);
+            x[i] -= dot(&self.lower[i * b..(i + 1) * b], &x[i - b..i]);
         }
         for i in (n - b..n).rev() {
             let m = n - 1 - i;
-            x[i] = x[i] * self.d_inv[i] - band_dot(&self.upper[i * b..i * b + m], &x[i + 1..]);
+            x[i] = x[i] * self.d_inv[i] - dot(&self.upper[i * b..i * b + m], &x[i + 1..]);
         }
         for run in &pairs.bwd_runs {
             by_width!(backward_run, run, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
         }
         if (n - b) % 2 == 1 {
-            x[0] = x[0] * self.d_inv[0] - band_dot(&self.upper[..b], &x[1..1 + b]);
+            x[0] = x[0] * self.d_inv[0] - dot(&self.upper[..b], &x[1..1 + b]);
         }
     }
 }
