@@ -11,7 +11,8 @@
 //!   "pass"}}, "feasible" (every constraint passes), "envelopes": {NAME: {"unit", "points",
 //!   "max", "x_max", "t_max", "min", "x_min", "t_min"}}, "run": {"dofs", "steps", "dt", "duration",
 //!   "integrator", "solver", "iterations", "column_solves", "active_points", "refactorisations",
-//!   "subdivided_steps", "wall_s"}, "warnings" (sentences, only when the set-up found something
+//!   "cluster_factorisations", "newton_iterations", "subdivided_steps", "wall_s"}, "warnings"
+//!   (sentences, only when the set-up found something
 //!   doubtful, e.g. a contact oscillation the time step does not resolve),
 //!   "layout": {"vehicles": [{"name", "start", "speed", "wheels"}], "zones", "zone_of_interest", "passage",
 //!   "gamma_layer", "supports": [[x, γ, δ]] (at every support of the layer γ multiplies),

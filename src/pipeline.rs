@@ -131,6 +131,10 @@ pub struct RunInfo {
     pub active_points: f64,
     /// Refactorisations of the iteration matrix with the current tangent.
     pub refactorisations: usize,
+    /// Dense factorisations of the active-set solver's cluster Jacobians over the run.
+    pub cluster_factorisations: usize,
+    /// Newton iterations of the active-set solver's clusters, summed over clusters and steps.
+    pub newton_iterations: usize,
     /// Steps taken in halves because their nonlinear iteration did not converge.
     pub subdivided_steps: usize,
     /// Largest departure of a displacement DOF from its static state seen over the run
@@ -612,6 +616,8 @@ impl Prepared<'_> {
                 column_solves: step_stats.column_solves,
                 active_points: step_stats.active_points as f64 / step_stats.steps.max(1) as f64,
                 refactorisations: step_stats.refactorisations,
+                cluster_factorisations: step_stats.cluster_factorisations,
+                newton_iterations: step_stats.newton_iterations,
                 subdivided_steps: step_stats.subdivided_steps,
                 largest_departure: guard.largest_departure(),
                 wall_s: self.started.elapsed().as_secs_f64(),

@@ -97,6 +97,11 @@ pub struct StepStats {
     /// Bed connections that the selection had left out of a step and the check at the true
     /// state found off their reference (each cost one more solve; active-set solver only).
     pub missed_connections: usize,
+    /// Dense factorisations of the small problems' Jacobians (the active-set solver's
+    /// clusters).
+    pub cluster_factorisations: usize,
+    /// Newton iterations over all clusters (active-set solver only).
+    pub newton_iterations: usize,
 }
 
 impl StepStats {
@@ -110,6 +115,8 @@ impl StepStats {
         self.active_points += after.active_points - before.active_points;
         self.most_active_points = self.most_active_points.max(after.most_active_points);
         self.missed_connections += after.missed_connections - before.missed_connections;
+        self.cluster_factorisations += after.cluster_factorisations - before.cluster_factorisations;
+        self.newton_iterations += after.newton_iterations - before.newton_iterations;
     }
 }
 

@@ -347,6 +347,7 @@ impl ActiveSet {
         system: &dyn SecondOrderSystem,
         eq: &StepEquation,
         goal: f64,
+        stats: &mut StepStats,
     ) -> Result<(), (usize, f64)> {
         let (c_d, c_r) = (eq.weight * eq.c_u, eq.weight * eq.c_v);
         for c in 0..self.cluster_ptr.len() - 1 {
@@ -377,6 +378,7 @@ impl ActiveSet {
                     }
                     self.pivots.clear();
                     self.pivots.resize(m, 0);
+                    stats.cluster_factorisations += 1;
                     if !lu_factor(&mut self.jacobian, &mut self.pivots, m) {
                         return Err(self.worst(a, b, norm));
                     }
@@ -416,6 +418,7 @@ impl ActiveSet {
                     return Err(self.worst(a, b, back));
                 }
             }
+            stats.newton_iterations += iterations;
         }
         Ok(())
     }
@@ -530,7 +533,7 @@ impl NonlinearSolver for ActiveSet {
             self.cluster();
             let scale = self.items.iter().fold(eq.f_scale, |m, it| m.max(it.p.abs()));
             let goal = NEWTON_FRACTION * self.tolerance * scale.max(1.0);
-            if let Err((id, change)) = self.solve_clusters(system, eq, goal) {
+            if let Err((id, change)) = self.solve_clusters(system, eq, goal, stats) {
                 return Err(self.not_converged(system, eq, iteration, change, id));
             }
             // One solve for the state with the new forces.
