@@ -136,10 +136,16 @@ pub(crate) struct ActiveSet {
     z: Vec<f64>,
     z_stamp: Vec<u64>,
     stamp: u64,
-    /// Clustering: every item's DOFs with the end of their columns' near reach
-    /// `(dof, near_hi, item)`, sorted; union–find parents.
-    dofs: Vec<(usize, usize, usize)>,
+    /// Clustering: a bitmap of the DOFs the items use, per DOF the first item using it and
+    /// the furthest end of the near reaches of its columns (`near_hi`); union–find parents;
+    /// the counting sort's run starts, each item's place and the items in their new order.
+    dof_marks: Vec<u64>,
+    dof_first: Vec<usize>,
+    dof_reach: Vec<usize>,
     parent: Vec<usize>,
+    cluster_start: Vec<usize>,
+    order: Vec<usize>,
+    sorted: Vec<Item>,
     cluster_ptr: Vec<usize>,
     /// Dense W and Newton blocks of the clusters, row-major, one after the other.
     w: Vec<f64>,
@@ -223,8 +229,13 @@ impl ActiveSet {
             z: vec![0.0; n],
             z_stamp: vec![0; n],
             stamp: 0,
-            dofs: Vec::with_capacity(capacity * TERMS),
+            dof_marks: vec![0; n.div_ceil(64)],
+            dof_first: vec![0; n],
+            dof_reach: vec![0; n],
             parent: Vec::with_capacity(capacity),
+            cluster_start: Vec::with_capacity(capacity + 1),
+            order: Vec::with_capacity(capacity),
+            sorted: Vec::with_capacity(capacity),
             cluster_ptr: Vec::with_capacity(capacity + 1),
             w: Vec::with_capacity(typical * 64),
             w_ptr: Vec::with_capacity(capacity + 1),
@@ -275,34 +286,50 @@ impl ActiveSet {
         // d's near reach `[d, near_hi)` (S⁻¹ is symmetric, so looking forward from each DOF
         // suffices). Items whose DOFs' reaches overlap — found in one sweep over the DOFs in
         // order — join one cluster: a little more merging than an entry-by-entry test (an
-        // overlap whose entry itself is below the threshold), never less, for a sort of the
-        // items' DOFs instead of a scan of each one's neighbours (clustering with W: 9.4 % →
-        // 6.8 % of the 8-car step).
-        self.dofs.clear();
-        for (i, it) in self.items.iter().enumerate() {
-            for l in 0..it.len {
-                let d = it.terms[l].0;
-                self.dofs.push((d, self.columns.span(it.col[l]).near_hi.max(d + 1), i));
-            }
-        }
-        self.dofs.sort_unstable();
+        // overlap whose entry itself is below the threshold), never less, for one sweep over
+        // the items' DOFs instead of a scan of each one's neighbours (clustering with W: 9.4 % →
+        // 6.8 % of the 8-car step). Items that share a DOF join at once; the DOFs in use are
+        // marked in a bitmap, so the sweep visits them in order without sorting them.
         self.parent.clear();
         self.parent.extend(0..m);
-        // `reach`: the end of the run of overlapping reaches so far; `holder`: an item in it.
-        let (mut reach, mut holder) = (0usize, usize::MAX);
-        for &(d, hi, i) in &self.dofs {
-            if holder != usize::MAX && d < reach {
-                union(&mut self.parent, holder, i);
-            } else {
-                holder = i;
+        for i in 0..m {
+            let it = &self.items[i];
+            for l in 0..it.len {
+                let d = it.terms[l].0;
+                let hi = self.columns.span(it.col[l]).near_hi.max(d + 1);
+                let (word, bit) = (d / 64, 1u64 << (d % 64));
+                if self.dof_marks[word] & bit == 0 {
+                    self.dof_marks[word] |= bit;
+                    self.dof_first[d] = i;
+                    self.dof_reach[d] = hi;
+                } else {
+                    union(&mut self.parent, self.dof_first[d], i);
+                    self.dof_reach[d] = self.dof_reach[d].max(hi);
+                }
             }
-            reach = reach.max(hi);
+        }
+        // `reach`: the end of the run of overlapping reaches so far; `holder`: an item in it.
+        // The marks are cleared as they are read.
+        let (mut reach, mut holder) = (0usize, usize::MAX);
+        for word in 0..self.dof_marks.len() {
+            let mut bits = std::mem::take(&mut self.dof_marks[word]);
+            while bits != 0 {
+                let d = word * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let i = self.dof_first[d];
+                if holder != usize::MAX && d < reach {
+                    union(&mut self.parent, holder, i);
+                } else {
+                    holder = i;
+                }
+                reach = reach.max(self.dof_reach[d]);
+            }
         }
         for i in 0..m {
             let root = find(&mut self.parent, i);
             self.items[i].cluster = root;
         }
-        self.items.sort_unstable_by_key(|it| (it.cluster, it.id));
+        self.sort_by_cluster();
         self.cluster_ptr.clear();
         self.w_ptr.clear();
         self.w.clear();
@@ -338,6 +365,38 @@ impl ActiveSet {
             }
         }
         self.w_ptr.push(self.w.len());
+    }
+
+    /// Orders the items by (cluster, id). While they are in id order (every step's first pass:
+    /// contacts, then connections as the selection met them), a stable counting sort on the
+    /// cluster (its root, an item index) does it with one move per item; a further pass,
+    /// whose joined connections come last, sorts.
+    fn sort_by_cluster(&mut self) {
+        let m = self.items.len();
+        if !self.items.windows(2).all(|w| w[0].id < w[1].id) {
+            self.items.sort_unstable_by_key(|it| (it.cluster, it.id));
+            return;
+        }
+        // Start of every root's run: counts, then their prefix sums.
+        self.cluster_start.clear();
+        self.cluster_start.resize(m + 1, 0);
+        for it in &self.items {
+            self.cluster_start[it.cluster + 1] += 1;
+        }
+        for r in 0..m {
+            self.cluster_start[r + 1] += self.cluster_start[r];
+        }
+        // Where each item goes, then one gathering copy (an item is a few hundred bytes).
+        self.order.clear();
+        self.order.resize(m, 0);
+        for (k, it) in self.items.iter().enumerate() {
+            let at = &mut self.cluster_start[it.cluster];
+            self.order[*at] = k;
+            *at += 1;
+        }
+        self.sorted.clear();
+        self.sorted.extend(self.order.iter().map(|&k| self.items[k]));
+        std::mem::swap(&mut self.items, &mut self.sorted);
     }
 
     /// Newton's method on every cluster: `pᵢ = Fᵢ(δᵢ(p), δ̇ᵢ(p))`. Returns the worst residual
