@@ -30,7 +30,7 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(__file__))
-from hypervolume import feasible_points, hypervolume, members, reference  # noqa: E402
+from hypervolume import feasible_points, hypervolume, members, reference, save_against_passages  # noqa: E402
 
 
 def passages_per_design(scenario):
@@ -126,13 +126,13 @@ def compare(study, out, factor):
         ax.plot([r[1] for r in rows[1:]], [r[2] for r in rows[1:]], marker="o", label="NSGA-II, full model")
         ax.plot([spent], [hv_ours], marker="*", markersize=14, linestyle="none", label="the study (ParEGO, screened)")
         ax.axvline(budget, color="grey", linestyle=":", label=f"{factor:g}× the study's passages")
-        ax.set_xlabel("passages")
-        ax.set_ylabel("hypervolume of the feasible full-model designs")
-        ax.set_title(os.path.basename(study))
-        ax.grid(alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "full-scale.png"), dpi=110)
+        save_against_passages(
+            fig,
+            ax,
+            "hypervolume of the feasible full-model designs",
+            os.path.basename(study),
+            os.path.join(out, "full-scale.png"),
+        )
     except ImportError:
         print("matplotlib not found: no figure")
 

@@ -72,6 +72,17 @@ def runs_of(out):
     return runs
 
 
+def save_against_passages(fig, ax, ylabel, title, path):
+    """Labels, grid and legend of a hypervolume-against-passages figure, written to path."""
+    ax.set_xlabel("passages")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def main(out):
     # The studies run: every OUT/<name>-rounds directory (nsga2, parego, and nsga2-10x when
     # budget.sh ran NSGA-II with ten times the passages).
@@ -101,13 +112,13 @@ def main(out):
             label = LABELS.get(alg, alg)
             r = [x for x in rows if x[0] == alg]
             ax.plot([x[2] for x in r], [x[3] for x in r], marker="o", label=label)
-        ax.set_xlabel("passages")
-        ax.set_ylabel("hypervolume of the feasible designs found")
-        ax.set_title("Bundled study (bridge-zone-optimise): equal passage budgets")
-        ax.grid(alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "hypervolume.png"), dpi=110)
+        save_against_passages(
+            fig,
+            ax,
+            "hypervolume of the feasible designs found",
+            "Bundled study (bridge-zone-optimise): equal passage budgets",
+            os.path.join(out, "hypervolume.png"),
+        )
     except ImportError:
         print("matplotlib not found: no figure")
 
