@@ -122,6 +122,9 @@ fn the_selection_loses_nothing() {
     // The case exercises the rule: connections came and went, far fewer than all of them.
     assert!(mean > 8.0 && mean < 0.5 * (fields + 4) as f64, "{mean} points on average");
     assert_eq!(all_stats.missed_connections, 0);
+    // Some steps need a further pass (42 connections joined by the check): that path, whose
+    // points are no longer in id order and are re-sorted into clusters, is compared too.
+    assert!(stats.missed_connections > 0);
     // Every step solves its clusters by Newton's method, factorising at least once where it
     // iterates at all, and at most once an iteration.
     assert!(stats.newton_iterations >= stats.steps, "{} iterations", stats.newton_iterations);
