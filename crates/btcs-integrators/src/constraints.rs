@@ -24,9 +24,9 @@
 use btcs_model::linalg::LinearSolver;
 
 use crate::error::IntegrationError;
-use crate::nonlinear::dense::{lu_apply, lu_factor};
 use crate::stepper::StepStats;
 use crate::system::{ConstraintTerm, MAX_POINT_TERMS, PointConstraints, State};
+use btcs_model::linalg::dense::{lu_apply, lu_factor};
 
 /// No column in this slot / no slot for this DOF.
 const NONE: u32 = u32::MAX;

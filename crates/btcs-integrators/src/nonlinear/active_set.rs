@@ -33,11 +33,11 @@
 use btcs_model::linalg::{LinearSolver, SparseMatrix};
 
 use super::columns::Columns;
-use super::dense::{lu_apply, lu_factor};
 use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
 use crate::stepper::{StepOptions, StepStats};
 use crate::system::{FieldRegion, MAX_FIELD_TERMS, SecondOrderSystem, State};
+use btcs_model::linalg::dense::{dot, lu_apply, lu_factor};
 
 /// Terms of the largest point (a bed connection between a rail and a deck element).
 const TERMS: usize = MAX_FIELD_TERMS;
@@ -48,6 +48,12 @@ const MAX_NEWTON: usize = 50;
 /// Newton's method stops when the forces agree with their laws to this fraction of the
 /// step's tolerance.
 const NEWTON_FRACTION: f64 = 1e-3;
+
+/// A Newton step's product W Δp is read off its own equation in rows where |fᵢ Wᵢᵢ| (the
+/// row's coupling through W against the identity) is at least this: the division then loses
+/// at most round-off / RECOVERABLE of the product's natural size W Δp, far below the
+/// iteration's goal (1e-9 of the forces); other rows are multiplied out.
+const RECOVERABLE: f64 = 1e-3;
 
 /// A chord step that shrinks the residual by less than this factor gets a fresh Jacobian.
 const CHORD_CONTRACTION: f64 = 0.25;
@@ -154,6 +160,15 @@ pub(crate) struct ActiveSet {
     pivots: Vec<usize>,
     step: Vec<f64>,
     trial: Vec<f64>,
+    /// A cluster's Newton workspace: the forces' changes p − p⁰, the products W (p − p⁰) at
+    /// the current and at the trial forces, W Δp, the Jacobian's row scaling f (0 where a row
+    /// is multiplied out) and the right-hand side −R of the step.
+    change: Vec<f64>,
+    wp: Vec<f64>,
+    wp_trial: Vec<f64>,
+    w_step: Vec<f64>,
+    scaling: Vec<f64>,
+    rhs: Vec<f64>,
     tolerance: f64,
     max_iterations: usize,
     /// Every connection in the set (`StepOptions::all_connections_active`).
@@ -243,6 +258,12 @@ impl ActiveSet {
             pivots: Vec::with_capacity(capacity),
             step: Vec::with_capacity(capacity),
             trial: Vec::with_capacity(capacity),
+            change: Vec::with_capacity(capacity),
+            wp: Vec::with_capacity(capacity),
+            wp_trial: Vec::with_capacity(capacity),
+            w_step: Vec::with_capacity(capacity),
+            scaling: Vec::with_capacity(capacity),
+            rhs: Vec::with_capacity(capacity),
             tolerance: options.tolerance,
             max_iterations: options.max_iterations.max(1),
             all: options.all_connections_active,
@@ -409,11 +430,19 @@ impl ActiveSet {
         stats: &mut StepStats,
     ) -> Result<(), (usize, f64)> {
         let (c_d, c_r) = (eq.weight * eq.c_u, eq.weight * eq.c_v);
+        let points = self.points;
         for c in 0..self.cluster_ptr.len() - 1 {
             let (a, b) = (self.cluster_ptr[c], self.cluster_ptr[c + 1]);
             let m = b - a;
-            let w0 = self.w_ptr[c];
-            let mut norm = self.residuals(system, a, b, w0, c_d, c_r);
+            let w = &self.w[self.w_ptr[c]..self.w_ptr[c] + m * m];
+            // W (p − p⁰) once, the forces' changes side by side so that each row meets them in
+            // one contiguous dot product (the items are a few hundred bytes apart); after that
+            // every Newton step brings its own product (below).
+            self.change.clear();
+            self.change.extend(self.items[a..b].iter().map(|it| it.p - it.p0));
+            self.wp.clear();
+            self.wp.extend((0..m).map(|i| dot(&w[i * m..(i + 1) * m], &self.change)));
+            let mut norm = residuals(&mut self.items[a..b], points, system, &self.wp, c_d, c_r);
             let mut iterations = 0;
             // The Jacobian is factorised when the iteration starts and again only when the last
             // step shrank the residual by less than [`CHORD_CONTRACTION`] (a chord method
@@ -422,30 +451,46 @@ impl ActiveSet {
             let mut last_norm = f64::INFINITY;
             while norm > goal {
                 if iterations == MAX_NEWTON {
-                    return Err(self.worst(a, b, norm));
+                    return Err(worst(&self.items[a..b], norm));
                 }
                 iterations += 1;
                 if !factorised || norm > CHORD_CONTRACTION * last_norm {
-                    // J = I + diag(F_d c_d + F_r c_r) W
+                    // J = I + diag(f) W, f = F_d c_d + F_r c_r
                     self.jacobian.clear();
+                    self.scaling.clear();
                     for i in 0..m {
                         let it = &self.items[a + i];
                         let f = it.slope_d * c_d + it.slope_r * c_r;
-                        let row = &self.w[w0 + i * m..w0 + (i + 1) * m];
+                        let row = &w[i * m..(i + 1) * m];
                         self.jacobian.extend(row.iter().map(|&wij| f * wij));
                         self.jacobian[i * m + i] += 1.0;
+                        self.scaling.push(if (f * row[i]).abs() >= RECOVERABLE { f } else { 0.0 });
                     }
                     self.pivots.clear();
                     self.pivots.resize(m, 0);
                     stats.cluster_factorisations += 1;
                     if !lu_factor(&mut self.jacobian, &mut self.pivots, m) {
-                        return Err(self.worst(a, b, norm));
+                        return Err(worst(&self.items[a..b], norm));
                     }
                     factorised = true;
                 }
-                self.step.clear();
-                self.step.extend(self.items[a..b].iter().map(|it| -it.residual));
+                self.rhs.clear();
+                self.rhs.extend(self.items[a..b].iter().map(|it| -it.residual));
+                self.step.clone_from(&self.rhs);
                 lu_apply(&self.jacobian, &self.pivots, &mut self.step, m);
+                // W Δp from the step's own equation: J Δp = −R with J = I + diag(f) W gives
+                // (W Δp)ᵢ = (−Rᵢ − Δpᵢ)/fᵢ, m divisions instead of m² products. Where fᵢ Wᵢᵢ is
+                // below [`RECOVERABLE`] the row says too little about W Δp (a connection on
+                // its reference branch, a wheel off the rail): it is multiplied out.
+                self.w_step.clear();
+                for i in 0..m {
+                    let f = self.scaling[i];
+                    self.w_step.push(if f != 0.0 {
+                        (self.rhs[i] - self.step[i]) / f
+                    } else {
+                        dot(&w[i * m..(i + 1) * m], &self.step)
+                    });
+                }
                 self.trial.clear();
                 self.trial.extend(self.items[a..b].iter().map(|it| it.p));
                 let mut lambda = 1.0;
@@ -454,10 +499,13 @@ impl ActiveSet {
                     for i in 0..m {
                         self.items[a + i].p = self.trial[i] + lambda * self.step[i];
                     }
-                    let new_norm = self.residuals(system, a, b, w0, c_d, c_r);
+                    self.wp_trial.clear();
+                    self.wp_trial.extend(self.wp.iter().zip(&self.w_step).map(|(&x, &y)| x + lambda * y));
+                    let new_norm = residuals(&mut self.items[a..b], points, system, &self.wp_trial, c_d, c_r);
                     if new_norm < norm {
                         last_norm = norm;
                         norm = new_norm;
+                        std::mem::swap(&mut self.wp, &mut self.wp_trial);
                         accepted = true;
                         break;
                     }
@@ -467,63 +515,56 @@ impl ActiveSet {
                     for i in 0..m {
                         self.items[a + i].p = self.trial[i];
                     }
-                    let back = self.residuals(system, a, b, w0, c_d, c_r);
+                    let back = residuals(&mut self.items[a..b], points, system, &self.wp, c_d, c_r);
                     if factorised && last_norm.is_finite() {
                         // The chord's old Jacobian may point the wrong way: retry with a fresh one.
                         last_norm = 0.0;
                         norm = back;
                         continue;
                     }
-                    return Err(self.worst(a, b, back));
+                    return Err(worst(&self.items[a..b], back));
                 }
             }
             stats.newton_iterations += iterations;
         }
         Ok(())
     }
+}
 
-    fn worst(&self, a: usize, b: usize, norm: f64) -> (usize, f64) {
-        let i = (a..b).max_by(|&x, &y| self.items[x].residual.abs().total_cmp(&self.items[y].residual.abs()));
-        (self.items[i.unwrap_or(a)].id, norm)
-    }
+/// The item of `items` with the largest residual, and the residual norm `norm`, for an error.
+fn worst(items: &[Item], norm: f64) -> (usize, f64) {
+    let i = items.iter().max_by(|x, y| x.residual.abs().total_cmp(&y.residual.abs()));
+    (i.map_or(0, |it| it.id), norm)
+}
 
-    /// Residuals `Rᵢ = pᵢ − Fᵢ(δᵢ(p), δ̇ᵢ(p))` and slopes of the items `a..b` (a cluster whose W
-    /// starts at `w0`); returns max |Rᵢ|.
-    fn residuals(
-        &mut self,
-        system: &dyn SecondOrderSystem,
-        a: usize,
-        b: usize,
-        w0: usize,
-        c_d: f64,
-        c_r: f64,
-    ) -> f64 {
-        let m = b - a;
-        let (pv, fv) = views(system);
-        let mut norm = 0.0f64;
-        for i in 0..m {
-            let mut wp = 0.0;
-            for j in 0..m {
-                let jt = &self.items[a + j];
-                wp += self.w[w0 + i * m + j] * (jt.p - jt.p0);
-            }
-            let it = &mut self.items[a + i];
-            let d = it.closure0 - c_d * wp;
-            let (f, fd, fr) = if it.id < self.points {
-                let (f, fd) = pv.point_law(it.id, d);
-                (f, fd, 0.0)
-            } else {
-                let r = it.rate0 - c_r * wp;
-                fv.field_point_law(it.id - self.points, d, r)
-            };
-            it.residual = it.p - f;
-            it.slope_d = fd;
-            it.slope_r = fr;
-            let r = it.residual.abs();
-            norm = if r.is_nan() { f64::INFINITY } else { norm.max(r) };
-        }
-        norm
+/// Residuals `Rᵢ = pᵢ − Fᵢ(δᵢ(p), δ̇ᵢ(p))` and slopes of a cluster's `items`, whose products
+/// `(W (p − p⁰))ᵢ` are `wp`; returns max |Rᵢ|. `points`: the number of contacts (ids below it).
+fn residuals(
+    items: &mut [Item],
+    points: usize,
+    system: &dyn SecondOrderSystem,
+    wp: &[f64],
+    c_d: f64,
+    c_r: f64,
+) -> f64 {
+    let (pv, fv) = views(system);
+    let mut norm = 0.0f64;
+    for (it, &wp) in items.iter_mut().zip(wp) {
+        let d = it.closure0 - c_d * wp;
+        let (f, fd, fr) = if it.id < points {
+            let (f, fd) = pv.point_law(it.id, d);
+            (f, fd, 0.0)
+        } else {
+            let r = it.rate0 - c_r * wp;
+            fv.field_point_law(it.id - points, d, r)
+        };
+        it.residual = it.p - f;
+        it.slope_d = fd;
+        it.slope_r = fr;
+        let r = it.residual.abs();
+        norm = if r.is_nan() { f64::INFINITY } else { norm.max(r) };
     }
+    norm
 }
 
 fn find(parent: &mut [usize], mut i: usize) -> usize {

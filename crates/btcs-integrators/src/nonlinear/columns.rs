@@ -11,7 +11,8 @@
 //! [`BUDGET_VALUES`]); entries beyond the support are taken as zero, an approximation the
 //! active-set solver's final check against the true state would catch.
 
-use btcs_model::linalg::{self, LinearSolver, SparseMatrix, entries};
+use btcs_model::linalg::dense::dot;
+use btcs_model::linalg::{LinearSolver, SparseMatrix, entries};
 
 /// Relative size below which a column's far entries are dropped: five orders below the
 /// nonlinear tolerance's default (1e-6), so the check at the true state never sees it, and
@@ -139,6 +140,6 @@ impl Columns {
     pub(crate) fn dot(&self, k: usize, x: &[f64]) -> f64 {
         let s = self.spans[k];
         let col = &self.values[s.start..s.start + (s.hi - s.lo)];
-        linalg::dot(col, &x[s.lo..s.hi])
+        dot(col, &x[s.lo..s.hi])
     }
 }

@@ -18,7 +18,6 @@
 
 pub(crate) mod active_set;
 mod columns;
-pub(crate) mod dense;
 pub(crate) mod local;
 pub(crate) mod points;
 pub(crate) mod pseudo_force;

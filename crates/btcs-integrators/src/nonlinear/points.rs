@@ -27,8 +27,8 @@
 
 use btcs_model::linalg::LinearSolver;
 
-use super::dense::{lu_apply, lu_factor};
 use crate::system::{MAX_POINT_TERMS, PointForces};
+use btcs_model::linalg::dense::{lu_apply, lu_factor};
 
 /// Most points whose force change is applied from the pooled columns (five axpys each)
 /// rather than by one more solve with S.

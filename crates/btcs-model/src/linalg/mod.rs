@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
 
+pub mod dense;
 mod pairs;
 use pairs::{PairSweeps, Run};
 
