@@ -30,6 +30,7 @@
 //! (`δ⁰ = δ(a)`, `p⁰` the forces a was solved with), followed by one more solve. So the set
 //! only decides how much work a step takes, never its answer.
 
+use btcs_model::linalg::dense::{dot, lu_apply, lu_factor};
 use btcs_model::linalg::{LinearSolver, SparseMatrix};
 
 use super::columns::Columns;
@@ -37,7 +38,6 @@ use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
 use crate::stepper::{StepOptions, StepStats};
 use crate::system::{FieldRegion, MAX_FIELD_TERMS, SecondOrderSystem, State};
-use btcs_model::linalg::dense::{dot, lu_apply, lu_factor};
 
 /// Terms of the largest point (a bed connection between a rail and a deck element).
 const TERMS: usize = MAX_FIELD_TERMS;
