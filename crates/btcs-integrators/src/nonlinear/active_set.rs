@@ -30,9 +30,10 @@
 //! (`δ⁰ = δ(a)`, `p⁰` the forces a was solved with), followed by one more solve. So the set
 //! only decides how much work a step takes, never its answer.
 
-use btcs_model::linalg::dense::{dot, lu_apply, lu_factor};
+use btcs_model::linalg::dense::dot;
 use btcs_model::linalg::{LinearSolver, SparseMatrix};
 
+use super::cluster_jacobian::ClusterJacobian;
 use super::columns::Columns;
 use super::{NonlinearSolver, StepEquation, views};
 use crate::error::IntegrationError;
@@ -153,16 +154,16 @@ pub(crate) struct ActiveSet {
     order: Vec<usize>,
     sorted: Vec<Item>,
     cluster_ptr: Vec<usize>,
-    /// Dense W and Newton blocks of the clusters, row-major, one after the other.
+    /// Dense W of the clusters, row-major, one after the other; the Newton matrix of the one
+    /// being solved.
     w: Vec<f64>,
     w_ptr: Vec<usize>,
-    jacobian: Vec<f64>,
-    pivots: Vec<usize>,
+    jacobian: ClusterJacobian,
     step: Vec<f64>,
     trial: Vec<f64>,
     /// A cluster's Newton workspace: the forces' changes p − p⁰, the products W (p − p⁰) at
-    /// the current and at the trial forces, W Δp, the Jacobian's row scaling f (0 where a row
-    /// is multiplied out) and the right-hand side −R of the step.
+    /// the current and at the trial forces, W Δp, the Jacobian's row scaling f and the
+    /// right-hand side −R of the step.
     change: Vec<f64>,
     wp: Vec<f64>,
     wp_trial: Vec<f64>,
@@ -254,8 +255,7 @@ impl ActiveSet {
             cluster_ptr: Vec::with_capacity(capacity + 1),
             w: Vec::with_capacity(typical * 64),
             w_ptr: Vec::with_capacity(capacity + 1),
-            jacobian: Vec::with_capacity(typical * 64),
-            pivots: Vec::with_capacity(capacity),
+            jacobian: ClusterJacobian::with_capacity(capacity, typical * 64),
             step: Vec::with_capacity(capacity),
             trial: Vec::with_capacity(capacity),
             change: Vec::with_capacity(capacity),
@@ -455,37 +455,26 @@ impl ActiveSet {
                 }
                 iterations += 1;
                 if !factorised || norm > CHORD_CONTRACTION * last_norm {
-                    // J = I + diag(f) W, f = F_d c_d + F_r c_r
-                    self.jacobian.clear();
+                    // J = I + diag(f) W, f = F_d c_d + F_r c_r (cluster_jacobian.rs)
                     self.scaling.clear();
-                    for i in 0..m {
-                        let it = &self.items[a + i];
-                        let f = it.slope_d * c_d + it.slope_r * c_r;
-                        let row = &w[i * m..(i + 1) * m];
-                        self.jacobian.extend(row.iter().map(|&wij| f * wij));
-                        self.jacobian[i * m + i] += 1.0;
-                        self.scaling.push(if (f * row[i]).abs() >= RECOVERABLE { f } else { 0.0 });
-                    }
-                    self.pivots.clear();
-                    self.pivots.resize(m, 0);
+                    self.scaling
+                        .extend(self.items[a..b].iter().map(|it| it.slope_d * c_d + it.slope_r * c_r));
                     stats.cluster_factorisations += 1;
-                    if !lu_factor(&mut self.jacobian, &mut self.pivots, m) {
+                    if !self.jacobian.factorise(w, &self.scaling, m) {
                         return Err(worst(&self.items[a..b], norm));
                     }
                     factorised = true;
                 }
                 self.rhs.clear();
                 self.rhs.extend(self.items[a..b].iter().map(|it| -it.residual));
-                self.step.clone_from(&self.rhs);
-                lu_apply(&self.jacobian, &self.pivots, &mut self.step, m);
+                self.jacobian.solve(w, &self.rhs, &mut self.step);
                 // W Δp from the step's own equation: J Δp = −R with J = I + diag(f) W gives
                 // (W Δp)ᵢ = (−Rᵢ − Δpᵢ)/fᵢ, m divisions instead of m² products. Where fᵢ Wᵢᵢ is
                 // below [`RECOVERABLE`] the row says too little about W Δp (a connection on
                 // its reference branch, a wheel off the rail): it is multiplied out.
                 self.w_step.clear();
-                for i in 0..m {
-                    let f = self.scaling[i];
-                    self.w_step.push(if f != 0.0 {
+                for (i, &f) in self.jacobian.scaling().iter().enumerate() {
+                    self.w_step.push(if (f * w[i * m + i]).abs() >= RECOVERABLE {
                         (self.rhs[i] - self.step[i]) / f
                     } else {
                         dot(&w[i * m..(i + 1) * m], &self.step)

@@ -17,6 +17,7 @@
 //!   corrected locally, tangent refreshes), for systems whose forces are not all points.
 
 pub(crate) mod active_set;
+mod cluster_jacobian;
 mod columns;
 pub(crate) mod local;
 pub(crate) mod points;

@@ -79,6 +79,77 @@ dispatch! {
     pub fn dot / dot_fma = dot_with(x: &[f64], y: &[f64]) -> f64
 }
 
+dispatch! {
+    /// LDLᵀ factorisation without pivoting of the symmetric row-major m × m `a` (its lower
+    /// triangle is read), in place: L below the diagonal (unit diagonal implied), D on it. For
+    /// a matrix whose inertia is known: the first `positive` pivots must come out positive,
+    /// the others negative, each larger than 1e-12 of its row's diagonal before elimination
+    /// (`diag`: m values of scratch). Returns `false` otherwise (the caller then pivots: [`lu_factor`]). Half the work of
+    /// [`lu_factor`].
+    pub fn ldl_factor / ldl_factor_fma = ldl_factor_with(a: &mut [f64], diag: &mut [f64], m: usize, positive: usize) -> bool
+}
+
+dispatch! {
+    /// Solves `A x = b` in place with the factors of [`ldl_factor`].
+    pub fn ldl_apply / ldl_apply_fma = ldl_apply_with(a: &[f64], b: &mut [f64], m: usize)
+}
+
+/// Right-looking, as [`lu_factor`]: column k's entries below the pivot are copied into row k's
+/// free upper part, so that every later row's update is one contiguous multiply-add over the
+/// triangle left of its diagonal (half of LU's).
+#[inline(always)]
+fn ldl_factor_with<const FUSED: bool>(a: &mut [f64], diag: &mut [f64], m: usize, positive: usize) -> bool {
+    let a = &mut a[..m * m];
+    // The diagonal before elimination: a pivot far below its own is round-off, not a pivot.
+    for (k, x) in diag[..m].iter_mut().enumerate() {
+        *x = a[k * m + k].abs();
+    }
+    for k in 0..m {
+        let d = a[k * m + k];
+        let sign_ok = if k < positive { d > 0.0 } else { d < 0.0 };
+        if !(sign_ok && d.is_finite() && d.abs() > 1e-12 * diag[k]) {
+            return false;
+        }
+        for i in k + 1..m {
+            a[k * m + i] = a[i * m + k];
+        }
+        let (upper, lower) = a.split_at_mut((k + 1) * m);
+        let pivot_row = &upper[k * m..(k + 1) * m];
+        for i in k + 1..m {
+            let row = &mut lower[(i - k - 1) * m..(i - k) * m];
+            let v = pivot_row[i];
+            let l = v / d;
+            row[k] = l;
+            if l != 0.0 {
+                for (x, &y) in row[k + 1..=i].iter_mut().zip(&pivot_row[k + 1..=i]) {
+                    *x = madd::<FUSED>(-l, y, *x);
+                }
+            }
+        }
+    }
+    true
+}
+
+#[inline(always)]
+fn ldl_apply_with<const FUSED: bool>(a: &[f64], b: &mut [f64], m: usize) {
+    let (a, b) = (&a[..m * m], &mut b[..m]);
+    // L y = b, row by row.
+    for i in 1..m {
+        let s = dot_with::<FUSED>(&a[i * m..i * m + i], &b[..i]);
+        b[i] -= s;
+    }
+    for i in 0..m {
+        b[i] /= a[i * m + i];
+    }
+    // Lᵀ x = z from the last unknown up: each finished xₖ leaves row k's share on the others.
+    for k in (1..m).rev() {
+        let xk = b[k];
+        for (x, &l) in b[..k].iter_mut().zip(&a[k * m..k * m + k]) {
+            *x = madd::<FUSED>(-l, xk, *x);
+        }
+    }
+}
+
 #[inline(always)]
 fn lu_factor_with<const FUSED: bool>(a: &mut [f64], piv: &mut [usize], m: usize) -> bool {
     for k in 0..m {
@@ -215,6 +286,61 @@ mod tests {
         for d in [dot(&x, &y), dot_with::<true>(&x, &y), dot_with::<false>(&x, &y)] {
             assert!((d - exact).abs() <= 1e-14 * exact, "dot {d} against {exact}");
         }
+    }
+
+    /// A symmetric matrix of known inertia: D⁻¹ + W with W = GᵀG positive definite and D of
+    /// mixed signs, the positive rows first, as the active-set solver builds it.
+    fn signed_matrix(m: usize, positive: usize, seed: u64) -> Vec<f64> {
+        let g = pivoting_matrix(m, seed);
+        let mut a = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..m {
+                a[i * m + j] = (0..m).map(|k| g[k * m + i] * g[k * m + j]).sum::<f64>() / m as f64;
+            }
+        }
+        for i in 0..m {
+            // 1/f: large positive, large negative (a stiff law leaving its reference) or small.
+            let inv_f = if i < positive { 0.5 + i as f64 * 0.1 } else { -(4.0 + i as f64) };
+            a[i * m + i] += inv_f;
+        }
+        a
+    }
+
+    #[test]
+    fn ldl_solves_matrices_of_known_inertia() {
+        for (m, positive, seed) in [(1, 1, 1), (1, 0, 2), (4, 2, 3), (17, 10, 4), (60, 45, 5), (60, 60, 6)] {
+            let a0 = signed_matrix(m, positive, seed);
+            let x0: Vec<f64> = (0..m).map(|i| 1.0 - i as f64 * 0.02).collect();
+            let b0: Vec<f64> = (0..m).map(|i| (0..m).map(|j| a0[i * m + j] * x0[j]).sum()).collect();
+            for fused in [false, true] {
+                let (mut a, mut x) = (a0.clone(), b0.clone());
+                let ok = if fused {
+                    ldl_factor_with::<true>(&mut a, &mut vec![0.0; m], m, positive)
+                } else {
+                    ldl_factor_with::<false>(&mut a, &mut vec![0.0; m], m, positive)
+                };
+                assert!(ok, "m = {m}, {positive} positive: refused");
+                if fused {
+                    ldl_apply_with::<true>(&a, &mut x, m);
+                } else {
+                    ldl_apply_with::<false>(&a, &mut x, m);
+                }
+                let err = x.iter().zip(&x0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-11, "m = {m}, {positive} positive, fused {fused}: error {err:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn ldl_refuses_a_wrong_inertia() {
+        // Claiming every pivot positive for a matrix with negative ones must fail, not return
+        // a factor of the wrong sign.
+        let m = 12;
+        let mut a = signed_matrix(m, 6, 7);
+        assert!(!ldl_factor(&mut a, &mut vec![0.0; m], m, m));
+        // A zero pivot (a singular leading block) is refused as well.
+        let mut z = vec![1.0, 1.0, 1.0, 1.0];
+        assert!(!ldl_factor(&mut z, &mut [0.0; 2], 2, 2));
     }
 
     #[test]
