@@ -47,6 +47,10 @@ pub struct ImplicitStepper<'s> {
     half: Option<Box<ImplicitStepper<'s>>>,
     /// Halvings above this stepper (0 for the user's).
     depth: usize,
+    /// Whether the state is the one this stepper's nonlinear solver produced in the last step
+    /// (`StepEquation::continues`): false at the start, after a restart and after a step taken
+    /// in halves.
+    continues: bool,
     stats: StepStats,
     dt: f64,
     t0: f64,
@@ -194,6 +198,7 @@ impl<'s> ImplicitStepper<'s> {
             held,
             half: None,
             depth: 0,
+            continues: false,
             stats,
             dt,
             t0,
@@ -232,6 +237,7 @@ impl<'s> ImplicitStepper<'s> {
             return Err(IntegrationError::StateDimension { what: "restart", dofs: n });
         }
         self.state = state;
+        self.continues = false;
         self.t0 = t;
         self.t = t;
         self.stats.steps = 0;
@@ -390,6 +396,10 @@ impl Stepper for ImplicitStepper<'_> {
                 c_v,
                 weight: w,
                 a_start: &self.state.a,
+                dt,
+                p_u,
+                p_v,
+                continues: self.continues,
                 f_scale,
             };
             let result = nonlinear.solve(
@@ -401,8 +411,9 @@ impl Stepper for ImplicitStepper<'_> {
                 &mut self.stats,
             );
             match result {
-                Ok(()) => {}
+                Ok(()) => self.continues = true,
                 Err(IntegrationError::NotConverged { .. }) if self.depth < MAX_SUBDIVISION => {
+                    self.continues = false;
                     return self.step_in_halves(t_next);
                 }
                 Err(e) => return Err(e),
@@ -517,6 +528,7 @@ impl ImplicitStepper<'_> {
         half.state.u.copy_from_slice(&self.state.u);
         half.state.v.copy_from_slice(&self.state.v);
         half.state.a.copy_from_slice(&self.state.a);
+        half.continues = false;
         half.f_now.copy_from_slice(&self.f_now);
         half.g_now.copy_from_slice(&self.g_now);
         let before = half.stats;

@@ -134,9 +134,11 @@ pub(crate) struct ActiveSet {
     /// Whether connection j is in the set of this step.
     in_set: Vec<bool>,
     /// Closure and rate of every connection at the last two converged states,
-    /// `[δₙ, δ̇ₙ, δₙ₋₁, δ̇ₙ₋₁]`, for the selection's extrapolation; and at the state being checked.
+    /// `[δₙ, δ̇ₙ, δₙ₋₁, δ̇ₙ₋₁]`, and its closure's acceleration bᵀaₙ, for the selection's
+    /// guesses; closure, rate and acceleration at the state being checked.
     history: Vec<[f64; 4]>,
-    closure_now: Vec<(f64, f64)>,
+    accel: Vec<f64>,
+    closure_now: Vec<[f64; 3]>,
     items: Vec<Item>,
     columns: Columns,
     /// `colₖᵀ r` of this step per DOF, valid where `z_stamp == stamp`.
@@ -213,9 +215,12 @@ impl ActiveSet {
         }
         let mut scale = 0.0f64;
         let mut history = vec![[0.0; 4]; fields];
+        let mut accel = vec![0.0; fields];
         for j in 0..fields {
-            let (d, r) = closure(&field_terms[j][..field_len[j]], &initial.u, &initial.v);
+            let terms = &field_terms[j][..field_len[j]];
+            let (d, r) = closure(terms, &initial.u, &initial.v);
             history[j] = [d, r, d, r];
+            accel[j] = terms.iter().map(|&(k, w)| w * initial.a[k]).sum();
             let h = fv.field_point_law(j, d, r).0;
             last[points + j] = h;
             scale = scale.max(h.abs());
@@ -239,7 +244,8 @@ impl ActiveSet {
             last,
             in_set: vec![false; fields],
             history,
-            closure_now: vec![(0.0, 0.0); fields],
+            accel,
+            closure_now: vec![[0.0; 3]; fields],
             items: Vec::with_capacity(capacity),
             columns: Columns::new(n, (4096usize).min(n) * 512, effective),
             z: vec![0.0; n],
@@ -585,6 +591,14 @@ fn closure_at(terms: &[(usize, f64)], eq: &StepEquation, a: &[f64]) -> (f64, f64
     })
 }
 
+/// [`closure_at`] and `bᵀa`, the closure's acceleration, in one pass.
+#[inline]
+fn closure_at_with_accel(terms: &[(usize, f64)], eq: &StepEquation, a: &[f64]) -> (f64, f64, f64) {
+    terms.iter().fold((0.0, 0.0, 0.0), |(d, r, s), &(k, w)| {
+        (d + w * (eq.u_pred[k] + eq.c_u * a[k]), r + w * (eq.v_pred[k] + eq.c_v * a[k]), s + w * a[k])
+    })
+}
+
 /// The largest inconsistency found by the check of a step, and where.
 #[derive(Debug, Clone, Copy, Default)]
 struct Worst {
@@ -681,9 +695,28 @@ impl ActiveSet {
                 // Two guesses of the new closure: the state if the acceleration stayed what
                 // it was (far closer than the predictor alone, which leaves out βΔt² a), and
                 // that guess moved on by twice the closure's last change (a connection
-                // approaching its kink is caught a step early).
-                let (d, r) = closure_at(terms, eq, eq.a_start);
+                // approaching its kink is caught a step early). The first is linear in the
+                // last state, ũ + c_u aₙ = uₙ + Δt vₙ + (p_u + c_u) aₙ: where the state is the
+                // one this solver's last step left, the closures it kept give it without a
+                // pass over the state.
                 let [d1, r1, d0, r0] = self.history[j];
+                let (d, r) = if eq.continues {
+                    let acc = self.accel[j];
+                    let (ku, kv) = (eq.p_u + eq.c_u, eq.p_v + eq.c_v);
+                    let (d, r) = (d1 + eq.dt * r1 + ku * acc, r1 + kv * acc);
+                    debug_assert!(
+                        {
+                            let (de, re) = closure_at(terms, eq, eq.a_start);
+                            let size = d1.abs() + (eq.dt * r1).abs() + (ku * acc).abs();
+                            (de - d).abs() <= 1e-9 * size + 1e-300
+                                && (re - r).abs() <= 1e-9 * (r1.abs() + (kv * acc).abs()) + 1e-300
+                        },
+                        "connection {j}: the kept closures do not describe the last state"
+                    );
+                    (d, r)
+                } else {
+                    closure_at(terms, eq, eq.a_start)
+                };
                 let (d2, r2) = (d + 2.0 * (d1 - d0), r + 2.0 * (r1 - r0));
                 let region = &self.regions[j];
                 (!region.contains(d, r) && fv.field_point_law(j, d, r).0.abs() > zero)
@@ -734,9 +767,9 @@ impl ActiveSet {
         let (pv, fv) = views(system);
         let mut worst = Worst::default();
         for it in self.items.iter_mut() {
-            let (d, r) = closure_at(it.terms(), eq, a);
+            let (d, r, acc) = closure_at_with_accel(it.terms(), eq, a);
             if it.id >= points {
-                self.closure_now[it.id - points] = (d, r);
+                self.closure_now[it.id - points] = [d, r, acc];
             }
             let f = if it.id < points {
                 pv.point_law(it.id, d + it.offset).0
@@ -753,8 +786,8 @@ impl ActiveSet {
                 continue;
             }
             let terms = &self.field_terms[j][..self.field_len[j]];
-            let (d, r) = closure_at(terms, eq, a);
-            self.closure_now[j] = (d, r);
+            let (d, r, acc) = closure_at_with_accel(terms, eq, a);
+            self.closure_now[j] = [d, r, acc];
             if self.regions[j].contains(d, r) {
                 continue;
             }
@@ -784,8 +817,9 @@ impl ActiveSet {
         for p in self.last[points..].iter_mut() {
             *p = 0.0;
         }
-        for (h, &(d, r)) in self.history.iter_mut().zip(&self.closure_now) {
+        for ((h, acc), &[d, r, a]) in self.history.iter_mut().zip(&mut self.accel).zip(&self.closure_now) {
             *h = [d, r, h[0], h[1]];
+            *acc = a;
         }
         for it in &self.items {
             let keep = it.id < points || it.p.abs() > zero;

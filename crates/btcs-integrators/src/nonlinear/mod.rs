@@ -49,6 +49,15 @@ pub(crate) struct StepEquation<'a> {
     pub weight: f64,
     /// The last step's acceleration: where an iteration starts.
     pub a_start: &'a [f64],
+    /// The step Δt and the predictor's coefficients, `ũ = uₙ + Δt vₙ + p_u aₙ`,
+    /// `ṽ = vₙ + p_v aₙ`: what is linear in the last state follows from its values there.
+    pub dt: f64,
+    pub p_u: f64,
+    pub p_v: f64,
+    /// Whether the last state (uₙ, vₙ, aₙ = `a_start`) is the one this solver's previous
+    /// solve of this stepper produced — not a restart, a start, or a step taken in halves by
+    /// another stepper — so that what the solver kept of it holds.
+    pub continues: bool,
     /// `‖f‖∞` of the new external load, N: the scale of the tolerance.
     pub f_scale: f64,
 }
