@@ -198,7 +198,7 @@ fn lu_apply_with<const FUSED: bool>(a: &[f64], piv: &[usize], b: &mut [f64], m: 
 }
 
 #[inline(always)]
-fn dot_with<const FUSED: bool>(x: &[f64], y: &[f64]) -> f64 {
+pub(super) fn dot_with<const FUSED: bool>(x: &[f64], y: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
     let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();

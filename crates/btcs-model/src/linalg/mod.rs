@@ -357,19 +357,12 @@ fn fixed_partial_dot<const B: usize, const FUSED: bool>(
 }
 
 /// `Σ x[k]·y[k]` over four accumulators, so that the sum vectorises; the slices have the
-/// same length. The one short dot product of the solvers: the band rows' sweeps here, the
-/// clusters' dense LU and the compliance columns of the integrators.
+/// same length. Always the plain multiply and add: the banded solve's separate path, the
+/// one `BTCS_NO_FMA=1` reproduces bit for bit; [`dense::dot`] is the same sum, fused where the
+/// CPU allows, for the nonlinear solvers.
 #[inline]
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
-    for (a, b) in xc.zip(yc) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    dense::dot_with::<false>(x, y)
 }
 
 impl BandedLdlt {
