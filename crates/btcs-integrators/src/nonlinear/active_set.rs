@@ -164,13 +164,11 @@ pub(crate) struct ActiveSet {
     step: Vec<f64>,
     trial: Vec<f64>,
     /// A cluster's Newton workspace: the forces' changes p − p⁰, the products W (p − p⁰) at
-    /// the current and at the trial forces, W Δp, the Jacobian's row scaling f and the
-    /// right-hand side −R of the step.
+    /// the current and at the trial forces, W Δp and the right-hand side −R of the step.
     change: Vec<f64>,
     wp: Vec<f64>,
     wp_trial: Vec<f64>,
     w_step: Vec<f64>,
-    scaling: Vec<f64>,
     rhs: Vec<f64>,
     tolerance: f64,
     max_iterations: usize,
@@ -268,7 +266,6 @@ impl ActiveSet {
             wp: Vec::with_capacity(capacity),
             wp_trial: Vec::with_capacity(capacity),
             w_step: Vec::with_capacity(capacity),
-            scaling: Vec::with_capacity(capacity),
             rhs: Vec::with_capacity(capacity),
             tolerance: options.tolerance,
             max_iterations: options.max_iterations.max(1),
@@ -462,11 +459,9 @@ impl ActiveSet {
                 iterations += 1;
                 if !factorised || norm > CHORD_CONTRACTION * last_norm {
                     // J = I + diag(f) W, f = F_d c_d + F_r c_r (cluster_jacobian.rs)
-                    self.scaling.clear();
-                    self.scaling
-                        .extend(self.items[a..b].iter().map(|it| it.slope_d * c_d + it.slope_r * c_r));
+                    let f = self.items[a..b].iter().map(|it| it.slope_d * c_d + it.slope_r * c_r);
                     stats.cluster_factorisations += 1;
-                    if !self.jacobian.factorise(w, &self.scaling, m) {
+                    if !self.jacobian.factorise(w, f, m) {
                         return Err(worst(&self.items[a..b], norm));
                     }
                     factorised = true;
@@ -586,9 +581,8 @@ fn closure(terms: &[(usize, f64)], u: &[f64], v: &[f64]) -> (f64, f64) {
 /// `(bᵀ(ũ + c_u a), bᵀ(ṽ + c_v a))`: a closure at the new state without forming it.
 #[inline]
 fn closure_at(terms: &[(usize, f64)], eq: &StepEquation, a: &[f64]) -> (f64, f64) {
-    terms.iter().fold((0.0, 0.0), |(d, r), &(k, w)| {
-        (d + w * (eq.u_pred[k] + eq.c_u * a[k]), r + w * (eq.v_pred[k] + eq.c_v * a[k]))
-    })
+    let (d, r, _) = closure_at_with_accel(terms, eq, a);
+    (d, r)
 }
 
 /// [`closure_at`] and `bᵀa`, the closure's acceleration, in one pass.

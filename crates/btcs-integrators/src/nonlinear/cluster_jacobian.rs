@@ -49,12 +49,13 @@ impl ClusterJacobian {
         }
     }
 
-    /// Factorises J = I + diag(f) W of the row-major m × m `w`. Returns `false` when J is
-    /// singular.
-    pub(crate) fn factorise(&mut self, w: &[f64], f: &[f64], m: usize) -> bool {
+    /// Factorises J = I + diag(f) W of the row-major m × m `w`, f given row by row. Returns
+    /// `false` when J is singular.
+    pub(crate) fn factorise(&mut self, w: &[f64], f: impl IntoIterator<Item = f64>, m: usize) -> bool {
         self.m = m;
         self.f.clear();
-        self.f.extend_from_slice(&f[..m]);
+        self.f.extend(f.into_iter().take(m));
+        let f = &self.f;
         self.order.clear();
         self.zero.clear();
         self.order.extend((0..m).filter(|&i| f[i] > 0.0));
@@ -154,7 +155,7 @@ mod tests {
             let (w, f) = case(m);
             let rhs: Vec<f64> = (0..m).map(|i| 1.0 + 0.1 * i as f64).collect();
             let mut jac = ClusterJacobian::default();
-            assert!(jac.factorise(&w, &f, m));
+            assert!(jac.factorise(&w, f.iter().copied(), m));
             let mut step = Vec::new();
             jac.solve(&w, &rhs, &mut step);
             for i in 0..m {
@@ -179,7 +180,7 @@ mod tests {
         let f: Vec<f64> = (0..m).map(|i| if i == 3 { -40.0 } else { 1.0 }).collect();
         let rhs: Vec<f64> = (0..m).map(|i| 1.0 - 0.2 * i as f64).collect();
         let mut jac = ClusterJacobian::default();
-        assert!(jac.factorise(&w, &f, m));
+        assert!(jac.factorise(&w, f.iter().copied(), m));
         assert!(jac.lu);
         let mut step = Vec::new();
         jac.solve(&w, &rhs, &mut step);
