@@ -59,8 +59,11 @@ impl Hertz {
 impl ContactLaw for Hertz {
     fn force(&self, d: f64) -> (f64, f64) {
         if d > 0.0 {
-            let s = (d / self.g()).sqrt();
-            (s * s * s, 1.5 * s / self.g())
+            // G once: it is a power of the radius, and this runs for every wheel in every
+            // Newton iteration.
+            let g = self.g();
+            let s = (d / g).sqrt();
+            (s * s * s, 1.5 * s / g)
         } else {
             (0.0, 0.0)
         }
