@@ -110,6 +110,53 @@ fn discrete_bed_integrals_approach_the_smeared_bed() {
     }
 }
 
+/// A load over discrete pads on a Winkler bed with the given `[[criteria]]` tables.
+fn pads_run(criteria: &str) -> btcs::Outcome {
+    let text = format!(
+        r#"speed = {SPEED}
+        structure_weight = false
+        [track]
+        formulation = "discrete"
+        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
+        rail_element_length = 0.3
+        sleeper_spacing = 0.6
+        pad = {{ type = "kelvin-voigt", stiffness = 3.0e7, damping = 2.0e4 }}
+        [[zones]]
+        name = "embankment"
+        length = 60.0
+        [[loads]]
+        type = "moving-force"
+        load = {P:e}
+        start = 20.0
+        {criteria}
+        [analysis]
+        time_step = 1e-4
+        duration = 0.5"#
+    );
+    btcs::simulate(&parse(&text)).unwrap()
+}
+
+#[test]
+fn bed_integrals_over_other_zones_and_windows_are_each_what_they_are_alone() {
+    // The recorder evaluates the connections of all bed integrals once a step and shares
+    // them; integrals over overlapping zones with their own windows must come out exactly as
+    // each does in a run of its own (the same arithmetic in the same order).
+    let tables = [
+        "[[criteria]]\ntype = \"bed-integral\"\nmeasure = \"load\"\nzone = [10.0, 50.0]\nwindow = [0.1, 0.4]",
+        "[[criteria]]\ntype = \"bed-integral\"\nmeasure = \"damping\"\nzone = [24.0, 31.0]\nwindow = [0.2, 0.3]",
+        "[[criteria]]\ntype = \"bed-integral\"\nmeasure = \"deviation\"\ntarget = 2.0e4\nzone = [5.0, 28.0]",
+    ];
+    let names = ["d21", "d22", "d23"];
+    let together = pads_run(&tables.join("\n"));
+    for (table, name) in tables.iter().zip(names) {
+        let alone = pads_run(table);
+        let (a, b) = (criterion(&together, name), criterion(&alone, name));
+        println!("{name}: together {a:.12e}, alone {b:.12e}");
+        assert!(a > 0.0 && a.is_finite(), "{name}: {a}");
+        assert_eq!(a.to_bits(), b.to_bits(), "{name}: {a} together, {b} alone");
+    }
+}
+
 /// A 10-DOF ICE3 coach over a 60 m discrete track with an irregular rail, with the passage
 /// criteria.
 const COACH_RUN: &str = r#"speed = 70.0

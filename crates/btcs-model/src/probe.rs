@@ -297,26 +297,9 @@ impl CompiledProbe {
             }
             ProbeKind::BedForce { connection } => connections.reaction(*connection, u, v).force,
             ProbeKind::Contact { vehicle, wheel } => structure.contact_force_of(*vehicle, *wheel, t, u, v, a),
-            ProbeKind::BedIntegral { measure, target, connections: list, window } => {
-                if t < window[0] || t > window[1] {
-                    return 0.0;
-                }
-                list.iter()
-                    .map(|&c| {
-                        let it = &connections.items[c];
-                        let (_, rate) = connections.closure(c, u, v);
-                        let r = connections.reaction(c, u, v);
-                        // Per metre of track: the connection's force over the length it stands for.
-                        let per_metre = it.weight / it.length;
-                        let q = match measure {
-                            BedMeasure::Load => per_metre * r.force,
-                            BedMeasure::Damping => per_metre * r.damping * rate,
-                            BedMeasure::Deviation => per_metre * r.force - target,
-                        };
-                        q * q * it.length
-                    })
-                    .sum()
-            }
+            ProbeKind::BedIntegral { .. } => self.bed_integrand(structure, t, |c| {
+                (connections.closure(c, u, v).1, connections.reaction(c, u, v))
+            }),
             ProbeKind::StaticInfluence { line, axles } => axles
                 .iter()
                 .map(|&(beam, x0, speed, fz)| {
@@ -332,6 +315,55 @@ impl CompiledProbe {
                 .map(|c| connections.dissipation(c, u, v))
                 .sum(),
         }
+    }
+}
+
+impl CompiledProbe {
+    /// The connections a bed integral runs over; `None` for any other probe.
+    pub fn bed_integral_connections(&self) -> Option<&[usize]> {
+        match &self.kind {
+            ProbeKind::BedIntegral { connections, .. } => Some(connections),
+            _ => None,
+        }
+    }
+
+    /// Whether `t` is inside a bed integral's time window (`false` for any other probe).
+    pub fn bed_integral_open(&self, t: f64) -> bool {
+        matches!(&self.kind, ProbeKind::BedIntegral { window, .. } if t >= window[0] && t <= window[1])
+    }
+
+    /// A bed integral's spatial integrand at `t` (what [`Self::evaluate`] gives) from its
+    /// connections' closure rates and reactions, `sample(c) = (δ̇_c, reaction_c)`: the
+    /// recorder evaluates them once a step for all the integrals over one zone (the
+    /// criteria d21–d23 are three). 0 outside the window and for any other probe.
+    #[inline]
+    pub fn bed_integrand(
+        &self,
+        structure: &StructuralModel,
+        t: f64,
+        sample: impl Fn(usize) -> (f64, crate::foundation::Reaction),
+    ) -> f64 {
+        let ProbeKind::BedIntegral { measure, target, connections: list, window } = &self.kind else {
+            return 0.0;
+        };
+        if t < window[0] || t > window[1] {
+            return 0.0;
+        }
+        let items = &structure.connections.items;
+        list.iter()
+            .map(|&c| {
+                let it = &items[c];
+                let (rate, r) = sample(c);
+                // Per metre of track: the connection's force over the length it stands for.
+                let per_metre = it.weight / it.length;
+                let q = match measure {
+                    BedMeasure::Load => per_metre * r.force,
+                    BedMeasure::Damping => per_metre * r.damping * rate,
+                    BedMeasure::Deviation => per_metre * r.force - target,
+                };
+                q * q * it.length
+            })
+            .sum()
     }
 }
 

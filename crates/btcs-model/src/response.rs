@@ -1,6 +1,7 @@
 //! Response histories: the data passed from the time integration to the criteria.
 
 use crate::assembly::StructuralModel;
+use crate::foundation::Reaction;
 use crate::probe::{CompiledProbe, ProbeKind};
 
 /// A position on a car body whose vertical acceleration is recorded.
@@ -212,6 +213,11 @@ pub struct ProbeRecorder {
     /// Per probe: (time, integrand) of the last step and the integral so far (energy and
     /// bed-integral probes, integrated over time by the trapezoidal rule every step).
     energy: Vec<(f64, f64, f64)>,
+    /// Every connection of any bed-integral probe (sorted, once each), and per connection
+    /// its closure rate and reaction at the step being recorded: the integrals over one
+    /// zone (d21–d23) share one evaluation of its connections a step instead of one each.
+    bed_connections: Vec<usize>,
+    bed_samples: Vec<(f64, Reaction)>,
 }
 
 impl ProbeRecorder {
@@ -230,6 +236,12 @@ impl ProbeRecorder {
             })
             .collect();
         let energy = vec![(f64::NAN, 0.0, 0.0); probes.len()];
+        let mut bed_connections: Vec<usize> =
+            probes.iter().filter_map(|p| p.bed_integral_connections()).flatten().copied().collect();
+        bed_connections.sort_unstable();
+        bed_connections.dedup();
+        let none = Reaction { force: 0.0, stiffness: 0.0, damping: 0.0 };
+        let bed_samples = vec![(0.0, none); bed_connections.last().map_or(0, |&c| c + 1)];
         Self {
             probes,
             every,
@@ -240,6 +252,8 @@ impl ProbeRecorder {
                 bridge_frequencies: vec![],
             },
             energy,
+            bed_connections,
+            bed_samples,
         }
     }
 
@@ -277,9 +291,19 @@ impl ProbeRecorder {
     }
 
     fn integrate_energy(&mut self, structure: &StructuralModel, t: f64, u: &[f64], v: &[f64], a: &[f64]) {
+        if self.probes.iter().any(|p| p.bed_integral_open(t)) {
+            let connections = &structure.connections;
+            for &c in &self.bed_connections {
+                self.bed_samples[c] = (connections.closure(c, u, v).1, connections.reaction(c, u, v));
+            }
+        }
+        let samples = &self.bed_samples;
         for (p, e) in self.probes.iter().zip(self.energy.iter_mut()) {
             if let ProbeKind::BedEnergy { .. } | ProbeKind::BedIntegral { .. } = p.kind {
-                let power = p.evaluate(structure, t, u, v, a);
+                let power = match p.kind {
+                    ProbeKind::BedIntegral { .. } => p.bed_integrand(structure, t, |c| samples[c]),
+                    _ => p.evaluate(structure, t, u, v, a),
+                };
                 if e.0.is_finite() {
                     e.2 += 0.5 * (power + e.1) * (t - e.0);
                 }
