@@ -12,9 +12,9 @@ const P: f64 = 1.0e5;
 const SPEED: f64 = 20.0;
 
 /// A 60 m rail on a continuous (or discrete) Kelvin–Voigt bed of `ks` N/m and `cs` N s/m per
-/// 0.6 m support, a 100 kN force moving from x = 20 m at 20 m/s for 1 s, and the criteria
-/// integrated over the zone [10, 50] m during [0.1, 0.9] s.
-fn winkler_run(formulation: &str, le: f64, ks: f64, cs: f64, q: f64) -> btcs::Outcome {
+/// 0.6 m support, a 100 kN force moving from x = 20 m at 20 m/s for `duration` s, with the
+/// given `[[criteria]]` tables.
+fn rail_run(formulation: &str, le: f64, ks: f64, cs: f64, duration: f64, criteria: &str) -> btcs::Outcome {
     let layer = if formulation == "continuous" { "bed" } else { "pad" };
     let text = format!(
         r#"speed = {SPEED}
@@ -33,28 +33,25 @@ fn winkler_run(formulation: &str, le: f64, ks: f64, cs: f64, q: f64) -> btcs::Ou
         type = "moving-force"
         load = {P:e}
         start = 20.0
-        [[criteria]]
-        type = "bed-integral"
-        measure = "load"
-        zone = [10.0, 50.0]
-        window = [0.1, 0.9]
-        [[criteria]]
-        type = "bed-integral"
-        measure = "damping"
-        zone = [10.0, 50.0]
-        window = [0.1, 0.9]
-        [[criteria]]
-        type = "bed-integral"
-        measure = "deviation"
-        target = {q:e}
-        zone = [10.0, 50.0]
-        window = [0.1, 0.9]
+        {criteria}
         [analysis]
         time_step = 1e-4
-        duration = 1.0
+        duration = {duration}
         integrator = {{ type = "hht-alpha", alpha = -0.1 }}"#
     );
     btcs::simulate(&parse(&text)).unwrap()
+}
+
+/// [`rail_run`] for 1 s with d21, d22 and d23 (target `q`) integrated over the zone
+/// [10, 50] m during [0.1, 0.9] s.
+fn winkler_run(formulation: &str, le: f64, ks: f64, cs: f64, q: f64) -> btcs::Outcome {
+    let criteria = ["load", "damping", "deviation"]
+        .map(|m| {
+            let target = if m == "deviation" { format!("target = {q:e}\n") } else { String::new() };
+            format!("[[criteria]]\ntype = \"bed-integral\"\nmeasure = \"{m}\"\n{target}zone = [10.0, 50.0]\nwindow = [0.1, 0.9]")
+        })
+        .join("\n");
+    rail_run(formulation, le, ks, cs, 1.0, &criteria)
 }
 
 fn criterion(o: &btcs::Outcome, name: &str) -> f64 {
@@ -110,32 +107,6 @@ fn discrete_bed_integrals_approach_the_smeared_bed() {
     }
 }
 
-/// A load over discrete pads on a Winkler bed with the given `[[criteria]]` tables.
-fn pads_run(criteria: &str) -> btcs::Outcome {
-    let text = format!(
-        r#"speed = {SPEED}
-        structure_weight = false
-        [track]
-        formulation = "discrete"
-        rail = {{ type = "euler-bernoulli", youngs_modulus = 2.059e11, second_moment = 3.217e-5, mass_per_length = 60.64 }}
-        rail_element_length = 0.3
-        sleeper_spacing = 0.6
-        pad = {{ type = "kelvin-voigt", stiffness = 3.0e7, damping = 2.0e4 }}
-        [[zones]]
-        name = "embankment"
-        length = 60.0
-        [[loads]]
-        type = "moving-force"
-        load = {P:e}
-        start = 20.0
-        {criteria}
-        [analysis]
-        time_step = 1e-4
-        duration = 0.5"#
-    );
-    btcs::simulate(&parse(&text)).unwrap()
-}
-
 #[test]
 fn bed_integrals_over_other_zones_and_windows_are_each_what_they_are_alone() {
     // The recorder evaluates the connections of all bed integrals once a step and shares
@@ -147,9 +118,10 @@ fn bed_integrals_over_other_zones_and_windows_are_each_what_they_are_alone() {
         "[[criteria]]\ntype = \"bed-integral\"\nmeasure = \"deviation\"\ntarget = 2.0e4\nzone = [5.0, 28.0]",
     ];
     let names = ["d21", "d22", "d23"];
-    let together = pads_run(&tables.join("\n"));
+    let run = |criteria: &str| rail_run("discrete", 0.3, 3.0e7, 2.0e4, 0.5, criteria);
+    let together = run(&tables.join("\n"));
     for (table, name) in tables.iter().zip(names) {
-        let alone = pads_run(table);
+        let alone = run(table);
         let (a, b) = (criterion(&together, name), criterion(&alone, name));
         println!("{name}: together {a:.12e}, alone {b:.12e}");
         assert!(a > 0.0 && a.is_finite(), "{name}: {a}");

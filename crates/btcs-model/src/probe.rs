@@ -316,9 +316,7 @@ impl CompiledProbe {
                 .sum(),
         }
     }
-}
 
-impl CompiledProbe {
     /// The connections a bed integral runs over; `None` for any other probe.
     pub fn bed_integral_connections(&self) -> Option<&[usize]> {
         match &self.kind {

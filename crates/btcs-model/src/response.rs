@@ -299,16 +299,15 @@ impl ProbeRecorder {
         }
         let samples = &self.bed_samples;
         for (p, e) in self.probes.iter().zip(self.energy.iter_mut()) {
-            if let ProbeKind::BedEnergy { .. } | ProbeKind::BedIntegral { .. } = p.kind {
-                let power = match p.kind {
-                    ProbeKind::BedIntegral { .. } => p.bed_integrand(structure, t, |c| samples[c]),
-                    _ => p.evaluate(structure, t, u, v, a),
-                };
-                if e.0.is_finite() {
-                    e.2 += 0.5 * (power + e.1) * (t - e.0);
-                }
-                (e.0, e.1) = (t, power);
+            let power = match p.kind {
+                ProbeKind::BedIntegral { .. } => p.bed_integrand(structure, t, |c| samples[c]),
+                ProbeKind::BedEnergy { .. } => p.evaluate(structure, t, u, v, a),
+                _ => continue,
+            };
+            if e.0.is_finite() {
+                e.2 += 0.5 * (power + e.1) * (t - e.0);
             }
+            (e.0, e.1) = (t, power);
         }
     }
 
