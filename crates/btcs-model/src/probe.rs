@@ -341,10 +341,10 @@ impl CompiledProbe {
         t: f64,
         sample: impl Fn(usize) -> (f64, crate::foundation::Reaction),
     ) -> f64 {
-        let ProbeKind::BedIntegral { measure, target, connections: list, window } = &self.kind else {
+        let ProbeKind::BedIntegral { measure, target, connections: list, .. } = &self.kind else {
             return 0.0;
         };
-        if t < window[0] || t > window[1] {
+        if !self.bed_integral_open(t) {
             return 0.0;
         }
         let items = &structure.connections.items;
