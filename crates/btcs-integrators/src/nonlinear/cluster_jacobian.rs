@@ -50,18 +50,24 @@ impl ClusterJacobian {
     }
 
     /// Factorises J = I + diag(f) W of the row-major m × m `w`, f given row by row. Returns
-    /// `false` when J is singular.
+    /// `false` when J is singular or cannot be formed: a law whose slope is not finite (NaN
+    /// from a law evaluated outside its domain, ∞ from one with no finite tangent) gives no
+    /// Newton matrix, and the cluster must fail as a cluster that does not converge does,
+    /// with its time and place, not go on with that row taken for another kind of row.
     pub(crate) fn factorise(&mut self, w: &[f64], f: impl IntoIterator<Item = f64>, m: usize) -> bool {
         self.m = m;
         self.f.clear();
         self.f.extend(f.into_iter().take(m));
         let f = &self.f;
+        if !f.iter().all(|x| x.is_finite()) {
+            return false;
+        }
         self.order.clear();
         self.zero.clear();
         self.order.extend((0..m).filter(|&i| f[i] > 0.0));
         let positive = self.order.len();
         self.order.extend((0..m).filter(|&i| f[i] < 0.0));
-        self.zero.extend((0..m).filter(|&i| f[i] == 0.0 || f[i].is_nan()));
+        self.zero.extend((0..m).filter(|&i| f[i] == 0.0));
         let q = self.order.len();
         // D⁻¹ + W on the rows with f ≠ 0, in factor order (lower triangle and diagonal).
         self.factor.clear();
@@ -169,6 +175,22 @@ mod tests {
             // The symmetric form is the one taken where the inertia is as the tangent says.
             assert!(!jac.lu, "m = {m}: fell back to LU");
         }
+    }
+
+    /// A slope that is not finite gives no Newton matrix: refused, not taken for a row on its
+    /// reference branch (NaN) or solved into infinities (∞).
+    #[test]
+    fn a_slope_that_is_not_finite_is_refused() {
+        let m = 5;
+        let (w, f) = case(m);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut g = f.clone();
+            g[3] = bad;
+            let mut jac = ClusterJacobian::default();
+            assert!(!jac.factorise(&w, g.iter().copied(), m), "slope {bad} accepted");
+        }
+        let mut jac = ClusterJacobian::default();
+        assert!(jac.factorise(&w, f.iter().copied(), m));
     }
 
     #[test]
