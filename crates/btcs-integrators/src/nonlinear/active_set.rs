@@ -521,9 +521,17 @@ impl ActiveSet {
     }
 }
 
-/// The item of `items` with the largest residual, and the residual norm `norm`, for an error.
+/// The item of `items` to blame in an error, and the residual norm `norm`: one whose residual is
+/// NaN or whose law returned a slope that is not finite (the cause of a refused factorisation)
+/// before any other, else the one with the largest residual.
 fn worst(items: &[Item], norm: f64) -> (usize, f64) {
-    let i = items.iter().max_by(|x, y| x.residual.abs().total_cmp(&y.residual.abs()));
+    // `total_cmp` ranks a positive NaN above +∞, so a NaN residual comes first of all.
+    let blame = |it: &Item| {
+        let r = it.residual.abs();
+        let finite = it.slope_d.is_finite() && it.slope_r.is_finite();
+        if finite || r.is_nan() { r } else { f64::INFINITY }
+    };
+    let i = items.iter().max_by(|x, y| blame(x).total_cmp(&blame(y)));
     (i.map_or(0, |it| it.id), norm)
 }
 
@@ -843,5 +851,30 @@ impl ActiveSet {
             format!("bed connection at {}", system.describe_dof(self.field_terms[j][0].0))
         };
         IntegrationError::NotConverged { time: eq.t, step: eq.step, iterations, change, location }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn item(id: usize, residual: f64, slope_d: f64, slope_r: f64) -> Item {
+        let mut it = Item::new(id, 1, [(0, 1.0); TERMS], 0.0, 0.0);
+        (it.residual, it.slope_d, it.slope_r) = (residual, slope_d, slope_r);
+        it
+    }
+
+    /// A law that returns a slope that is not finite makes the factorisation fail; the error
+    /// must name that item, not the one that happens to have the largest residual.
+    #[test]
+    fn the_item_with_a_slope_that_is_not_finite_is_blamed() {
+        let big = item(3, 5.0e3, 1.0e8, 0.0);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(worst(&[big, item(7, 1.0, bad, 0.0)], 5.0e3), (7, 5.0e3));
+            assert_eq!(worst(&[item(7, 1.0, 0.0, bad), big], 5.0e3), (7, 5.0e3));
+        }
+        // A NaN residual is blamed before a bad slope, the largest residual when all is finite.
+        assert_eq!(worst(&[item(1, 1.0, f64::NAN, 0.0), item(2, f64::NAN, 1.0, 0.0)], 1.0).0, 2);
+        assert_eq!(worst(&[item(1, -9.0e3, 1.0, 0.0), big, item(2, 4.0, 1.0, 0.0)], 9.0e3).0, 1);
     }
 }
