@@ -5,8 +5,9 @@ plain NSGA-II on the full model given FACTOR times its passages.
         prints the NSGA-II rounds (of POPULATION designs) that reach FACTOR times the study's
         passages;
     python3 full_scale.py compare STUDY OUT FACTOR
-        writes OUT/full-scale.csv (hypervolume against passages) and OUT/full-scale.png, and
-        prints the verdict.
+        writes OUT/full-scale.csv (hypervolume against passages), OUT/full-scale.png (the same
+        as a figure) and OUT/full-scale-fronts.png (both studies' designs), and prints the
+        verdict.
 
 The study's passages are those of its search and of every design it ran again on the full model
 (`after-search.json`: the screened front and the smoothing path); the final runs (initial and
@@ -30,7 +31,7 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(__file__))
-from hypervolume import feasible_points, hypervolume, members, reference, save_against_passages  # noqa: E402
+from hypervolume import feasible_points, front, hypervolume, members, reference, save_against_passages  # noqa: E402
 
 
 def passages_per_design(scenario):
@@ -133,6 +134,24 @@ def compare(study, out, factor):
             os.path.basename(study),
             os.path.join(out, "full-scale.png"),
         )
+        # The designs themselves: what NSGA-II's extra hypervolume is made of.
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        seen = series[-1][1]
+        nsga_front = front(seen)
+        ax.scatter([p[0] for p in seen], [p[1] for p in seen], s=6, color="C0", alpha=0.25,
+                   label=f"NSGA-II, every feasible design ({rows[-1][1]} passages)")
+        ax.plot([p[0] for p in nsga_front], [p[1] for p in nsga_front], color="C0", marker="o",
+                markersize=3, drawstyle="steps-post", label="NSGA-II's front")
+        ax.scatter([p[0] for p in ours], [p[1] for p in ours], marker="*", s=120, color="C1",
+                   zorder=3, label=f"the study's full-model designs ({spent} passages)")
+        ax.plot([ref[0]], [ref[1]], marker="x", color="grey", linestyle="none", label="reference point")
+        ax.set_xlabel("d23 (minimised)")
+        ax.set_ylabel("bed-load σ under car 2 [N] (minimised)")
+        ax.set_title(os.path.basename(study))
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "full-scale-fronts.png"), dpi=110)
     except ImportError:
         print("matplotlib not found: no figure")
 
