@@ -20,7 +20,8 @@ The study's designs compared are those evaluated on the full model (`screening.c
 checkpoint's members); NSGA-II's are every feasible member of its populations up to each
 round. Hypervolume is exact, on one reference point for both (hypervolume.py: 10 % of the
 spread beyond the worst feasible value of each objective over both), every objective minimised
-(d23 and the bed-load σ of the full study)."""
+(d23 and the bed-load σ of the full study). `compare` also prints the ratio of the two
+hypervolumes on points near the joint front, to show how much the verdict owes to the point."""
 
 import csv
 import glob
@@ -117,6 +118,16 @@ def compare(study, out, factor):
         verdict = "at least as good as" if hv_ours >= at_budget[2] else "worse than"
         print(f"the study's front is {verdict} NSGA-II's with {factor:g}× its passages ({hv_ours / at_budget[2]:.3f}×)")
     print(f"reference point {ref}")
+    # The verdict is on the point fixed before the run (hypervolume.py's convention). Where
+    # neither study's designs dominate the other's, the ratio depends on that point: a point
+    # near the joint front weighs the objective each study is better at differently.
+    joint = front(ours + series[-1][1])
+    lo = [min(p[k] for p in joint) for k in range(len(ref))]
+    hi = [max(p[k] for p in joint) for k in range(len(ref))]
+    for f in (0.1, 0.5, 1.0, 2.0):
+        r = [h + f * (h - l) for l, h in zip(lo, hi)]
+        ratio = hypervolume(ours, r) / max(hypervolume(series[-1][1], r), 1e-300)
+        print(f"  on the joint front's worst values + {f:.0%} of its spread: the study's / NSGA-II's {ratio:.3f}")
     try:
         import matplotlib
 
