@@ -121,12 +121,13 @@ def compare(study, out, factor):
     # The verdict is on the point fixed before the run (hypervolume.py's convention). Where
     # neither study's designs dominate the other's, the ratio depends on that point: a point
     # near the joint front weighs the objective each study is better at differently.
-    joint = front(ours + series[-1][1])
+    seen = series[-1][1]
+    joint = front(ours + seen)
     lo = [min(p[k] for p in joint) for k in range(len(ref))]
     hi = [max(p[k] for p in joint) for k in range(len(ref))]
     for f in (0.1, 0.5, 1.0, 2.0):
         r = [h + f * (h - l) for l, h in zip(lo, hi)]
-        ratio = hypervolume(ours, r) / max(hypervolume(series[-1][1], r), 1e-300)
+        ratio = hypervolume(ours, r) / max(hypervolume(seen, r), 1e-300)
         print(f"  on the joint front's worst values + {f:.0%} of its spread: the study's / NSGA-II's {ratio:.3f}")
     try:
         import matplotlib
@@ -147,7 +148,6 @@ def compare(study, out, factor):
         )
         # The designs themselves: what NSGA-II's extra hypervolume is made of.
         fig, ax = plt.subplots(figsize=(7, 4.5))
-        seen = series[-1][1]
         nsga_front = front(seen)
         ax.scatter([p[0] for p in seen], [p[1] for p in seen], s=6, color="C0", alpha=0.25,
                    label=f"NSGA-II, every feasible design ({rows[-1][1]} passages)")
